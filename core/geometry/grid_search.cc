@@ -1,0 +1,208 @@
+#include "core/geometry/grid_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+
+namespace vantage {
+namespace {
+
+struct Move {
+  Eigen::Vector3i delta;
+  double length;  // in cells
+};
+
+const std::vector<Move>& Moves() {
+  static const std::vector<Move> moves = [] {
+    std::vector<Move> m;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          m.push_back({Eigen::Vector3i(dx, dy, dz), std::sqrt(double(dx * dx + dy * dy + dz * dz))});
+        }
+    return m;
+  }();
+  return moves;
+}
+
+using QueueItem = std::pair<double, int64_t>;  // (priority, linear index); ties by index
+using MinQueue = std::priority_queue<QueueItem, std::vector<QueueItem>, std::greater<QueueItem>>;
+
+}  // namespace
+
+FlightGraph::FlightGraph(const VoxelLattice& lattice, std::vector<uint8_t> flyable)
+    : lattice_(lattice), flyable_(std::move(flyable)) {}
+
+int64_t FlightGraph::FlyableCount() const {
+  return std::count(flyable_.begin(), flyable_.end(), uint8_t{1});
+}
+
+std::vector<int32_t> FlightGraph::ComponentLabels() const {
+  const int64_t n = lattice_.cell_count();
+  std::vector<int32_t> label(static_cast<size_t>(n), -1);
+  int32_t next_label = 0;
+  std::vector<int64_t> stack;
+  for (int64_t start = 0; start < n; ++start) {
+    if (!flyable_[static_cast<size_t>(start)] || label[static_cast<size_t>(start)] >= 0) continue;
+    label[static_cast<size_t>(start)] = next_label;
+    stack.push_back(start);
+    while (!stack.empty()) {
+      const int64_t cur = stack.back();
+      stack.pop_back();
+      const Eigen::Vector3i c = lattice_.Unlinear(cur);
+      for (const Move& m : Moves()) {
+        const Eigen::Vector3i nb = c + m.delta;
+        if (!lattice_.Contains(nb)) continue;
+        const int64_t li = lattice_.Linear(nb);
+        if (!flyable_[static_cast<size_t>(li)] || label[static_cast<size_t>(li)] >= 0) continue;
+        label[static_cast<size_t>(li)] = next_label;
+        stack.push_back(li);
+      }
+    }
+    ++next_label;
+  }
+  return label;
+}
+
+std::vector<Eigen::Vector3i> FlightGraph::ShortestPath(const Eigen::Vector3i& from,
+                                                       const Eigen::Vector3i& to) const {
+  if (!IsFlyable(from) || !IsFlyable(to)) return {};
+  if (from == to) return {from};
+  const int64_t goal = lattice_.Linear(to);
+  const int64_t start = lattice_.Linear(from);
+  // Sparse bookkeeping: most searches touch a small part of the lattice.
+  std::unordered_map<int64_t, std::pair<double, int64_t>> info;  // cell -> (g, parent)
+  info.reserve(4096);
+  const Eigen::Vector3d goal_c = to.cast<double>();
+  auto heuristic = [&](const Eigen::Vector3i& c) { return (c.cast<double>() - goal_c).norm(); };
+  MinQueue open;
+  info[start] = {0.0, -1};
+  open.push({heuristic(from), start});
+  while (!open.empty()) {
+    const auto [f, cur] = open.top();
+    open.pop();
+    if (cur == goal) break;
+    const Eigen::Vector3i c = lattice_.Unlinear(cur);
+    const double g = info[cur].first;
+    if (f - heuristic(c) > g + 1e-9) continue;  // stale entry
+    for (const Move& m : Moves()) {
+      const Eigen::Vector3i nb = c + m.delta;
+      if (!IsFlyable(nb)) continue;
+      const int64_t li = lattice_.Linear(nb);
+      const double ng = g + m.length;
+      auto it = info.find(li);
+      if (it != info.end() && it->second.first <= ng + 1e-12) continue;
+      info[li] = {ng, cur};
+      open.push({ng + heuristic(nb), li});
+    }
+  }
+  if (info.find(goal) == info.end()) return {};
+  std::vector<Eigen::Vector3i> path;
+  for (int64_t cur = goal; cur != -1; cur = info[cur].second) path.push_back(lattice_.Unlinear(cur));
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+bool FlightGraph::SegmentIsFlyable(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W) const {
+  const double step = 0.25 * lattice_.resolution_m();
+  const double length = (b_W - a_W).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+  for (int i = 0; i <= n; ++i) {
+    if (!IsFlyable(Eigen::Vector3d(a_W + (b_W - a_W) * (double(i) / n)))) return false;
+  }
+  return true;
+}
+
+std::vector<Eigen::Vector3d> FlightGraph::Shortcut(const std::vector<Eigen::Vector3i>& cells,
+                                                   const Eigen::Vector3d& from_W,
+                                                   const Eigen::Vector3d& to_W) const {
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(cells.size() + 2);
+  pts.push_back(from_W);
+  for (const auto& c : cells) pts.push_back(lattice_.CenterOf(c));
+  pts.push_back(to_W);
+  std::vector<Eigen::Vector3d> out{pts.front()};
+  size_t anchor = 0;
+  while (anchor + 1 < pts.size()) {
+    // Farthest point visible from the anchor; the next point is always reachable.
+    size_t best = anchor + 1;
+    for (size_t j = pts.size() - 1; j > anchor + 1; --j) {
+      if (SegmentIsFlyable(pts[anchor], pts[j])) {
+        best = j;
+        break;
+      }
+    }
+    out.push_back(pts[best]);
+    anchor = best;
+  }
+  return out;
+}
+
+FlightGraph::TargetIndex FlightGraph::IndexTargets(
+    const std::vector<Eigen::Vector3i>& target_cells) const {
+  TargetIndex index;
+  index.first.assign(static_cast<size_t>(lattice_.cell_count()), -1);
+  index.next.assign(target_cells.size(), -1);
+  // Insert in reverse so that each cell's list is in increasing target order.
+  for (int32_t t = static_cast<int32_t>(target_cells.size()) - 1; t >= 0; --t) {
+    if (!lattice_.Contains(target_cells[t])) continue;
+    const size_t li = static_cast<size_t>(lattice_.Linear(target_cells[t]));
+    index.next[t] = index.first[li];
+    index.first[li] = t;
+  }
+  return index;
+}
+
+std::vector<std::pair<int32_t, double>> FlightGraph::NearestTargets(
+    const Eigen::Vector3i& source, const TargetIndex& targets, int k, double max_length_m,
+    Scratch* scratch) const {
+  std::vector<std::pair<int32_t, double>> found;
+  if (!IsFlyable(source) || k <= 0) return found;
+  const size_t n = static_cast<size_t>(lattice_.cell_count());
+  if (scratch->dist.size() != n) {
+    scratch->dist.assign(n, 0.0f);
+    scratch->stamp.assign(n, 0);
+    scratch->current = 0;
+  }
+  if (++scratch->current == 0) {
+    std::fill(scratch->stamp.begin(), scratch->stamp.end(), 0);
+    scratch->current = 1;
+  }
+  const uint32_t stamp = scratch->current;
+  const double res = lattice_.resolution_m();
+  const double max_cells = max_length_m / res;
+  MinQueue open;
+  const int64_t s = lattice_.Linear(source);
+  scratch->dist[static_cast<size_t>(s)] = 0.0f;
+  scratch->stamp[static_cast<size_t>(s)] = stamp;
+  open.push({0.0, s});
+  while (!open.empty()) {
+    const auto [d, cur] = open.top();
+    open.pop();
+    const size_t ci = static_cast<size_t>(cur);
+    if (d > scratch->dist[ci] + 1e-6) continue;
+    if (d > max_cells) break;
+    for (int32_t t = targets.first[ci]; t >= 0; t = targets.next[t]) {
+      found.emplace_back(t, d * res);
+      if (static_cast<int>(found.size()) >= k) return found;
+    }
+    const Eigen::Vector3i c = lattice_.Unlinear(cur);
+    for (const Move& m : Moves()) {
+      const Eigen::Vector3i nb = c + m.delta;
+      if (!IsFlyable(nb)) continue;
+      const size_t li = static_cast<size_t>(lattice_.Linear(nb));
+      const float nd = static_cast<float>(d + m.length);
+      if (scratch->stamp[li] == stamp && scratch->dist[li] <= nd) continue;
+      scratch->stamp[li] = stamp;
+      scratch->dist[li] = nd;
+      open.push({nd, static_cast<int64_t>(li)});
+    }
+  }
+  return found;
+}
+
+}  // namespace vantage
