@@ -92,6 +92,9 @@ struct MissionStats {
   int unreachable_samples = 0;
   int viewpoints_moved = 0;
   int viewpoints_repair = 0;
+  /// Legs whose straight pieces pass through a reference surface (0 unless the straight-line
+  /// baseline cost model is used).
+  int legs_through_walls = 0;
   std::vector<DroppedViewpoint> dropped;
   std::vector<UncoveredRegion> uncovered;
 };

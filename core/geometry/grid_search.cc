@@ -5,7 +5,6 @@
 #include <functional>
 #include <limits>
 #include <queue>
-#include <unordered_map>
 
 namespace vantage {
 namespace {
@@ -35,7 +34,19 @@ using MinQueue = std::priority_queue<QueueItem, std::vector<QueueItem>, std::gre
 }  // namespace
 
 FlightGraph::FlightGraph(const VoxelLattice& lattice, std::vector<uint8_t> flyable)
-    : lattice_(lattice), flyable_(std::move(flyable)) {}
+    : lattice_(lattice), flyable_(std::move(flyable)) {
+  // The outermost layer of cells is never flyable, so that every neighbour of a flyable cell
+  // lies inside the lattice and searches can step by precomputed linear offsets.
+  const Eigen::Vector3i d = lattice_.dims();
+  for (int64_t i = 0; i < lattice_.cell_count(); ++i) {
+    const Eigen::Vector3i c = lattice_.Unlinear(i);
+    if (c.x() == 0 || c.y() == 0 || c.z() == 0 || c.x() == d.x() - 1 || c.y() == d.y() - 1 ||
+        c.z() == d.z() - 1) {
+      flyable_[static_cast<size_t>(i)] = 0;
+    }
+  }
+  for (const Move& m : Moves()) neighbour_offsets_.push_back(lattice_.Linear(m.delta));
+}
 
 int64_t FlightGraph::FlyableCount() const {
   return std::count(flyable_.begin(), flyable_.end(), uint8_t{1});
@@ -53,11 +64,8 @@ std::vector<int32_t> FlightGraph::ComponentLabels() const {
     while (!stack.empty()) {
       const int64_t cur = stack.back();
       stack.pop_back();
-      const Eigen::Vector3i c = lattice_.Unlinear(cur);
-      for (const Move& m : Moves()) {
-        const Eigen::Vector3i nb = c + m.delta;
-        if (!lattice_.Contains(nb)) continue;
-        const int64_t li = lattice_.Linear(nb);
+      for (int64_t off : neighbour_offsets_) {
+        const int64_t li = cur + off;
         if (!flyable_[static_cast<size_t>(li)] || label[static_cast<size_t>(li)] >= 0) continue;
         label[static_cast<size_t>(li)] = next_label;
         stack.push_back(li);
@@ -74,35 +82,60 @@ std::vector<Eigen::Vector3i> FlightGraph::ShortestPath(const Eigen::Vector3i& fr
   if (from == to) return {from};
   const int64_t goal = lattice_.Linear(to);
   const int64_t start = lattice_.Linear(from);
-  // Sparse bookkeeping: most searches touch a small part of the lattice.
-  std::unordered_map<int64_t, std::pair<double, int64_t>> info;  // cell -> (g, parent)
-  info.reserve(4096);
+  // Dense per-thread bookkeeping, reset lazily through a stamp.
+  struct AStarScratch {
+    std::vector<float> g;
+    std::vector<int64_t> parent;
+    std::vector<uint32_t> stamp;
+    uint32_t current = 0;
+  };
+  thread_local AStarScratch scratch;
+  const size_t n = static_cast<size_t>(lattice_.cell_count());
+  if (scratch.g.size() != n) {
+    scratch.g.assign(n, 0.0f);
+    scratch.parent.assign(n, -1);
+    scratch.stamp.assign(n, 0);
+    scratch.current = 0;
+  }
+  if (++scratch.current == 0) {
+    std::fill(scratch.stamp.begin(), scratch.stamp.end(), 0);
+    scratch.current = 1;
+  }
+  const uint32_t stamp = scratch.current;
   const Eigen::Vector3d goal_c = to.cast<double>();
-  auto heuristic = [&](const Eigen::Vector3i& c) { return (c.cast<double>() - goal_c).norm(); };
+  auto heuristic = [&](int64_t li) { return (lattice_.Unlinear(li).cast<double>() - goal_c).norm(); };
   MinQueue open;
-  info[start] = {0.0, -1};
-  open.push({heuristic(from), start});
+  scratch.g[static_cast<size_t>(start)] = 0.0f;
+  scratch.parent[static_cast<size_t>(start)] = -1;
+  scratch.stamp[static_cast<size_t>(start)] = stamp;
+  open.push({heuristic(start), start});
+  const auto& moves = Moves();
+  bool reached = false;
   while (!open.empty()) {
     const auto [f, cur] = open.top();
     open.pop();
-    if (cur == goal) break;
-    const Eigen::Vector3i c = lattice_.Unlinear(cur);
-    const double g = info[cur].first;
-    if (f - heuristic(c) > g + 1e-9) continue;  // stale entry
-    for (const Move& m : Moves()) {
-      const Eigen::Vector3i nb = c + m.delta;
-      if (!IsFlyable(nb)) continue;
-      const int64_t li = lattice_.Linear(nb);
-      const double ng = g + m.length;
-      auto it = info.find(li);
-      if (it != info.end() && it->second.first <= ng + 1e-12) continue;
-      info[li] = {ng, cur};
-      open.push({ng + heuristic(nb), li});
+    if (cur == goal) {
+      reached = true;
+      break;
+    }
+    const double g = scratch.g[static_cast<size_t>(cur)];
+    if (f - heuristic(cur) > g + 1e-4) continue;  // stale entry
+    for (size_t k = 0; k < moves.size(); ++k) {
+      const int64_t li = cur + neighbour_offsets_[k];
+      const size_t ui = static_cast<size_t>(li);
+      if (!flyable_[ui]) continue;
+      const float ng = static_cast<float>(g + moves[k].length);
+      if (scratch.stamp[ui] == stamp && scratch.g[ui] <= ng) continue;
+      scratch.stamp[ui] = stamp;
+      scratch.g[ui] = ng;
+      scratch.parent[ui] = cur;
+      open.push({ng + heuristic(li), li});
     }
   }
-  if (info.find(goal) == info.end()) return {};
+  if (!reached) return {};
   std::vector<Eigen::Vector3i> path;
-  for (int64_t cur = goal; cur != -1; cur = info[cur].second) path.push_back(lattice_.Unlinear(cur));
+  for (int64_t cur = goal; cur != -1; cur = scratch.parent[static_cast<size_t>(cur)])
+    path.push_back(lattice_.Unlinear(cur));
   std::reverse(path.begin(), path.end());
   return path;
 }
@@ -190,12 +223,11 @@ std::vector<std::pair<int32_t, double>> FlightGraph::NearestTargets(
       found.emplace_back(t, d * res);
       if (static_cast<int>(found.size()) >= k) return found;
     }
-    const Eigen::Vector3i c = lattice_.Unlinear(cur);
-    for (const Move& m : Moves()) {
-      const Eigen::Vector3i nb = c + m.delta;
-      if (!IsFlyable(nb)) continue;
-      const size_t li = static_cast<size_t>(lattice_.Linear(nb));
-      const float nd = static_cast<float>(d + m.length);
+    const auto& moves = Moves();
+    for (size_t m = 0; m < moves.size(); ++m) {
+      const size_t li = static_cast<size_t>(cur + neighbour_offsets_[m]);
+      if (!flyable_[li]) continue;
+      const float nd = static_cast<float>(d + moves[m].length);
       if (scratch->stamp[li] == stamp && scratch->dist[li] <= nd) continue;
       scratch->stamp[li] = stamp;
       scratch->dist[li] = nd;

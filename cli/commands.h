@@ -1,0 +1,13 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vantage {
+
+/// Each subcommand registers its options on `app` and returns the function that runs it.
+/// The function returns the process exit code; input errors throw InputError.
+using CommandRunner = std::function<int()>;
+
+CommandRunner AddPlanCommand(CLI::App& app);
+
+}  // namespace vantage
