@@ -217,7 +217,8 @@ std::vector<std::pair<int32_t, double>> FlightGraph::NearestTargets(
     const auto [d, cur] = open.top();
     open.pop();
     const size_t ci = static_cast<size_t>(cur);
-    if (d > scratch->dist[ci] + 1e-6) continue;
+    // Exact test: `d` is the float that was pushed, so only stale entries are larger.
+    if (d > double(scratch->dist[ci])) continue;
     if (d > max_cells) break;
     for (int32_t t = targets.first[ci]; t >= 0; t = targets.next[t]) {
       found.emplace_back(t, d * res);

@@ -20,16 +20,22 @@ bool CoverageModel::Sees(const Eigen::Vector3d& p_W, double yaw_rad, int sample)
   const Eigen::Vector3d& q = targets_.p_W[static_cast<size_t>(sample)];
   const Eigen::Vector3d& n = targets_.n_W[static_cast<size_t>(sample)];
   if (!SeesPoint(camera_, p_W, yaw_rad, q, n)) return false;
-  const double range = (q - p_W).norm();
-  const double cos_inc = std::max(0.25, (p_W - q).dot(n) / range);
-  const double ignore = std::min(0.6, 1.5 * space_.occlusion().lattice().resolution_m() / cos_inc);
-  return space_.LineOfSight(p_W, q, ignore);
+  return space_.SurfaceVisibleFrom(p_W, q, n);
 }
 
 std::vector<int> CoverageModel::Visible(const Eigen::Vector3d& p_W, double yaw_rad) const {
   std::vector<int> seen;
   for (int i : index_.WithinRadius(p_W, camera_.max_range_m)) {
     if (Sees(p_W, yaw_rad, i)) seen.push_back(i);
+  }
+  return seen;
+}
+
+std::vector<int> CoverageModel::VisibleUncovered(const Eigen::Vector3d& p_W, double yaw_rad,
+                                                const std::vector<uint8_t>& covered) const {
+  std::vector<int> seen;
+  for (int i : index_.WithinRadius(p_W, camera_.max_range_m)) {
+    if (!covered[static_cast<size_t>(i)] && Sees(p_W, yaw_rad, i)) seen.push_back(i);
   }
   return seen;
 }
@@ -85,10 +91,7 @@ RepairSummary RepairCoverage(const CoverageModel& model, const InspectionTargets
         if (!space.IsValidPose(p)) continue;
         const double yaw = std::atan2(q.y() - p.y(), q.x() - p.x());
         if (!model.Sees(p, yaw, static_cast<int>(s))) continue;
-        std::vector<int> seen = model.Visible(p, yaw);
-        seen.erase(std::remove_if(seen.begin(), seen.end(),
-                                  [&](int i) { return (*covered)[static_cast<size_t>(i)] != 0; }),
-                   seen.end());
+        std::vector<int> seen = model.VisibleUncovered(p, yaw, *covered);
         if (seen.size() > best_seen.size()) {
           best_seen = std::move(seen);
           best_p = p;

@@ -23,6 +23,9 @@ class CoverageModel {
   bool Sees(const Eigen::Vector3d& p_W, double yaw_rad, int sample) const;
   /// Indices of the target samples a camera at (p_W, yaw) sees, increasing.
   std::vector<int> Visible(const Eigen::Vector3d& p_W, double yaw_rad) const;
+  /// Like Visible(), restricted to samples with covered[i] == 0 (checked first, cheaply).
+  std::vector<int> VisibleUncovered(const Eigen::Vector3d& p_W, double yaw_rad,
+                                    const std::vector<uint8_t>& covered) const;
   /// Marks in `covered` every sample one of the viewpoints sees (2 threads, deterministic).
   void MarkCovered(const std::vector<Viewpoint>& viewpoints, std::vector<uint8_t>* covered) const;
 

@@ -131,6 +131,16 @@ bool FreeSpace::IsValidPose(const Eigen::Vector3d& p_W) const {
   return obstacles_->NearestDistance(p_W) >= clearance_m_;
 }
 
+bool FreeSpace::SurfaceVisibleFrom(const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
+                                   const Eigen::Vector3d& n_W) const {
+  const Eigen::Vector3d ray = p_W - q_W;
+  const double range = ray.norm();
+  if (range <= 0.0) return true;
+  const double cos_incidence = std::max(0.2, std::abs(ray.dot(n_W)) / range);
+  const double offset = kSurfaceOffsetCells * occlusion_.lattice().resolution_m();
+  return occlusion_.SegmentIsFree(p_W, q_W, std::min(1.0, offset / cos_incidence));
+}
+
 double FreeSpace::ClampAltitude(double z) const {
   return std::clamp(z, altitude_min_m_, altitude_max_m_);
 }

@@ -52,6 +52,13 @@ class FreeSpace {
                    double ignore_end_m) const {
     return occlusion_.SegmentIsFree(from_W, to_W, ignore_end_m);
   }
+  /// True when the surface point `q_W` (unit normal `n_W`) is not hidden from `p_W` by the
+  /// reference map. The last stretch of the ray, where it is within
+  /// `kSurfaceOffsetCells` occlusion cells of the target's tangent plane, is not checked, so
+  /// that the target's own voxels (and the noise of a scanned wall) do not hide it.
+  bool SurfaceVisibleFrom(const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
+                          const Eigen::Vector3d& n_W) const;
+  static constexpr double kSurfaceOffsetCells = 2.5;
   double ClampAltitude(double z) const;
 
   int64_t reachable_cells() const { return reachable_cells_; }

@@ -13,13 +13,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Distance before the target within which the occlusion grid is not checked, so that a ray
-// that meets the surface at a slant is not blocked by the target's own voxels.
-double IgnoreEnd(const FreeSpace& space, double cos_incidence) {
-  const double res = space.occlusion().lattice().resolution_m();
-  return std::min(0.6, 1.5 * res / std::max(cos_incidence, 0.25));
-}
-
 }  // namespace
 
 bool SideIsVisible(const FreeSpace& space, const CameraModel& camera, double standoff_m,
@@ -49,7 +42,7 @@ bool SideIsVisible(const FreeSpace& space, const CameraModel& camera, double sta
       const double cos_inc = ray.dot(n_W) / range;
       if (cos_inc < cos_max) continue;
       if (!space.IsReachable(q)) continue;
-      if (!space.LineOfSight(q, p_W, IgnoreEnd(space, cos_inc))) continue;
+      if (!space.SurfaceVisibleFrom(q, p_W, n_W)) continue;
       return true;
     }
   }

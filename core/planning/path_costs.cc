@@ -126,7 +126,7 @@ Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vecto
       if (comp.size() > 16) break;  // large components: one search is representative enough
     }
     if (best_a < 0)
-      return Status::Infeasible("some viewpoints cannot be reached from the others");
+      return Status(StatusCode::kInternal, "a group of viewpoints has no path to the others");
     AddEdge(adj, best_a, best_b, edge_length(best_a, best_b, best));
   }
 

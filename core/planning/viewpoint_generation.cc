@@ -51,10 +51,7 @@ bool PlaceViewpoint(const FreeSpace& space, const PlannerOptions& options,
       any_free = true;
       const double yaw = std::atan2(-dir.y(), -dir.x());
       if (!SeesPoint(cam, p, yaw, q_W, n_W)) continue;
-      const double range = (q_W - p).norm();
-      const double cos_inc = std::max(0.25, (p - q_W).dot(n_W) / range);
-      const double ignore = std::min(0.6, 1.5 * space.occlusion().lattice().resolution_m() / cos_inc);
-      if (!space.LineOfSight(p, q_W, ignore)) continue;
+      if (!space.SurfaceVisibleFrom(p, q_W, n_W)) continue;
       *p_W = p;
       *yaw_rad = yaw;
       return true;

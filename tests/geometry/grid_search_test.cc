@@ -5,19 +5,20 @@
 namespace vantage {
 namespace {
 
-// A 4 x 2 x 0.2 m slab world at 0.1 m with a wall at x = 2 from y = 0 to y = 1.6, leaving a
-// gap at y > 1.6.
+// A 4 x 2 x 0.3 m slab world at 0.1 m with a wall at x = 2 from y = 0 to y = 1.6, leaving a
+// gap at y > 1.6. The outer layer of cells is the geofence (never flyable), so the flyable
+// slab is the middle layer z = 1.
 FlightGraph WallWorld() {
-  VoxelLattice lat({0, 0, 0}, 0.1, {40, 20, 2});
+  VoxelLattice lat({0, 0, 0}, 0.1, {40, 20, 3});
   std::vector<uint8_t> fly(static_cast<size_t>(lat.cell_count()), 1);
   for (int y = 0; y < 16; ++y)
-    for (int z = 0; z < 2; ++z) fly[static_cast<size_t>(lat.Linear({20, y, z}))] = 0;
+    for (int z = 0; z < 3; ++z) fly[static_cast<size_t>(lat.Linear({20, y, z}))] = 0;
   return FlightGraph(lat, std::move(fly));
 }
 
 TEST(FlightGraphTest, ShortestPathGoesAroundWall) {
   const FlightGraph g = WallWorld();
-  const auto path = g.ShortestPath({5, 2, 0}, {35, 2, 0});
+  const auto path = g.ShortestPath({5, 2, 1}, {35, 2, 1});
   ASSERT_FALSE(path.empty());
   bool through_gap = false;
   for (const auto& c : path) {
@@ -25,8 +26,8 @@ TEST(FlightGraphTest, ShortestPathGoesAroundWall) {
     if (c.x() == 20) through_gap = c.y() >= 16;
   }
   EXPECT_TRUE(through_gap);
-  const auto poly = g.Shortcut(path, g.lattice().CenterOf({5, 2, 0}),
-                               g.lattice().CenterOf({35, 2, 0}));
+  const auto poly = g.Shortcut(path, g.lattice().CenterOf({5, 2, 1}),
+                               g.lattice().CenterOf({35, 2, 1}));
   double len = 0;
   for (size_t i = 1; i < poly.size(); ++i) {
     EXPECT_TRUE(g.SegmentIsFlyable(poly[i - 1], poly[i]));
@@ -38,25 +39,28 @@ TEST(FlightGraphTest, ShortestPathGoesAroundWall) {
 }
 
 TEST(FlightGraphTest, NoPathThroughClosedWall) {
-  VoxelLattice lat({0, 0, 0}, 0.1, {10, 5, 1});
+  VoxelLattice lat({0, 0, 0}, 0.1, {10, 5, 3});
   std::vector<uint8_t> fly(static_cast<size_t>(lat.cell_count()), 1);
-  for (int y = 0; y < 5; ++y) fly[static_cast<size_t>(lat.Linear({5, y, 0}))] = 0;
+  for (int y = 0; y < 5; ++y)
+    for (int z = 0; z < 3; ++z) fly[static_cast<size_t>(lat.Linear({5, y, z}))] = 0;
   const FlightGraph g(lat, fly);
-  EXPECT_TRUE(g.ShortestPath({1, 1, 0}, {8, 1, 0}).empty());
+  EXPECT_TRUE(g.ShortestPath({1, 1, 1}, {8, 1, 1}).empty());
   const auto labels = g.ComponentLabels();
-  EXPECT_NE(labels[static_cast<size_t>(lat.Linear({1, 1, 0}))],
-            labels[static_cast<size_t>(lat.Linear({8, 1, 0}))]);
-  EXPECT_EQ(labels[static_cast<size_t>(lat.Linear({5, 1, 0}))], -1);
-  EXPECT_FALSE(g.SegmentIsFlyable({0.15, 0.15, 0.05}, {0.85, 0.15, 0.05}));
+  EXPECT_NE(labels[static_cast<size_t>(lat.Linear({1, 1, 1}))],
+            labels[static_cast<size_t>(lat.Linear({8, 1, 1}))]);
+  EXPECT_EQ(labels[static_cast<size_t>(lat.Linear({5, 1, 1}))], -1);
+  // The geofence layer is not flyable even where the input said so.
+  EXPECT_EQ(labels[static_cast<size_t>(lat.Linear({0, 1, 1}))], -1);
+  EXPECT_FALSE(g.SegmentIsFlyable({0.15, 0.15, 0.15}, {0.85, 0.15, 0.15}));
 }
 
 TEST(FlightGraphTest, NearestTargetsInPathOrder) {
   const FlightGraph g = WallWorld();
   // Target 0 just behind the wall (far by path), target 1 farther in the open, target 2 near.
-  const std::vector<Eigen::Vector3i> targets{{22, 2, 0}, {10, 10, 0}, {7, 2, 0}};
+  const std::vector<Eigen::Vector3i> targets{{22, 2, 1}, {10, 10, 1}, {7, 2, 1}};
   const auto index = g.IndexTargets(targets);
   FlightGraph::Scratch scratch;
-  const auto found = g.NearestTargets({5, 2, 0}, index, 3, 100.0, &scratch);
+  const auto found = g.NearestTargets({5, 2, 1}, index, 3, 100.0, &scratch);
   ASSERT_EQ(found.size(), 3u);
   EXPECT_EQ(found[0].first, 2);
   EXPECT_NEAR(found[0].second, 0.2, 1e-6);
@@ -64,7 +68,7 @@ TEST(FlightGraphTest, NearestTargetsInPathOrder) {
   EXPECT_EQ(found[2].first, 0);
   EXPECT_GT(found[2].second, 3.0);  // around the wall, not the 1.7 m straight line
   // A length cap stops the search early; the scratch buffers are reusable.
-  const auto near = g.NearestTargets({5, 2, 0}, index, 3, 1.0, &scratch);
+  const auto near = g.NearestTargets({5, 2, 1}, index, 3, 1.0, &scratch);
   ASSERT_EQ(near.size(), 1u);
   EXPECT_EQ(near[0].first, 2);
 }
