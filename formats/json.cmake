@@ -5,6 +5,7 @@ add_library(vantage_formats_json STATIC
   ${CMAKE_CURRENT_LIST_DIR}/internal/json_util.cc
   ${CMAKE_CURRENT_LIST_DIR}/mission_json.cc
   ${CMAKE_CURRENT_LIST_DIR}/options_json.cc
+  ${CMAKE_CURRENT_LIST_DIR}/sha256.cc
 )
 target_link_libraries(vantage_formats_json
   PUBLIC vantage_common vantage_planning_options

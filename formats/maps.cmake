@@ -3,11 +3,10 @@
 # Eigen types only. PCL and CGAL are included by map_reader.cc alone.
 add_library(vantage_formats_maps STATIC
   ${CMAKE_CURRENT_LIST_DIR}/map_reader.cc
-  ${CMAKE_CURRENT_LIST_DIR}/sha256.cc
   ${CMAKE_CURRENT_LIST_DIR}/octomap_writer.cc
 )
 target_link_libraries(vantage_formats_maps
-  PUBLIC vantage_common
+  PUBLIC vantage_common vantage_formats_json
   PRIVATE ${PCL_LIBRARIES} CGAL::CGAL ${OCTOMAP_LIBRARIES})
 target_include_directories(vantage_formats_maps SYSTEM PRIVATE
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})

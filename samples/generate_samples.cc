@@ -215,16 +215,17 @@ Mesh MakeOfficeFloor() {
   wall(0.0, kLengthY - kT, kLengthX, kLengthY);
   wall(0.0, kT, kT, kLengthY - kT);
   wall(kLengthX - kT, kT, kLengthX, kLengthY - kT);
-  // Corridor walls (y 4.0..4.15 and 5.85..6.0); the gaps are 1.0 m doors, full height.
+  // Corridor walls (y 4.0..4.15 and 5.85..6.0); the gaps are 1.6 m double doors, full
+  // height: a 0.3 m drone keeping a 0.2 m margin needs at least 1.0 m.
   const double south_y0 = kCorridorSouth, south_y1 = kCorridorSouth + kT;
-  wall(kT, south_y0, 2.0, south_y1);
-  wall(3.0, south_y0, 7.0, south_y1);
-  wall(8.0, south_y0, 12.0, south_y1);
-  wall(13.0, south_y0, kLengthX - kT, south_y1);
+  wall(kT, south_y0, 1.7, south_y1);
+  wall(3.3, south_y0, 6.7, south_y1);
+  wall(8.3, south_y0, 11.7, south_y1);
+  wall(13.3, south_y0, kLengthX - kT, south_y1);
   const double north_y0 = kCorridorNorth - kT, north_y1 = kCorridorNorth;
-  wall(kT, north_y0, 3.25, north_y1);
-  wall(4.25, north_y0, 10.75, north_y1);
-  wall(11.75, north_y0, kLengthX - kT, north_y1);
+  wall(kT, north_y0, 2.95, north_y1);
+  wall(4.55, north_y0, 10.45, north_y1);
+  wall(12.05, north_y0, kLengthX - kT, north_y1);
   // Partitions: three rooms on the south side, two on the north side.
   wall(5.0 - 0.5 * kT, kT, 5.0 + 0.5 * kT, kCorridorSouth);
   wall(10.0 - 0.5 * kT, kT, 10.0 + 0.5 * kT, kCorridorSouth);
@@ -232,7 +233,7 @@ Mesh MakeOfficeFloor() {
 
   mesh.comments = {
       "vantage sample office_floor: 15 x 10 m, 14 walls 0.15 m thick and 2.6 m high",
-      "corridor y 4.15..5.85 along x; 3 rooms south, 2 rooms north, one 1.0 m door each",
+      "corridor y 4.15..5.85 along x; 3 rooms south, 2 rooms north, one 1.6 m door each",
       "every wall a closed box with outward normals; no floor or ceiling",
       "units metres, ENU, z up, floor z = 0; made by samples/generate_samples.cc"};
   return mesh;

@@ -270,8 +270,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(SampleMapsTest, SolidsAreClosedWithOutwardNormals) {
   // Office: 14 wall boxes, 0.15 m thick, 2.6 m high, 81.2 m of wall in total (centre lines
-  // of the boxes: 2 x 15 + 2 x 9.7 + 24.4 corridor + 11.55 partitions).
-  const double office_m3 = (2 * 15.0 + 2 * 9.7 + 24.4 + 11.55) * 0.15 * 2.6;
+  // of the boxes: 2 x 15 + 2 x 9.7 + 21.4 corridor (2 x 14.7 less five 1.6 m doors) +
+  // 11.55 partitions).
+  const double office_m3 = (2 * 15.0 + 2 * 9.7 + 21.4 + 11.55) * 0.15 * 2.6;
   EXPECT_NEAR(SignedVolume(ReadSurfaceMap(SampleMap("office_floor.ply"))), office_m3, 1e-3);
   // Hall: walls, four 0.5 m square columns and four 16-sided round ones of radius 0.25 m.
   const double walls_m3 = (2 * 16.0 * 0.2 + 2 * 9.6 * 0.2) * 3.0;

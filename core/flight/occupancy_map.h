@@ -1,0 +1,174 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/common/status.h"
+#include "core/flight/distance_field.h"
+#include "core/flight/dynamic_obstacle.h"
+
+namespace vantage {
+
+/// Settings of the onboard occupancy map. The sensor-model defaults are those of the paper
+/// authors' stack; they are set explicitly because OctoMap's own defaults differ.
+struct OccupancyMapOptions {
+  /// Voxel edge, metres. Default 0.1 m. A reference OctoMap file must have the same resolution.
+  double resolution_m = 0.1;
+  /// Probability that a voxel holding a LiDAR return is occupied. Default 0.70.
+  double prob_hit = 0.70;
+  /// Probability that a voxel crossed by a LiDAR ray is occupied. Default 0.35.
+  double prob_miss = 0.35;
+  /// Lower clamping bound of the occupancy probability. Default 0.12.
+  double clamping_min = 0.12;
+  /// Upper clamping bound of the occupancy probability. Default 0.97.
+  double clamping_max = 0.97;
+  /// A voxel is occupied above this probability. Default 0.80.
+  double occupancy_threshold = 0.80;
+  /// Sensor range, metres. Returns farther than this are clipped to it and only clear free
+  /// space along the clipped ray. Default 10 m.
+  double max_range_m = 10.0;
+  /// A ray that ends in a return clears free space only up to this distance before the
+  /// return, metres, so that rays grazing a wall do not erode the wall voxels next to the one
+  /// they hit (which also keeps the distance field from churning). Default 0.2 m.
+  double free_space_margin_m = 0.2;
+  /// Cap of the distance field, metres: Distance() never returns more. Default 2 m.
+  double max_distance_m = 2.0;
+  /// Volume covered by the distance field, world frame (usually the mission geofence). When
+  /// bounds_min_W is not strictly below bounds_max_W on every axis (the default, both zero),
+  /// the box of the reference's occupied voxels grown by `bounds_margin_m` is used.
+  /// Obstacles outside the volume are in the octree but not in the distance field.
+  Eigen::Vector3d bounds_min_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bounds_max_W = Eigen::Vector3d::Zero();
+  /// Growth of the reference box when the bounds are derived from it, metres. Default 1 m.
+  double bounds_margin_m = 1.0;
+  /// Tracked dynamic obstacle boxes are grown by this on every side before returns inside
+  /// them are dropped, metres. Default 0.2 m (two voxels).
+  double dynamic_obstacle_margin_m = 0.2;
+  /// Trace one ray per hit voxel (the first return in it), like OctoMap's discrete update.
+  /// Faster; differs from per-return tracing only at voxel scale. Default true.
+  bool discretize_scan = true;
+  /// Largest distance-field volume accepted, in voxels, to bound memory (about 33 bytes a
+  /// voxel: 25 for dynamicEDT3D, 8 for the scan caches). Default 4e6 (about 132 MB).
+  double max_distance_field_voxels = 4e6;
+
+  /// OK, or names the first field that is out of range.
+  Status Validate() const;
+};
+
+/// Occupancy of one voxel, as OctoMap thresholds it.
+enum class VoxelState { kUnknown, kFree, kOccupied };
+
+/// Result of a ray cast against the occupied voxels.
+struct RayHit {
+  bool hit = false;
+  /// Centre of the first occupied voxel along the segment (valid when `hit`).
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  /// Distance along the segment from its start to where it enters the hit voxel, metres
+  /// (0 when the start is inside it; valid when `hit`).
+  double distance_m = 0.0;
+  /// The hit voxel was occupied in the reference map (false for new obstacles).
+  bool in_reference = false;
+};
+
+/// What one scan insertion did.
+struct ScanInsertSummary {
+  int points = 0;               ///< Returns given.
+  int points_beyond_range = 0;  ///< Returns farther than max_range_m (cleared only).
+  int points_dynamic = 0;       ///< Returns inside a tracked dynamic obstacle (not burned in).
+  int points_invalid = 0;       ///< Non-finite returns, ignored.
+  int free_updates = 0;         ///< Voxels updated as free.
+  int occupied_updates = 0;     ///< Voxels updated as occupied.
+  int state_changes = 0;        ///< Voxels that flipped between occupied and not occupied.
+  int new_occupied_voxels = 0;  ///< Occupied voxels not in the reference, after this scan.
+};
+
+/// The onboard occupancy map: an OctoMap occupancy octree seeded with the reference map and
+/// updated from LiDAR scans, with an incremental Euclidean distance field (dynamicEDT3D) for
+/// the trajectory optimizers.
+///
+/// Distance(): distances are between voxel centres as dynamicEDT3D computes them (so a point
+/// on the face of an occupied voxel reads about resolution/2), trilinearly interpolated
+/// between the eight surrounding voxel centres, capped at `max_distance_m`. The gradient is
+/// the exact derivative of that interpolant (continuous inside a cell, with unit norm up to
+/// interpolation error away from obstacles and medial surfaces; zero where the field is capped
+/// or inside thick obstacles, where every neighbour reads 0). Outside the distance-field
+/// volume the distance is the cap and the gradient zero. Unknown voxels count as free.
+/// Never returns NaN.
+///
+/// Not thread-safe: queries may run concurrently with each other but not with InsertScan().
+class OccupancyMap final : public DistanceField {
+ public:
+  /// Loads the reference OctoMap binary file (`.bt`, as `vantage plan` writes beside the
+  /// mission). Occupied reference voxels start at `clamping_max`, free ones at `clamping_min`.
+  /// Returns NotFound when the file cannot be read, InvalidArgument for a bad file or options.
+  static Status CreateFromOctomapFile(const OccupancyMapOptions& options,
+                                      const std::string& bt_path,
+                                      std::unique_ptr<OccupancyMap>* map);
+
+  /// Seeds the reference from occupied points (world frame); their voxels start at
+  /// `clamping_max`, everything else is unknown.
+  /// The distance-field volume is allocated here (see max_distance_field_voxels).
+  static Status CreateFromPoints(const OccupancyMapOptions& options,
+                                 const std::vector<Eigen::Vector3d>& occupied_W,
+                                 std::unique_ptr<OccupancyMap>* map);
+
+  ~OccupancyMap() override;
+  OccupancyMap(const OccupancyMap&) = delete;
+  OccupancyMap& operator=(const OccupancyMap&) = delete;
+
+  /// Integrates one LiDAR scan. `points_S` are returns in the sensor frame; `T_WS` maps sensor
+  /// to world coordinates (p_W = T_WS * p_S), so the ray origin is T_WS.translation(). For a
+  /// sensor that only yaws, T_WS = Translation(p_W) * AngleAxis(yaw_rad, UnitZ). Returns
+  /// inside a box of `dynamic_obstacles` (grown by dynamic_obstacle_margin_m) still clear the
+  /// space in front of them but do not mark their voxel occupied. The distance field and the
+  /// set of new voxels are updated before returning.
+  ScanInsertSummary InsertScan(const std::vector<Eigen::Vector3d>& points_S,
+                               const Eigen::Isometry3d& T_WS,
+                               const std::vector<DynamicObstacleTrack>& dynamic_obstacles);
+
+  /// Thresholded state of the voxel holding p_W (kUnknown outside the octree's key range).
+  VoxelState State(const Eigen::Vector3d& p_W) const;
+  bool IsOccupied(const Eigen::Vector3d& p_W) const { return State(p_W) == VoxelState::kOccupied; }
+
+  /// See the class comment.
+  double Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_W) const override;
+
+  /// First occupied voxel on the segment from `from_W` to `to_W` (unknown voxels are passed
+  /// through). A start inside an occupied voxel is a hit at distance 0.
+  RayHit CastRay(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const;
+
+  /// Whether the voxel holding p_W was occupied in the reference map.
+  bool InReference(const Eigen::Vector3d& p_W) const;
+
+  /// Centres of the voxels that are occupied now but were not in the reference, sorted by
+  /// key (deterministic).
+  std::vector<Eigen::Vector3d> NewOccupiedVoxels() const;
+  int NewOccupiedCount() const;
+  /// Distance from p_W to the nearest new occupied voxel centre, metres; +infinity when there
+  /// is none. Brute force over the new voxels.
+  double DistanceToNewOccupied(const Eigen::Vector3d& p_W) const;
+
+  /// Number of occupied voxels in the reference (at full resolution).
+  int ReferenceOccupiedCount() const;
+
+  /// Centres of the lowest and highest corner voxels of the distance-field volume, world frame.
+  Eigen::Vector3d distance_bounds_min_W() const;
+  Eigen::Vector3d distance_bounds_max_W() const;
+
+  const OccupancyMapOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  OccupancyMap(const OccupancyMapOptions& options, std::unique_ptr<Impl> impl);
+  static Status Finish(const OccupancyMapOptions& options, std::unique_ptr<Impl> impl,
+                       std::unique_ptr<OccupancyMap>* map);
+
+  OccupancyMapOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vantage

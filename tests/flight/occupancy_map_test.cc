@@ -1,0 +1,414 @@
+#include "core/flight/occupancy_map.h"
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+namespace vantage {
+namespace {
+
+// A wall in the plane x = wall_x, spanning y in [-2, 2] and z in [0, 2.5], sampled every 5 cm.
+std::vector<Eigen::Vector3d> WallPoints(double wall_x) {
+  std::vector<Eigen::Vector3d> points;
+  for (double y = -2.0; y <= 2.0 + 1e-9; y += 0.05) {
+    for (double z = 0.0; z <= 2.5 + 1e-9; z += 0.05) points.emplace_back(wall_x, y, z);
+  }
+  return points;
+}
+
+OccupancyMapOptions SmallRoomOptions() {
+  OccupancyMapOptions options;
+  options.bounds_min_W = Eigen::Vector3d(-3.0, -3.0, -0.5);
+  options.bounds_max_W = Eigen::Vector3d(6.0, 3.0, 3.0);
+  return options;
+}
+
+std::unique_ptr<OccupancyMap> MapWithReference(const std::vector<Eigen::Vector3d>& reference) {
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromPoints(SmallRoomOptions(), reference, &map);
+  EXPECT_TRUE(status.ok()) << status.ToString();
+  return map;
+}
+
+// A scan in the sensor frame toward +x of the points `targets_W` for a sensor at `origin_W`
+// with yaw `yaw_rad`.
+std::vector<Eigen::Vector3d> ToSensor(const std::vector<Eigen::Vector3d>& targets_W,
+                                      const Eigen::Isometry3d& T_WS) {
+  std::vector<Eigen::Vector3d> points_S;
+  points_S.reserve(targets_W.size());
+  for (const Eigen::Vector3d& p : targets_W) points_S.push_back(T_WS.inverse() * p);
+  return points_S;
+}
+
+Eigen::Isometry3d Pose(const Eigen::Vector3d& p_W, double yaw_rad) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = p_W;
+  T.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+TEST(OccupancyMapOptionsTest, DefaultsAreTheAuthorsSensorModel) {
+  const OccupancyMapOptions options;
+  EXPECT_TRUE(options.Validate().ok());
+  EXPECT_DOUBLE_EQ(options.resolution_m, 0.1);
+  EXPECT_DOUBLE_EQ(options.prob_hit, 0.70);
+  EXPECT_DOUBLE_EQ(options.prob_miss, 0.35);
+  EXPECT_DOUBLE_EQ(options.clamping_min, 0.12);
+  EXPECT_DOUBLE_EQ(options.clamping_max, 0.97);
+  EXPECT_DOUBLE_EQ(options.occupancy_threshold, 0.80);
+}
+
+TEST(OccupancyMapOptionsTest, ValidateNamesTheBrokenField) {
+  OccupancyMapOptions options;
+  options.prob_miss = 0.6;
+  const Status status = options.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("prob_miss"), std::string::npos) << status.message();
+
+  options = OccupancyMapOptions();
+  options.occupancy_threshold = 0.99;
+  EXPECT_NE(options.Validate().message().find("occupancy_threshold"), std::string::npos);
+}
+
+TEST(OccupancyMapTest, EmptyReferenceNeedsBounds) {
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromPoints(OccupancyMapOptions(), {}, &map);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("bounds"), std::string::npos);
+  EXPECT_EQ(map, nullptr);
+}
+
+TEST(OccupancyMapTest, MissingOctomapFileIsNotFound) {
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromOctomapFile(
+      SmallRoomOptions(), "/nonexistent/vantage/reference.bt", &map);
+  EXPECT_EQ(status.code(), StatusCode::kNotFound);
+  EXPECT_EQ(map, nullptr);
+}
+
+TEST(OccupancyMapTest, OversizedDistanceFieldIsRejected) {
+  OccupancyMapOptions options;
+  options.bounds_min_W = Eigen::Vector3d(-100.0, -100.0, -1.0);
+  options.bounds_max_W = Eigen::Vector3d(100.0, 100.0, 10.0);
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromPoints(options, {}, &map);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("max_distance_field_voxels"), std::string::npos);
+}
+
+TEST(OccupancyMapTest, ScanBeyondDistanceFieldVolumeStillUpdatesTheOctree) {
+  // The volume ends at x = 6; a wall at x = 8 is outside it.
+  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  for (int i = 0; i < 2; ++i) map->InsertScan(ToSensor(WallPoints(8.0), T_WS), T_WS, {});
+  EXPECT_EQ(map->State(Eigen::Vector3d(8.0, 0.0, 1.0)), VoxelState::kOccupied);
+  EXPECT_EQ(map->State(Eigen::Vector3d(7.0, 0.0, 1.0)), VoxelState::kFree);
+  EXPECT_EQ(map->State(Eigen::Vector3d(4.0, 0.0, 1.0)), VoxelState::kFree);
+  EXPECT_GT(map->NewOccupiedCount(), 1000);
+  // Outside the volume the distance field reads the cap.
+  EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(7.8, 0.0, 1.0), nullptr), 2.0);
+}
+
+TEST(OccupancyMapTest, ReferencePointsAreOccupiedFromTakeOff) {
+  auto map = MapWithReference(WallPoints(3.0));
+  ASSERT_NE(map, nullptr);
+  EXPECT_EQ(map->State(Eigen::Vector3d(3.0, 0.0, 1.0)), VoxelState::kOccupied);
+  EXPECT_TRUE(map->InReference(Eigen::Vector3d(3.0, 0.5, 1.0)));
+  EXPECT_EQ(map->State(Eigen::Vector3d(1.0, 0.0, 1.0)), VoxelState::kUnknown);
+  EXPECT_EQ(map->NewOccupiedCount(), 0);
+  EXPECT_GT(map->ReferenceOccupiedCount(), 1000);
+}
+
+TEST(OccupancyMapTest, WallScanOccupiesWallAndFreesSpaceInFront) {
+  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  ASSERT_NE(map, nullptr);
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.3);
+  const std::vector<Eigen::Vector3d> wall = WallPoints(3.0);
+  ScanInsertSummary summary;
+  // A single hit gives 0.70 < 0.80: two scans are needed to cross the threshold.
+  for (int i = 0; i < 2; ++i) summary = map->InsertScan(ToSensor(wall, T_WS), T_WS, {});
+  EXPECT_EQ(summary.points, static_cast<int>(wall.size()));
+  EXPECT_EQ(summary.points_beyond_range, 0);
+  EXPECT_GT(summary.free_updates, 0);
+  EXPECT_EQ(map->State(Eigen::Vector3d(3.0, 0.0, 1.0)), VoxelState::kOccupied);
+  EXPECT_EQ(map->State(Eigen::Vector3d(3.0, 1.0, 2.0)), VoxelState::kOccupied);
+  for (double x = 0.3; x < 2.8; x += 0.25) {
+    EXPECT_EQ(map->State(Eigen::Vector3d(x, 0.0, 1.0)), VoxelState::kFree) << "x = " << x;
+  }
+  EXPECT_EQ(map->State(Eigen::Vector3d(3.5, 0.0, 1.0)), VoxelState::kUnknown);
+  // The wall is new relative to the reference.
+  EXPECT_GT(summary.new_occupied_voxels, 1000);
+  EXPECT_EQ(summary.new_occupied_voxels, map->NewOccupiedCount());
+}
+
+TEST(OccupancyMapTest, SingleHitStaysBelowThreshold) {
+  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  map->InsertScan(ToSensor(WallPoints(3.0), T_WS), T_WS, {});
+  // p_hit 0.70 from unknown (0.5) is below the 0.80 occupancy threshold.
+  EXPECT_EQ(map->State(Eigen::Vector3d(3.0, 0.0, 1.0)), VoxelState::kFree);
+}
+
+TEST(OccupancyMapTest, MaxRangeRayClearsButDoesNotOccupy) {
+  OccupancyMapOptions options = SmallRoomOptions();
+  options.max_range_m = 2.0;
+  std::unique_ptr<OccupancyMap> map;
+  ASSERT_TRUE(
+      OccupancyMap::CreateFromPoints(options, {Eigen::Vector3d(-2.5, -2.5, 0.0)}, &map).ok());
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  // Returns at 5 m along +x, beyond the 2 m range.
+  std::vector<Eigen::Vector3d> far_S(50, Eigen::Vector3d(5.0, 0.0, 0.0));
+  ScanInsertSummary summary;
+  for (int i = 0; i < 3; ++i) summary = map->InsertScan(far_S, T_WS, {});
+  EXPECT_EQ(summary.points_beyond_range, 50);
+  EXPECT_EQ(summary.occupied_updates, 0);
+  EXPECT_EQ(map->State(Eigen::Vector3d(1.0, 0.0, 1.0)), VoxelState::kFree);
+  EXPECT_EQ(map->State(Eigen::Vector3d(1.9, 0.0, 1.0)), VoxelState::kFree);
+  EXPECT_EQ(map->State(Eigen::Vector3d(5.0, 0.0, 1.0)), VoxelState::kUnknown);
+  EXPECT_EQ(map->State(Eigen::Vector3d(3.0, 0.0, 1.0)), VoxelState::kUnknown);
+  EXPECT_EQ(map->NewOccupiedCount(), 0);
+}
+
+TEST(OccupancyMapTest, DynamicObstacleIsNotBurnedIn) {
+  auto map = MapWithReference(WallPoints(4.0));
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  // A person standing at x = 2: returns on its front face.
+  DynamicObstacleTrack person;
+  person.track_id = 7;
+  person.center_W = Eigen::Vector3d(2.2, 0.0, 0.9);
+  person.half_size_m = Eigen::Vector3d(0.2, 0.25, 0.9);
+  std::vector<Eigen::Vector3d> hits_W;
+  for (double y = -0.2; y <= 0.2 + 1e-9; y += 0.05) {
+    for (double z = 0.2; z <= 1.6 + 1e-9; z += 0.05) hits_W.emplace_back(2.0, y, z);
+  }
+  ScanInsertSummary summary;
+  for (int i = 0; i < 4; ++i) summary = map->InsertScan(ToSensor(hits_W, T_WS), T_WS, {person});
+  EXPECT_EQ(summary.points_dynamic, static_cast<int>(hits_W.size()));
+  EXPECT_EQ(summary.occupied_updates, 0);
+  EXPECT_NE(map->State(Eigen::Vector3d(2.0, 0.0, 1.0)), VoxelState::kOccupied);
+  EXPECT_EQ(map->NewOccupiedCount(), 0);
+  // The space in front of the person is still cleared.
+  EXPECT_EQ(map->State(Eigen::Vector3d(1.0, 0.0, 1.0)), VoxelState::kFree);
+
+  // Without the track the same returns are burned in.
+  for (int i = 0; i < 4; ++i) map->InsertScan(ToSensor(hits_W, T_WS), T_WS, {});
+  EXPECT_EQ(map->State(Eigen::Vector3d(2.0, 0.0, 1.0)), VoxelState::kOccupied);
+  EXPECT_GT(map->NewOccupiedCount(), 0);
+}
+
+TEST(OccupancyMapTest, DistanceNearKnownWall) {
+  auto map = MapWithReference(WallPoints(3.0));
+  // The wall's voxel centres are at x = 3.05 (voxel [3.0, 3.1)).
+  for (double x : {1.5, 2.0, 2.5, 2.8}) {
+    const double d = map->Distance(Eigen::Vector3d(x, 0.02, 1.03), nullptr);
+    EXPECT_NEAR(d, 3.05 - x, 0.06) << "x = " << x;
+  }
+  Eigen::Vector3d grad;
+  const double d = map->Distance(Eigen::Vector3d(2.3, 0.02, 1.03), &grad);
+  EXPECT_NEAR(d, 0.75, 0.06);
+  EXPECT_NEAR(grad.x(), -1.0, 0.05);
+  EXPECT_NEAR(grad.y(), 0.0, 0.05);
+  EXPECT_NEAR(grad.z(), 0.0, 0.05);
+  // Far from the wall the field is capped and flat.
+  EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(-2.0, 0.0, 1.0), &grad), 2.0);
+  EXPECT_EQ(grad, Eigen::Vector3d::Zero());
+  // Outside the distance-field volume: free at the cap.
+  EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(50.0, 0.0, 1.0), &grad), 2.0);
+  EXPECT_EQ(grad, Eigen::Vector3d::Zero());
+  // Inside the wall.
+  EXPECT_LT(map->Distance(Eigen::Vector3d(3.05, 0.05, 1.05), nullptr), 1e-6);
+  // Never NaN.
+  const double nan = std::nan("");
+  EXPECT_FALSE(std::isnan(map->Distance(Eigen::Vector3d(nan, 0.0, 0.0), &grad)));
+  EXPECT_TRUE(grad.allFinite());
+}
+
+TEST(OccupancyMapTest, GradientMatchesNumericalDerivative) {
+  // A corner of two walls, so that the field is not a function of one coordinate only.
+  std::vector<Eigen::Vector3d> reference = WallPoints(3.0);
+  for (double x = 0.0; x <= 3.0; x += 0.05) {
+    for (double z = 0.0; z <= 2.5; z += 0.05) reference.emplace_back(x, 2.0, z);
+  }
+  auto map = MapWithReference(reference);
+  const double h = 1e-5;
+  const std::vector<Eigen::Vector3d> probes = {
+      {2.13, 0.37, 1.21}, {1.71, 1.12, 0.83}, {2.48, 1.43, 1.66}, {1.26, 0.54, 2.07}};
+  for (const Eigen::Vector3d& p : probes) {
+    Eigen::Vector3d grad;
+    map->Distance(p, &grad);
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d e = Eigen::Vector3d::Unit(a) * h;
+      const double numeric =
+          (map->Distance(p + e, nullptr) - map->Distance(p - e, nullptr)) / (2 * h);
+      EXPECT_NEAR(grad[a], numeric, 1e-4) << "axis " << a << " at " << p.transpose();
+    }
+    EXPECT_GT(grad.norm(), 0.5);
+    EXPECT_LT(grad.norm(), 1.2);
+  }
+}
+
+TEST(OccupancyMapTest, DistanceFieldFollowsScans) {
+  auto map = MapWithReference(WallPoints(5.0));
+  const Eigen::Vector3d probe(1.5, 0.0, 1.0);
+  EXPECT_DOUBLE_EQ(map->Distance(probe, nullptr), 2.0);
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  for (int i = 0; i < 2; ++i) map->InsertScan(ToSensor(WallPoints(2.5), T_WS), T_WS, {});
+  EXPECT_NEAR(map->Distance(probe, nullptr), 1.05, 0.06);
+}
+
+TEST(OccupancyMapTest, CastRayFindsFirstOccupiedVoxel) {
+  auto map = MapWithReference(WallPoints(3.0));
+  const RayHit hit = map->CastRay(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(5.0, 0.0, 1.0));
+  ASSERT_TRUE(hit.hit);
+  EXPECT_NEAR(hit.p_W.x(), 3.05, 1e-6);
+  EXPECT_NEAR(hit.distance_m, 3.0, 1e-6);
+  EXPECT_TRUE(hit.in_reference);
+  // A segment ending before the wall does not hit.
+  EXPECT_FALSE(map->CastRay(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(2.9, 0.0, 1.0)).hit);
+  // A segment passing beside the wall does not hit.
+  EXPECT_FALSE(map->CastRay(Eigen::Vector3d(0.0, 2.5, 1.0), Eigen::Vector3d(5.0, 2.5, 1.0)).hit);
+  // Starting inside the wall is a hit at distance 0.
+  const RayHit inside =
+      map->CastRay(Eigen::Vector3d(3.05, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 1.0));
+  EXPECT_TRUE(inside.hit);
+  EXPECT_DOUBLE_EQ(inside.distance_m, 0.0);
+  // A degenerate segment is a point query.
+  EXPECT_FALSE(map->CastRay(Eigen::Vector3d(1.0, 0.0, 1.0), Eigen::Vector3d(1.0, 0.0, 1.0)).hit);
+}
+
+TEST(OccupancyMapTest, NewRelativeToReferenceFindsInsertedBox) {
+  // Reference: the wall at x = 4. Scanned: the same wall plus a box 0.4 m wide at x = 2.
+  const std::vector<Eigen::Vector3d> wall = WallPoints(4.0);
+  auto map = MapWithReference(wall);
+  std::vector<Eigen::Vector3d> scan_W;
+  for (const Eigen::Vector3d& p : wall) {
+    if (std::abs(p.y()) > 0.45 || p.z() > 1.25) scan_W.push_back(p);
+  }
+  // Front face of the box x = 2.0, y in [-0.4, 0.4], z in [0, 1.2].
+  for (double y = -0.4; y <= 0.4 + 1e-9; y += 0.04) {
+    for (double z = 0.0; z <= 1.2 + 1e-9; z += 0.04) scan_W.emplace_back(2.0, y, z);
+  }
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  for (int i = 0; i < 3; ++i) map->InsertScan(ToSensor(scan_W, T_WS), T_WS, {});
+  const std::vector<Eigen::Vector3d> fresh = map->NewOccupiedVoxels();
+  ASSERT_FALSE(fresh.empty());
+  EXPECT_EQ(static_cast<int>(fresh.size()), map->NewOccupiedCount());
+  // Every new voxel is on the box's face; the reference wall contributes none.
+  for (const Eigen::Vector3d& c : fresh) {
+    EXPECT_NEAR(c.x(), 2.05, 1e-6);
+    EXPECT_LE(std::abs(c.y()), 0.5);
+    EXPECT_LE(c.z(), 1.3);
+  }
+  // The face is 9 x 13 voxels (y in [-0.4, 0.4], z in [0, 1.2]); allow for its rim.
+  EXPECT_GE(fresh.size(), 80u);
+  EXPECT_LE(fresh.size(), 140u);
+  EXPECT_LT(map->DistanceToNewOccupied(Eigen::Vector3d(1.5, 0.0, 0.6)), 0.6);
+  EXPECT_FALSE(map->InReference(Eigen::Vector3d(2.05, 0.0, 0.6)));
+  const RayHit hit = map->CastRay(Eigen::Vector3d(0.0, 0.0, 0.6), Eigen::Vector3d(5.0, 0.0, 0.6));
+  ASSERT_TRUE(hit.hit);
+  EXPECT_FALSE(hit.in_reference);
+}
+
+TEST(OccupancyMapTest, MatchesOctomapInsertPointCloudWithoutMarginOrDiscretization) {
+  // With the free-space margin off and per-return tracing, the cached index-space traversal
+  // must give exactly what OctoMap's own insertPointCloud gives.
+  OccupancyMapOptions options = SmallRoomOptions();
+  options.free_space_margin_m = 0.0;
+  options.discretize_scan = false;
+  options.max_range_m = 100.0;
+  const Eigen::Vector3d seed(-2.55, -2.55, 0.05);
+  std::unique_ptr<OccupancyMap> map;
+  ASSERT_TRUE(OccupancyMap::CreateFromPoints(options, {seed}, &map).ok());
+  octomap::OcTree tree(options.resolution_m);
+  tree.setProbHit(options.prob_hit);
+  tree.setProbMiss(options.prob_miss);
+  tree.setClampingThresMin(options.clamping_min);
+  tree.setClampingThresMax(options.clamping_max);
+  tree.setOccupancyThres(options.occupancy_threshold);
+  tree.setNodeValue(octomap::point3d(seed.x(), seed.y(), seed.z()),
+                    octomap::logodds(options.clamping_max));
+
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uy(-2.5, 2.5), uz(0.0, 2.5), ux(1.0, 5.5);
+  // Returns seen in every scan (so that voxels become occupied) and fresh ones.
+  std::vector<Eigen::Vector3d> fixed_W;
+  for (int i = 0; i < 1500; ++i) fixed_W.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int scan = 0; scan < 4; ++scan) {
+    const Eigen::Isometry3d T_WS =
+        Pose(Eigen::Vector3d(-1.0 + 0.3 * scan, 0.2 * scan, 1.0 + 0.1 * scan), 0.2 * scan);
+    std::vector<Eigen::Vector3d> points_W = fixed_W;
+    for (int i = 0; i < 1500; ++i) points_W.emplace_back(ux(rng), uy(rng), uz(rng));
+    map->InsertScan(ToSensor(points_W, T_WS), T_WS, {});
+    octomap::Pointcloud cloud;
+    for (const Eigen::Vector3d& p : points_W) cloud.push_back(p.x(), p.y(), p.z());
+    const Eigen::Vector3d o = T_WS.translation();
+    tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()));
+  }
+  int compared = 0;
+  int mismatches = 0;
+  int occupied = 0;
+  for (double x = -2.95; x < 5.9; x += 0.1) {
+    for (double y = -2.95; y < 2.95; y += 0.1) {
+      for (double z = -0.45; z < 2.95; z += 0.1) {
+        const octomap::OcTreeNode* node = tree.search(x, y, z);
+        const VoxelState expected = node == nullptr             ? VoxelState::kUnknown
+                                    : tree.isNodeOccupied(node) ? VoxelState::kOccupied
+                                                                : VoxelState::kFree;
+        ++compared;
+        if (expected == VoxelState::kOccupied) ++occupied;
+        if (map->State(Eigen::Vector3d(x, y, z)) != expected) ++mismatches;
+      }
+    }
+  }
+  EXPECT_GT(compared, 100000);
+  EXPECT_GT(occupied, 500);
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST(OccupancyMapTest, LoadsReferenceOctomapFile) {
+  const std::string path = std::string(VANTAGE_SHARED_DIR) + "/maps/tunnel.bt";
+  if (!std::ifstream(path)) GTEST_SKIP() << "shared map " << path << " is absent";
+  OccupancyMapOptions options;
+  // A slice of the tunnel keeps the distance field small.
+  options.bounds_min_W = Eigen::Vector3d(-6.5, -2.0, -1.0);
+  options.bounds_max_W = Eigen::Vector3d(6.5, 2.0, 6.5);
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromOctomapFile(options, path, &map);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  // The README counts 136,438 occupied leaves; pruned leaves expand to more voxels.
+  EXPECT_GE(map->ReferenceOccupiedCount(), 136438);
+  EXPECT_EQ(map->NewOccupiedCount(), 0);
+  // The tunnel axis at 1 m height is free, with walls about 5 m to either side.
+  const Eigen::Vector3d axis(0.0, 0.0, 1.0);
+  EXPECT_NE(map->State(axis), VoxelState::kOccupied);
+  // The floor (z about -0.2, with gaps in the scan) is the nearest surface.
+  const double d_axis = map->Distance(axis, nullptr);
+  EXPECT_GT(d_axis, 0.8);
+  EXPECT_LT(d_axis, 1.4);
+  const RayHit east = map->CastRay(axis, Eigen::Vector3d(8.0, 0.0, 1.0));
+  ASSERT_TRUE(east.hit);
+  EXPECT_GT(east.p_W.x(), 4.5);
+  EXPECT_LT(east.p_W.x(), 6.0);
+  EXPECT_TRUE(east.in_reference);
+  EXPECT_LT(map->Distance(Eigen::Vector3d(east.p_W.x() - 0.5, 0.0, 1.0), nullptr), 0.7);
+}
+
+TEST(OccupancyMapTest, OctomapFileWithOtherResolutionIsRejected) {
+  const std::string path = std::string(VANTAGE_SHARED_DIR) + "/maps/tunnel.bt";
+  if (!std::ifstream(path)) GTEST_SKIP() << "shared map " << path << " is absent";
+  OccupancyMapOptions options;
+  options.resolution_m = 0.2;
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromOctomapFile(options, path, &map);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("resolution"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vantage

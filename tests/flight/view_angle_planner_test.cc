@@ -1,0 +1,224 @@
+#include "core/flight/view_angle_planner.h"
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/flight/occupancy_map.h"
+#include "core/geometry/camera_view.h"
+
+namespace vantage {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kHalf = 4.0;  // The room spans [-4, 4] x [-4, 4] x [0, 3] m.
+
+// Inner faces of the four walls, sampled every 0.1 m, normals pointing into the room.
+std::vector<SurfaceSample> RoomSamples() {
+  std::vector<SurfaceSample> samples;
+  for (double s = -kHalf + 0.05; s < kHalf; s += 0.1) {
+    for (double z = 0.05; z < 3.0; z += 0.1) {
+      samples.push_back({Eigen::Vector3d(kHalf, s, z), -Eigen::Vector3d::UnitX()});
+      samples.push_back({Eigen::Vector3d(-kHalf, s, z), Eigen::Vector3d::UnitX()});
+      samples.push_back({Eigen::Vector3d(s, kHalf, z), -Eigen::Vector3d::UnitY()});
+      samples.push_back({Eigen::Vector3d(s, -kHalf, z), Eigen::Vector3d::UnitY()});
+    }
+  }
+  return samples;
+}
+
+// The reference walls: one voxel layer just behind each sampled face.
+std::vector<Eigen::Vector3d> RoomReference() {
+  std::vector<Eigen::Vector3d> points;
+  for (const SurfaceSample& s : RoomSamples()) points.push_back(s.p_W - 0.05 * s.n_W);
+  return points;
+}
+
+std::unique_ptr<OccupancyMap> RoomMap() {
+  OccupancyMapOptions options;
+  std::unique_ptr<OccupancyMap> map;
+  const Status status = OccupancyMap::CreateFromPoints(options, RoomReference(), &map);
+  EXPECT_TRUE(status.ok()) << status.ToString();
+  return map;
+}
+
+// Scans the front face (y = 2) of an unforeseen box x in [-0.5, 0.5], z in [0.5, 2.5] from the
+// room centre until it is occupied.
+void AddUnforeseenBox(OccupancyMap* map) {
+  std::vector<Eigen::Vector3d> points_S;
+  const Eigen::Vector3d sensor_W(0.0, 0.0, 1.5);
+  for (double x = -0.5; x <= 0.5 + 1e-9; x += 0.04) {
+    for (double z = 0.5; z <= 2.5 + 1e-9; z += 0.04) {
+      points_S.push_back(Eigen::Vector3d(x, 2.0, z) - sensor_W);
+    }
+  }
+  Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
+  T_WS.translation() = sensor_W;
+  for (int i = 0; i < 2; ++i) map->InsertScan(points_S, T_WS, {});
+}
+
+Viewpoint MakeViewpoint(int id, const Eigen::Vector3d& p_W, double yaw_rad) {
+  Viewpoint v;
+  v.id = ViewpointId(id);
+  v.p_W = p_W;
+  v.yaw_rad = yaw_rad;
+  return v;
+}
+
+double AngleBetween(double a, double b) { return std::abs(WrapAngle(a - b)); }
+
+TEST(ViewAnglePlannerOptionsTest, DefaultsAreValidAndValidateNamesField) {
+  ViewAnglePlannerOptions options;
+  EXPECT_TRUE(options.Validate().ok());
+  EXPECT_EQ(options.num_yaws, 72);
+  options.scanned_fraction = 0.0;
+  const Status status = options.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("scanned_fraction"), std::string::npos);
+}
+
+TEST(ViewAnglePlannerTest, RejectsZeroNormal) {
+  const ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(),
+                                 {{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}});
+  EXPECT_EQ(planner.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(ViewAnglePlannerTest, BucketsSamplesIntoCells) {
+  const ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  ASSERT_TRUE(planner.status().ok());
+  EXPECT_EQ(planner.sample_count(), static_cast<int>(RoomSamples().size()));
+  // Each wall is 8 m x 3 m: 16 x 6 cells of 0.5 m.
+  EXPECT_EQ(planner.cell_count(), 4 * 16 * 6);
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(kHalf, 0.1, 1.0)), 1.0);
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(0.0, 0.0, 1.0)), 0.0);
+}
+
+TEST(ViewAnglePlannerTest, ClearViewpointIsNotBlocked) {
+  auto map = RoomMap();
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const auto blocked = planner.UpdateBlockedViewpoints(
+      *map, {MakeViewpoint(0, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)});
+  EXPECT_TRUE(blocked.empty());
+  EXPECT_EQ(planner.occluded_cell_count(), 0);
+}
+
+TEST(ViewAnglePlannerTest, ViewpointBehindNewBoxHasItsLineOfSightCut) {
+  auto map = RoomMap();
+  AddUnforeseenBox(map.get());
+  ASSERT_GT(map->NewOccupiedCount(), 0);
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  // Looks at the +y wall through the box; the -x viewpoint is unaffected.
+  const auto blocked = planner.UpdateBlockedViewpoints(
+      *map, {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2),
+             MakeViewpoint(4, Eigen::Vector3d(-2.0, -2.0, 1.5), kPi)});
+  ASSERT_EQ(blocked.size(), 1u);
+  EXPECT_EQ(blocked[0].id, ViewpointId(3));
+  EXPECT_EQ(blocked[0].reason, BlockReason::kLineOfSightCut);
+  EXPECT_GT(blocked[0].occluded_cells, 0);
+  EXPECT_LE(blocked[0].occluded_cells, blocked[0].nominal_cells);
+  // The cells straight behind the box are occluded and weigh more; the side walls do not.
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(0.1, kHalf, 1.5)), 4.0);
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(-kHalf, -2.0, 1.5)), 1.0);
+}
+
+TEST(ViewAnglePlannerTest, ViewpointInsideNewObstacleIsBlocked) {
+  auto map = RoomMap();
+  AddUnforeseenBox(map.get());
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const auto blocked = planner.UpdateBlockedViewpoints(
+      *map, {MakeViewpoint(5, Eigen::Vector3d(0.0, 2.2, 1.5), kPi / 2)});
+  ASSERT_EQ(blocked.size(), 1u);
+  EXPECT_EQ(blocked[0].reason, BlockReason::kInsideObstacle);
+  // Every cell it was meant to see is occluded.
+  EXPECT_EQ(blocked[0].occluded_cells, blocked[0].nominal_cells);
+  EXPECT_GT(blocked[0].nominal_cells, 10);
+}
+
+TEST(ViewAnglePlannerTest, PicksTheYawThatFacesTheOccludedPatch) {
+  auto map = RoomMap();
+  AddUnforeseenBox(map.get());
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  // In the corner region, 1.8 m from both the -x wall and the +y wall; nominally facing -x.
+  const Eigen::Vector3d p_r(-2.2, 2.2, 1.5);
+  const double nominal_yaw = kPi;
+
+  // Before anything is occluded the scene is symmetric about the room diagonal, and of the
+  // two best (oblique) yaws the one nearer the nominal yaw is taken.
+  const ViewAngleSummary before = planner.SelectYaw(*map, p_r, nominal_yaw);
+  ASSERT_TRUE(before.status.ok()) << before.status.ToString();
+  EXPECT_EQ(before.candidate_scores.size(), 72u);
+  EXPECT_LT(AngleBetween(before.yaw_rad, nominal_yaw), kPi / 4);
+
+  const auto blocked = planner.UpdateBlockedViewpoints(
+      *map, {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)});
+  ASSERT_EQ(blocked.size(), 1u);
+  const ViewAngleSummary after = planner.SelectYaw(*map, p_r, nominal_yaw);
+  ASSERT_TRUE(after.status.ok());
+  // The occluded patch is on the +y wall around x in [-1.7, 1.7]: from p_r it lies between
+  // yaw 20 deg and 90 deg.
+  EXPECT_GT(after.yaw_rad, 0.2);
+  EXPECT_LT(after.yaw_rad, kPi / 2 + 0.1);
+  EXPECT_GT(after.score, after.nominal_score);
+  EXPECT_GT(after.occluded_cells, 0);
+  EXPECT_GT(after.rays_cast, 0);
+  EXPECT_LE(after.visible_cells, after.rays_cast);
+  // The chosen yaw's score is the largest candidate score.
+  for (double s : after.candidate_scores) EXPECT_LE(s, after.score + 1e-9);
+}
+
+TEST(ViewAnglePlannerTest, ScannedSurfaceWeighsLessAndTurnsTheCameraAway) {
+  auto map = RoomMap();
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const Eigen::Vector3d p_r(-2.2, 2.2, 1.5);
+  const int newly = planner.MarkScanned(*map, p_r, kPi);
+  EXPECT_GT(newly, 100);
+  EXPECT_EQ(planner.scanned_sample_count(), newly);
+  // Scanning the same view again adds nothing.
+  EXPECT_EQ(planner.MarkScanned(*map, p_r, kPi), 0);
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(-kHalf, 2.2, 1.5)), 0.1);
+  // The -x wall is done, so the camera turns to the +y wall.
+  const ViewAngleSummary summary = planner.SelectYaw(*map, p_r, kPi);
+  ASSERT_TRUE(summary.status.ok());
+  EXPECT_LT(AngleBetween(summary.yaw_rad, kPi / 2), kPi / 4);
+  EXPECT_GT(summary.scanned_cells, 0);
+}
+
+TEST(ViewAnglePlannerTest, ScanningRecoversOccludedCells) {
+  auto map = RoomMap();
+  AddUnforeseenBox(map.get());
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  planner.UpdateBlockedViewpoints(*map,
+                                  {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)});
+  const Eigen::Vector3d patch(0.1, kHalf, 1.5);
+  ASSERT_DOUBLE_EQ(planner.CellWeightAt(patch), 4.0);
+  // Seen from between the box and the wall, the patch is scanned and stops attracting.
+  planner.MarkScanned(*map, Eigen::Vector3d(0.0, 2.8, 1.5), kPi / 2);
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(patch), 0.1);
+}
+
+TEST(ViewAnglePlannerTest, WallsHideWhatIsBehindThem) {
+  auto map = RoomMap();
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  // Just outside the +x wall looking in: every sample faces away or is behind the wall.
+  EXPECT_EQ(planner.MarkScanned(*map, Eigen::Vector3d(kHalf + 1.0, 0.0, 1.5), kPi), 0);
+}
+
+TEST(ViewAnglePlannerTest, SameInputSameOutput) {
+  auto map = RoomMap();
+  AddUnforeseenBox(map.get());
+  ViewAnglePlanner a(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  ViewAnglePlanner b(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const std::vector<Viewpoint> vps = {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)};
+  a.UpdateBlockedViewpoints(*map, vps);
+  b.UpdateBlockedViewpoints(*map, vps);
+  const ViewAngleSummary sa = a.SelectYaw(*map, Eigen::Vector3d(1.0, -1.0, 1.2), 0.3);
+  const ViewAngleSummary sb = b.SelectYaw(*map, Eigen::Vector3d(1.0, -1.0, 1.2), 0.3);
+  EXPECT_EQ(sa.yaw_rad, sb.yaw_rad);
+  EXPECT_EQ(sa.candidate_scores, sb.candidate_scores);
+  EXPECT_EQ(sa.rays_cast, sb.rays_cast);
+}
+
+}  // namespace
+}  // namespace vantage
