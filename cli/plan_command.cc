@@ -36,7 +36,7 @@ struct PlanArgs {
   std::vector<double> start;
   std::optional<double> start_yaw_deg, standoff, overlap, hfov_deg, vfov_deg, min_range, max_range,
       pitch_deg, max_incidence_deg, drone_radius, safety_margin, max_speed, max_yaw_rate_deg,
-      sample_spacing, grid_resolution, altitude_min, altitude_max, floor_z, ceiling_z;
+      sample_spacing, grid_resolution, bounds_margin, altitude_min, altitude_max, floor_z, ceiling_z;
   std::optional<int> tsp_trials, tau_max;
   std::optional<uint64_t> seed;
   std::string targets, cost;
@@ -75,6 +75,7 @@ PlannerOptions BuildOptions(const PlanArgs& a) {
   set(a.max_yaw_rate_deg, &o.limits.max_yaw_rate_radps, kDegToRad);
   set(a.sample_spacing, &o.sample_spacing_m);
   set(a.grid_resolution, &o.grid_resolution_m);
+  set(a.bounds_margin, &o.bounds_margin_m);
   if (a.altitude_min) o.altitude_min_m = a.altitude_min;
   if (a.altitude_max) o.altitude_max_m = a.altitude_max;
   if (a.floor_z) o.floor_z_m = a.floor_z;
@@ -203,6 +204,8 @@ CommandRunner AddPlanCommand(CLI::App& app) {
   cmd->add_option("--max-yaw-rate-deg", args->max_yaw_rate_deg, "Yaw rate limit [deg/s] (default 60)");
   cmd->add_option("--sample-spacing", args->sample_spacing, "Surface sample spacing [m] (default 0.1)");
   cmd->add_option("--grid-resolution", args->grid_resolution, "Free-space grid resolution [m] (default 0.2)");
+  cmd->add_option("--bounds-margin", args->bounds_margin,
+                  "Pad the flight volume around the map's box horizontally [m] (default 0, indoor)");
   cmd->add_option("--targets", args->targets, "vertical (walls, default) | all (needs a pitched camera)");
   cmd->add_option("--altitude-min", args->altitude_min, "Lowest viewpoint/leg altitude [m] (default floor + 0.5)");
   cmd->add_option("--altitude-max", args->altitude_max, "Highest altitude [m] (default map top - radius - margin)");

@@ -62,6 +62,7 @@ const std::vector<NumberField>& Numbers() {
       {"", "standoff_m", [](PlannerOptions& o) { return &o.standoff_m; }, 4},
       {"", "overlap", [](PlannerOptions& o) { return &o.overlap; }, 4},
       {"", "floor_clearance_m", [](PlannerOptions& o) { return &o.floor_clearance_m; }, 4},
+      {"", "bounds_margin_m", [](PlannerOptions& o) { return &o.bounds_margin_m; }, 4},
       {"", "start_yaw_rad", [](PlannerOptions& o) { return &o.start_yaw_rad; }, 6},
       {"", "capture_hold_s", [](PlannerOptions& o) { return &o.capture_hold_s; }, 4},
       {"", "merge_max_distance_m", [](PlannerOptions& o) { return &o.merge_max_distance_m; }, 4},

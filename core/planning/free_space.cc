@@ -23,8 +23,9 @@ Status FreeSpace::Build(const std::vector<Eigen::Vector3d>& obstacle_points_W,
   const double floor_z = options.floor_z_m.value_or(map_min_W.z());
   const double ceiling_z = options.ceiling_z_m.value_or(map_max_W.z());
   fs->clearance_m_ = options.limits.clearance_m();
-  fs->bounds_min_W_ = Eigen::Vector3d(map_min_W.x(), map_min_W.y(), floor_z);
-  fs->bounds_max_W_ = Eigen::Vector3d(map_max_W.x(), map_max_W.y(), ceiling_z);
+  const double pad = options.bounds_margin_m;
+  fs->bounds_min_W_ = Eigen::Vector3d(map_min_W.x() - pad, map_min_W.y() - pad, floor_z);
+  fs->bounds_max_W_ = Eigen::Vector3d(map_max_W.x() + pad, map_max_W.y() + pad, ceiling_z);
   fs->altitude_min_m_ = options.altitude_min_m.value_or(floor_z + options.floor_clearance_m);
   fs->altitude_max_m_ = options.altitude_max_m.value_or(ceiling_z - fs->clearance_m_);
   if (!(fs->altitude_min_m_ < fs->altitude_max_m_)) {

@@ -45,6 +45,8 @@ Status PlannerOptions::Validate() const {
     return bad("altitude_min_m", "must be below altitude_max_m");
   if (floor_z_m && ceiling_z_m && !(*floor_z_m < *ceiling_z_m))
     return bad("floor_z_m", "must be below ceiling_z_m");
+  if (!(bounds_margin_m >= 0 && std::isfinite(bounds_margin_m)))
+    return bad("bounds_margin_m", "must be >= 0");
   if (!(floor_clearance_m >= 0)) return bad("floor_clearance_m", "must be >= 0");
   if (start_p_W && !start_p_W->allFinite()) return bad("start", "must be finite");
   if (!(cost_neighbours >= 2)) return bad("cost_neighbours", "must be >= 2");

@@ -64,6 +64,10 @@ struct PlannerOptions {
   std::optional<double> altitude_max_m;
   std::optional<double> floor_z_m;
   std::optional<double> ceiling_z_m;
+  /// Horizontal padding of the flight volume around the map's bounding box, metres. 0 for
+  /// indoor maps (the outer faces of perimeter walls are then not reachable); set it for
+  /// free-standing structures seen from outside. Default 0.
+  double bounds_margin_m = 0.0;
   /// Height above the floor below which the vehicle does not fly, metres. Default 0.5 m.
   double floor_clearance_m = 0.5;
 

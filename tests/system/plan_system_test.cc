@@ -1,0 +1,239 @@
+// Runs `vantage plan` on every bundled sample and on shared maps, and checks the missions
+// against the reference map independently of the planner's own grid.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "core/planning/reference_surface.h"
+#include "formats/atomic_file.h"
+#include "formats/map_reader.h"
+#include "formats/mission_json.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kVantage = std::string(VANTAGE_BINARY_DIR) + "/cli/vantage";
+const std::string kSource = VANTAGE_SOURCE_DIR;
+const std::string kShared = VANTAGE_SHARED_DIR;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+RunResult RunVantage(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("vantage_system_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = kVantage + " " + args + " > " + log.string() + " 2>&1";
+  RunResult r;
+  const int status = std::system(cmd.c_str());
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.output = ss.str();
+  fs::remove(log);
+  return r;
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("vantage_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Dense points on the reference surface, independent of the planner's sampling.
+std::vector<Eigen::Vector3d> DenseSurface(const SurfaceMap& map) {
+  if (map.triangles.empty()) return map.points_W;
+  ReferenceSurface r;
+  r.points_W = map.points_W;
+  r.triangles = map.triangles;
+  return SampleMesh(r, 0.03).p_W;
+}
+
+struct PlanCase {
+  std::string name;    // test name
+  std::string map;     // path
+  std::string config;  // path
+  double min_coverage;
+};
+
+class PlanSystemTest : public ::testing::TestWithParam<PlanCase> {};
+
+TEST_P(PlanSystemTest, MissionIsSafeCompleteAndDeterministic) {
+  const PlanCase& c = GetParam();
+  if (!fs::exists(c.map)) GTEST_SKIP() << "map not found: " << c.map << " (shared data absent)";
+  const fs::path dir = TempDir(c.name);
+  fs::create_directories(dir / "run1");
+  fs::create_directories(dir / "run2");
+  const std::string out1 = (dir / "run1" / "mission.json").string();
+  const std::string out2 = (dir / "run2" / "mission.json").string();
+  const std::string common = "plan " + c.map + " --config " + c.config + " -q -o ";
+  const RunResult r1 = RunVantage(common + out1);
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  const RunResult r2 = RunVantage(common + out2);
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+
+  // Byte-identical missions and reference OctoMaps.
+  const std::string a = ReadFileToString(out1), b = ReadFileToString(out2);
+  EXPECT_TRUE(a == b) << "two runs gave different missions";
+  EXPECT_TRUE(ReadFileToString((dir / "run1" / "mission.reference.bt").string()) ==
+              ReadFileToString((dir / "run2" / "mission.reference.bt").string()))
+      << "two runs gave different reference OctoMaps";
+
+  const Mission m = MissionFromJson(a, out1);
+  ASSERT_FALSE(m.viewpoints.empty());
+  ASSERT_EQ(m.legs.size(), m.viewpoints.size() + (m.return_to_start ? 1 : 0));
+  EXPECT_GE(m.stats.predicted_coverage, c.min_coverage);
+  EXPECT_EQ(m.stats.legs_through_walls, 0);
+  ASSERT_TRUE(m.reference_octomap.has_value());
+
+  const SurfaceMap map = ReadSurfaceMap(c.map);
+  const PointIndex surface(DenseSurface(map));
+  const double clearance = m.limits.clearance_m();
+  // Viewpoints: the full clearance, to within the spacing of the dense check points.
+  for (const Viewpoint& v : m.viewpoints) {
+    EXPECT_GE(surface.NearestDistance(v.p_W), clearance - 0.03)
+        << "viewpoint " << v.id << " at " << v.p_W.transpose();
+    EXPECT_TRUE((v.p_W.array() >= m.bounds_min_W.array()).all() &&
+                (v.p_W.array() <= m.bounds_max_W.array()).all())
+        << "viewpoint " << v.id << " outside the geofence";
+  }
+  // Legs: every point, sampled every 5 cm, keeps the drone radius plus at least half the
+  // margin (the rest is the planning grid's discretization, see docs/planner.md).
+  double worst = std::numeric_limits<double>::infinity();
+  for (const Leg& leg : m.legs) {
+    ASSERT_GE(leg.path_W.size(), 2u);
+    for (size_t k = 1; k < leg.path_W.size(); ++k) {
+      const Eigen::Vector3d p = leg.path_W[k - 1], q = leg.path_W[k];
+      const int n = std::max(1, static_cast<int>(std::ceil((q - p).norm() / 0.05)));
+      for (int s = 0; s <= n; ++s) worst = std::min(worst, surface.NearestDistance(p + (q - p) * (double(s) / n)));
+    }
+  }
+  EXPECT_GE(worst, m.limits.drone_radius_m + 0.5 * m.limits.safety_margin_m)
+      << "closest approach of a leg to the reference surface";
+  fs::remove_all(dir);
+}
+
+std::vector<PlanCase> Cases() {
+  std::vector<PlanCase> cases;
+  for (const char* s : {"tunnel_bend", "office_floor", "column_hall", "column_hall_cloud"}) {
+    cases.push_back({s, kSource + "/samples/" + s + ".ply", kSource + "/samples/configs/" + s + ".json", 0.98});
+  }
+  cases.push_back({"shared_floorplan1", kShared + "/maps/floorplan1.ply",
+                   kSource + "/samples/shared_maps/floorplan1.json", 0.98});
+  cases.push_back({"shared_office_surface", kShared + "/maps/office_surface.pcd",
+                   kSource + "/samples/shared_maps/office_surface.json", 0.95});
+  cases.push_back({"shared_tunnel_bt", kShared + "/maps/tunnel.bt",
+                   kSource + "/samples/shared_maps/tunnel_bt.json", 0.95});
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Maps, PlanSystemTest, ::testing::ValuesIn(Cases()),
+                         [](const ::testing::TestParamInfo<PlanCase>& param_info) { return param_info.param.name; });
+
+// ---- Bad input: exit code 2, a clear message, and no output file. ----
+
+struct BadCase {
+  std::string name;
+  std::string file_contents;  // written to the map file; empty name means "missing file"
+  std::string extension;
+  std::string extra_args;
+  std::string expect_in_message;
+};
+
+class BadInputTest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInputTest, ExitsTwoWithMessageAndNoOutput) {
+  const BadCase& c = GetParam();
+  const fs::path dir = TempDir("bad_" + c.name);
+  const fs::path map = dir / ("map" + c.extension);
+  if (c.name != "missing_file") {
+    std::ofstream(map, std::ios::binary) << c.file_contents;
+  }
+  const fs::path out = dir / "mission.json";
+  const RunResult r = RunVantage("plan " + map.string() + " -q -o " + out.string() + " " + c.extra_args);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("vantage: error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(c.expect_in_message), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "a partial mission was left behind";
+  EXPECT_FALSE(fs::exists(dir / "mission.reference.bt"));
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path(), map) << "unexpected file " << e.path();
+  }
+  fs::remove_all(dir);
+}
+
+std::string BoxRoomPly(double size_x, double size_y, double height) {
+  // Four 0.1 m thick walls around a size_x x size_y room, as an ASCII PLY of boxes.
+  std::vector<std::array<double, 6>> boxes = {
+      {0, 0, 0, size_x, 0.1, height}, {0, size_y - 0.1, 0, size_x, size_y, height},
+      {0, 0, 0, 0.1, size_y, height}, {size_x - 0.1, 0, 0, size_x, size_y, height}};
+  std::ostringstream v, f;
+  int base = 0;
+  for (const auto& b : boxes) {
+    for (int i = 0; i < 8; ++i)
+      v << (i & 1 ? b[3] : b[0]) << " " << (i & 2 ? b[4] : b[1]) << " " << (i & 4 ? b[5] : b[2]) << "\n";
+    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (const auto& face : q) {
+      f << "3 " << base + face[0] << " " << base + face[1] << " " << base + face[2] << "\n";
+      f << "3 " << base + face[0] << " " << base + face[2] << " " << base + face[3] << "\n";
+    }
+    base += 8;
+  }
+  std::ostringstream ply;
+  ply << "ply\nformat ascii 1.0\nelement vertex " << base << "\nproperty float x\nproperty float y\n"
+      << "property float z\nelement face " << boxes.size() * 12
+      << "\nproperty list uchar int vertex_indices\nend_header\n"
+      << v.str() << f.str();
+  return ply.str();
+}
+
+// Two horizontal planes (floor and ceiling) and no wall: nothing vertical to inspect.
+std::string FloorAndCeilingPly() {
+  return "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
+         "0 0 0\n5 0 0\n5 5 0\n0 5 0\n0 0 3\n5 0 3\n5 5 3\n0 5 3\n"
+         "3 0 1 2\n3 0 2 3\n3 4 6 5\n3 4 7 6\n";
+}
+
+std::vector<BadCase> BadCases() {
+  const std::string room = BoxRoomPly(6, 4, 2.5);
+  return {
+      {"missing_file", "", ".ply", "", "map.ply"},
+      {"unknown_extension", "hello", ".abc", "", "map.abc"},
+      {"empty_file", "", ".ply", "", "map.ply"},
+      {"truncated_ply", room.substr(0, room.size() / 2), ".ply", "", "map.ply"},
+      {"nan_coordinates", "0 0 0\n1 nan 0\n2 2 2\n", ".xyz", "", "map.xyz"},
+      {"degenerate_mesh",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n",
+       ".ply", "", "map.ply"},
+      {"start_inside_wall", room, ".ply", "--start 0.05 2 1", "start"},
+      {"start_outside_band", room, ".ply", "--start 3 2 0.1", "start"},
+      {"no_free_space", BoxRoomPly(0.9, 0.9, 2.5), ".ply", "", "free"},
+      {"no_segment", FloorAndCeilingPly(), ".ply", "", "no segment found"},
+      {"no_feasible_viewpoint", room, ".ply",
+       "--no-repair --config " + kSource + "/tests/system/data/no_lattice.json", "no feasible viewpoint"},
+      {"far_too_large", BoxRoomPly(6000, 4000, 2500), ".ply", "", "map.ply"},
+      {"bad_option_value", room, ".ply", "--overlap 1.5", "overlap"},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(Plan, BadInputTest, ::testing::ValuesIn(BadCases()),
+                         [](const ::testing::TestParamInfo<BadCase>& param_info) { return param_info.param.name; });
+
+}  // namespace
+}  // namespace vantage
