@@ -1,0 +1,60 @@
+#include "core/planning/free_space.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/planning/test_worlds.h"
+
+namespace vantage {
+namespace {
+
+std::unique_ptr<FreeSpace> RoomSpace(PlannerOptions o) {
+  const auto pts = testing::RoomPoints(6, 4, 2.5, 0.05);
+  std::unique_ptr<FreeSpace> fs;
+  const Status s = FreeSpace::Build(pts, {0, 0, 0}, {6, 4, 2.5}, o, &fs);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return fs;
+}
+
+TEST(FreeSpaceTest, DefaultBandAndClearance) {
+  PlannerOptions o;
+  o.start_p_W = Eigen::Vector3d(3, 2, 1);
+  const auto fs = RoomSpace(o);
+  ASSERT_TRUE(fs);
+  EXPECT_DOUBLE_EQ(fs->altitude_min_m(), 0.5);               // floor + 0.5
+  EXPECT_DOUBLE_EQ(fs->altitude_max_m(), 2.5 - 0.5);         // top - radius - margin
+  EXPECT_TRUE(fs->IsValidPose({3, 2, 1}));
+  EXPECT_TRUE(fs->IsValidPose({0.55, 2, 1}));                // 0.55 m from the wall
+  EXPECT_FALSE(fs->IsValidPose({0.45, 2, 1}));               // inside the clearance
+  EXPECT_FALSE(fs->IsValidPose({3, 2, 2.2}));                // above the band
+  EXPECT_FALSE(fs->IsValidPose({7, 2, 1}));                  // outside the geofence
+}
+
+TEST(FreeSpaceTest, DefaultStartIsNearTheCentre) {
+  const auto fs = RoomSpace(PlannerOptions());
+  ASSERT_TRUE(fs);
+  EXPECT_LT((fs->start_p_W().head<2>() - Eigen::Vector2d(3, 2)).norm(), 0.3);
+  EXPECT_TRUE(fs->IsValidPose(fs->start_p_W()));
+}
+
+TEST(FreeSpaceTest, BlockedStartIsRefusedWithTheReason) {
+  PlannerOptions o;
+  o.start_p_W = Eigen::Vector3d(0.2, 2, 1);
+  std::unique_ptr<FreeSpace> fs;
+  const Status s = FreeSpace::Build(testing::RoomPoints(6, 4, 2.5, 0.05), {0, 0, 0}, {6, 4, 2.5}, o, &fs);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("start"), std::string::npos);
+  EXPECT_NE(s.message().find("clearance"), std::string::npos) << s.message();
+}
+
+TEST(FreeSpaceTest, LineOfSightStopsAtWallsButNotAtTheTarget) {
+  PlannerOptions o;
+  o.start_p_W = Eigen::Vector3d(3, 2, 1);
+  const auto fs = RoomSpace(o);
+  ASSERT_TRUE(fs);
+  // The wall point at x = 0 is visible from inside; a point beyond the wall is not.
+  EXPECT_TRUE(fs->SurfaceVisibleFrom({2, 2, 1}, {0, 2, 1}, {1, 0, 0}));
+  EXPECT_FALSE(fs->SurfaceVisibleFrom({2, 2, 1}, {-1.5, 2, 1}, {1, 0, 0}));
+}
+
+}  // namespace
+}  // namespace vantage
