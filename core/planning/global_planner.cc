@@ -54,7 +54,9 @@ std::vector<int> SolvePath(const CostMatrix& costs, TourKind kind, int trials, u
     summary->tsp_trials += s.trials;
     summary->tsp_termination = s.termination;
   }
-  if (!s.status.ok() || static_cast<int>(s.order.size()) != n) {
+  // An Infeasible status still carries a valid order (it uses a forbidden edge, which the
+  // planner's finite costs never produce); only a missing order falls back to the identity.
+  if (static_cast<int>(s.order.size()) != n) {
     std::vector<int> identity(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) identity[static_cast<size_t>(i)] = i;
     return identity;

@@ -9,6 +9,11 @@
 
 namespace vantage {
 
+namespace {
+// Samples whose normals are within 35 deg of a group's first normal share a viewpoint.
+constexpr double kGroupCos = 0.8191520442889918;
+}  // namespace
+
 ViewpointSteps ComputeViewpointSteps(const PlannerOptions& options) {
   const double d = options.standoff_m;
   const double width = 2.0 * d * std::tan(0.5 * options.camera.horizontal_fov_rad);
@@ -73,65 +78,98 @@ ViewpointGenerationResult GenerateViewpoints(const InspectionTargets& targets,
   for (size_t i = 0; i < targets.size(); ++i)
     members[static_cast<size_t>(targets.segment[i])].push_back(static_cast<int>(i));
 
+  // Patches smaller than a quarter of one camera footprint get no lattice of their own: a
+  // lattice viewpoint there would see mostly its neighbours. The repair pass covers them with
+  // poses that see several small patches at once (columns, wall ends, clutter).
+  const double footprint_m2 = 4.0 * options.standoff_m * options.standoff_m *
+                              std::tan(0.5 * options.camera.horizontal_fov_rad) *
+                              std::tan(0.5 * options.camera.vertical_fov_rad);
+  const double min_area_m2 = options.fixed_step_horizontal_m ? 0.0 : 0.25 * footprint_m2;
   for (const Segment& seg : targets.segments) {
     const auto& idx = members[static_cast<size_t>(seg.id.value())];
     if (static_cast<int>(idx.size()) < options.segmentation.min_segment_samples) continue;
+    if (seg.area_m2 < min_area_m2) continue;
     const Eigen::Vector3d a0 = seg.axes_W.col(0), a1 = seg.axes_W.col(1);
-    const int nu = std::max(1, static_cast<int>(std::ceil(seg.extent_m.x() / steps.along_m - 1e-9)));
-    const int nv = std::max(1, static_cast<int>(std::ceil(seg.extent_m.y() / steps.across_m - 1e-9)));
+    const int nu =
+        std::max(1, static_cast<int>(std::ceil(seg.extent_m.x() / steps.along_m - 1e-9)));
+    const int nv =
+        std::max(1, static_cast<int>(std::ceil(seg.extent_m.y() / steps.across_m - 1e-9)));
     const double du = seg.extent_m.x() / nu, dv = seg.extent_m.y() / nv;
-    const Eigen::Vector3d corner = seg.center_W - 0.5 * seg.extent_m.x() * a0 - 0.5 * seg.extent_m.y() * a1;
+    const Eigen::Vector3d corner =
+        seg.center_W - 0.5 * seg.extent_m.x() * a0 - 0.5 * seg.extent_m.y() * a1;
     // Bin the segment's samples into the grid cells.
     std::map<std::pair<int, int>, std::vector<int>> cells;
     for (int i : idx) {
       const Eigen::Vector3d rel = targets.p_W[static_cast<size_t>(i)] - corner;
-      const int u = std::clamp(static_cast<int>(std::floor(rel.dot(a0) / std::max(du, 1e-9))), 0, nu - 1);
-      const int v = std::clamp(static_cast<int>(std::floor(rel.dot(a1) / std::max(dv, 1e-9))), 0, nv - 1);
+      const int u =
+          std::clamp(static_cast<int>(std::floor(rel.dot(a0) / std::max(du, 1e-9))), 0, nu - 1);
+      const int v =
+          std::clamp(static_cast<int>(std::floor(rel.dot(a1) / std::max(dv, 1e-9))), 0, nv - 1);
       cells[{u, v}].push_back(i);
     }
     const int sides = options.both_sides ? 2 : 1;
-    for (const auto& [uv, cell] : cells) {
-      Eigen::Vector3d q = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
-      for (int i : cell) {
-        q += targets.p_W[static_cast<size_t>(i)];
-        n += targets.n_W[static_cast<size_t>(i)];
-      }
-      q /= double(cell.size());
-      if (n.norm() < 1e-9) n = seg.normal_W;
-      n.normalize();
-      // The sample nearest the cell centroid is the aim point (the centroid of a curved or
-      // L-shaped cell may lie off the surface).
-      int aim = cell.front();
-      double best = std::numeric_limits<double>::infinity();
-      for (int i : cell) {
-        const double d2 = (targets.p_W[static_cast<size_t>(i)] - q).squaredNorm();
-        if (d2 < best) {
-          best = d2;
-          aim = i;
+    for (const auto& [uv, cell_all] : cells) {
+      // A cell of a region that bends (a corner grown into one region, a noisy scan) holds
+      // samples facing different ways: split it by normal direction, one viewpoint per group.
+      std::vector<std::vector<int>> groups;
+      std::vector<Eigen::Vector3d> group_normal;
+      for (int i : cell_all) {
+        const Eigen::Vector3d& ni = targets.n_W[static_cast<size_t>(i)];
+        size_t g = 0;
+        while (g < groups.size() && group_normal[g].dot(ni) < kGroupCos) ++g;
+        if (g == groups.size()) {
+          groups.emplace_back();
+          group_normal.push_back(ni);
         }
+        groups[g].push_back(i);
       }
-      const Eigen::Vector3d aim_p = targets.p_W[static_cast<size_t>(aim)];
-      for (int side = 0; side < sides; ++side) {
-        const Eigen::Vector3d nn = side == 0 ? n : Eigen::Vector3d(-n);
-        Eigen::Vector3d p;
-        double yaw = 0.0;
-        std::string why;
-        Eigen::Vector3d nominal = aim_p + Eigen::Vector3d(nn.x(), nn.y(), 0).normalized() * options.standoff_m;
-        nominal.z() = space.ClampAltitude(aim_p.z() - options.standoff_m * std::tan(options.camera.pitch_rad));
-        if (PlaceViewpoint(space, options, aim_p, nn, options.standoff_m, &p, &yaw, &why)) {
-          Viewpoint vp;
-          vp.segment = seg.id;
-          vp.p_W = p;
-          vp.yaw_rad = yaw;
-          if ((p - nominal).norm() > 1e-9) ++out.moved;
-          out.viewpoints.push_back(vp);
-        } else {
-          DroppedViewpoint d;
-          d.segment = seg.id;
-          d.p_W = nominal;
-          d.yaw_rad = std::atan2(-nn.y(), -nn.x());
-          d.reason = why;
-          out.dropped.push_back(d);
+      const size_t min_group = std::max<size_t>(5, cell_all.size() / 10);
+      for (const auto& cell : groups) {
+        if (cell.size() < min_group) continue;
+        Eigen::Vector3d q = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+        for (int i : cell) {
+          q += targets.p_W[static_cast<size_t>(i)];
+          n += targets.n_W[static_cast<size_t>(i)];
+        }
+        q /= double(cell.size());
+        if (n.norm() < 1e-9) n = seg.normal_W;
+        n.normalize();
+        // The sample nearest the cell centroid is the aim point (the centroid of a curved or
+        // L-shaped cell may lie off the surface).
+        int aim = cell.front();
+        double best = std::numeric_limits<double>::infinity();
+        for (int i : cell) {
+          const double d2 = (targets.p_W[static_cast<size_t>(i)] - q).squaredNorm();
+          if (d2 < best) {
+            best = d2;
+            aim = i;
+          }
+        }
+        const Eigen::Vector3d aim_p = targets.p_W[static_cast<size_t>(aim)];
+        for (int side = 0; side < sides; ++side) {
+          const Eigen::Vector3d nn = side == 0 ? n : Eigen::Vector3d(-n);
+          Eigen::Vector3d p;
+          double yaw = 0.0;
+          std::string why;
+          Eigen::Vector3d nominal =
+              aim_p + Eigen::Vector3d(nn.x(), nn.y(), 0).normalized() * options.standoff_m;
+          nominal.z() = space.ClampAltitude(aim_p.z() - options.standoff_m *
+                                                            std::tan(options.camera.pitch_rad));
+          if (PlaceViewpoint(space, options, aim_p, nn, options.standoff_m, &p, &yaw, &why)) {
+            Viewpoint vp;
+            vp.segment = seg.id;
+            vp.p_W = p;
+            vp.yaw_rad = yaw;
+            if ((p - nominal).norm() > 1e-9) ++out.moved;
+            out.viewpoints.push_back(vp);
+          } else {
+            DroppedViewpoint d;
+            d.segment = seg.id;
+            d.p_W = nominal;
+            d.yaw_rad = std::atan2(-nn.y(), -nn.x());
+            d.reason = why;
+            out.dropped.push_back(d);
+          }
         }
       }
     }
