@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "vantage: error: %s\nRun 'vantage --help' or 'vantage <command> --help'.\n",
+    std::fprintf(stderr,
+                 "vantage: error: %s\nRun 'vantage --help' or 'vantage <command> --help'.\n",
                  e.what());
     return 2;
   }

@@ -36,7 +36,8 @@ struct PlanArgs {
   std::vector<double> start;
   std::optional<double> start_yaw_deg, standoff, overlap, hfov_deg, vfov_deg, min_range, max_range,
       pitch_deg, max_incidence_deg, drone_radius, safety_margin, max_speed, max_yaw_rate_deg,
-      sample_spacing, grid_resolution, bounds_margin, altitude_min, altitude_max, floor_z, ceiling_z;
+      sample_spacing, grid_resolution, bounds_margin, altitude_min, altitude_max, floor_z,
+      ceiling_z;
   std::optional<int> tsp_trials, tau_max;
   std::optional<uint64_t> seed;
   std::string targets, cost;
@@ -54,7 +55,8 @@ PlannerOptions BuildOptions(const PlanArgs& a) {
     ApplyPlannerOptionsJson(ReadFileToString(a.config_path), a.config_path, &o);
   }
   if (!a.start.empty()) {
-    if (a.start.size() != 3) throw InputError("", "--start takes three numbers: x y z (metres, ENU)");
+    if (a.start.size() != 3)
+      throw InputError("", "--start takes three numbers: x y z (metres, ENU)");
     o.start_p_W = Eigen::Vector3d(a.start[0], a.start[1], a.start[2]);
   }
   auto set = [](const std::optional<double>& v, double* field, double scale = 1.0) {
@@ -86,12 +88,18 @@ PlannerOptions BuildOptions(const PlanArgs& a) {
   if (a.return_to_start) o.return_to_start = true;
   if (a.no_repair) o.coverage_repair = false;
   if (a.no_reorder) o.local_reorder = false;
-  if (a.targets == "vertical") o.targets = TargetSurfaces::kVertical;
-  else if (a.targets == "all") o.targets = TargetSurfaces::kAll;
-  else if (!a.targets.empty()) throw InputError("", "--targets must be vertical or all");
-  if (a.cost == "geodesic") o.cost_model = CostModel::kGeodesic;
-  else if (a.cost == "straight") o.cost_model = CostModel::kStraightLine;
-  else if (!a.cost.empty()) throw InputError("", "--cost must be geodesic or straight");
+  if (a.targets == "vertical")
+    o.targets = TargetSurfaces::kVertical;
+  else if (a.targets == "all")
+    o.targets = TargetSurfaces::kAll;
+  else if (!a.targets.empty())
+    throw InputError("", "--targets must be vertical or all");
+  if (a.cost == "geodesic")
+    o.cost_model = CostModel::kGeodesic;
+  else if (a.cost == "straight")
+    o.cost_model = CostModel::kStraightLine;
+  else if (!a.cost.empty())
+    throw InputError("", "--cost must be geodesic or straight");
   if (Status s = o.Validate(); !s.ok()) {
     throw InputError(a.config_path, "invalid option: " + s.message());
   }
@@ -116,7 +124,8 @@ int RunPlan(const PlanArgs& args) {
   SurfaceMap map = ReadSurfaceMap(args.map_path, read_options);
   const std::string sha = Sha256OfFile(args.map_path);
   progress.EndStage(std::to_string(map.points_W.size()) + " points, " +
-                    std::to_string(map.triangles.size()) + " triangles (" + MapKindName(map.kind) + ")");
+                    std::to_string(map.triangles.size()) + " triangles (" + MapKindName(map.kind) +
+                    ")");
   for (const auto& w : map.warnings) progress.Warn(args.map_path + ": " + w);
 
   Mission mission;
@@ -159,13 +168,15 @@ int RunPlan(const PlanArgs& args) {
               s.viewpoints_repair, s.dropped.size());
   std::printf("  path %.1f m, estimated flight time %.0f s, legs through walls %d\n",
               s.path_length_m, s.flight_time_s, s.legs_through_walls);
-  std::printf("  predicted coverage %.2f%% of %d target samples (%d samples not visible from "
-              "reachable free space)\n",
-              100.0 * s.predicted_coverage, s.target_samples, s.unreachable_samples);
+  std::printf(
+      "  predicted coverage %.2f%% of %d target samples (%d samples not visible from "
+      "reachable free space)\n",
+      100.0 * s.predicted_coverage, s.target_samples, s.unreachable_samples);
   std::printf("  planned in %.2f s\n", summary.total_seconds);
   if (!args.quiet) {
     std::fprintf(stderr, "%s\n", summary.BriefReport().c_str());
-    for (const auto& t : summary.timings) std::fprintf(stderr, "  %-14s %7.3f s\n", t.stage.c_str(), t.seconds);
+    for (const auto& t : summary.timings)
+      std::fprintf(stderr, "  %-14s %7.3f s\n", t.stage.c_str(), t.seconds);
   }
   return 0;
 }
@@ -176,49 +187,70 @@ CommandRunner AddPlanCommand(CLI::App& app) {
   auto args = std::make_shared<PlanArgs>();
   CLI::App* cmd = app.add_subcommand(
       "plan", "Plan an inspection mission for a reference map (mesh, point cloud or OctoMap).");
-  cmd->add_option("map", args->map_path,
-                  "Reference map: .ply .obj .stl .off (mesh), .pcd .ply .xyz (cloud), .bt .ot (OctoMap)")
+  cmd->add_option(
+         "map", args->map_path,
+         "Reference map: .ply .obj .stl .off (mesh), .pcd .ply .xyz (cloud), .bt .ot (OctoMap)")
       ->required();
   cmd->add_option("-o,--output", args->output_path, "Mission file to write (JSON)")->required();
   cmd->add_option("--config", args->config_path,
                   "JSON file of planner options (same keys as the mission's planner_options); "
                   "command-line options override it");
-  cmd->add_option("--preset", args->preset, "default | paper-baseline (straight-line costs, "
-                  "fixed 0.5 m / 2 m steps, both sides)")->capture_default_str();
-  cmd->add_option("--start", args->start, "Take-off position x y z [m, ENU]; default: free cell "
-                  "nearest the map centre in the largest free region")->expected(3);
+  cmd->add_option("--preset", args->preset,
+                  "default | paper-baseline (straight-line costs, "
+                  "fixed 0.5 m / 2 m steps, both sides)")
+      ->capture_default_str();
+  cmd->add_option("--start", args->start,
+                  "Take-off position x y z [m, ENU]; default: free cell "
+                  "nearest the map centre in the largest free region")
+      ->expected(3);
   cmd->add_option("--start-yaw-deg", args->start_yaw_deg, "Take-off heading [deg] (default 0)");
   cmd->add_flag("--return-to-start", args->return_to_start, "End with a leg back to the start");
-  cmd->add_option("--standoff", args->standoff, "Viewpoint distance from the surface [m] (default 1.5)");
-  cmd->add_option("--overlap", args->overlap, "Footprint overlap between neighbours [0-1) (default 0.2)");
-  cmd->add_option("--hfov-deg", args->hfov_deg, "Camera horizontal field of view [deg] (default 85)");
+  cmd->add_option("--standoff", args->standoff,
+                  "Viewpoint distance from the surface [m] (default 1.5)");
+  cmd->add_option("--overlap", args->overlap,
+                  "Footprint overlap between neighbours [0-1) (default 0.2)");
+  cmd->add_option("--hfov-deg", args->hfov_deg,
+                  "Camera horizontal field of view [deg] (default 85)");
   cmd->add_option("--vfov-deg", args->vfov_deg, "Camera vertical field of view [deg] (default 70)");
   cmd->add_option("--min-range", args->min_range, "Camera minimum range [m] (default 0.3)");
   cmd->add_option("--max-range", args->max_range, "Camera maximum useful range [m] (default 4)");
-  cmd->add_option("--pitch-deg", args->pitch_deg, "Camera mount pitch, up positive [deg] (default 0)");
+  cmd->add_option("--pitch-deg", args->pitch_deg,
+                  "Camera mount pitch, up positive [deg] (default 0)");
   cmd->add_option("--max-incidence-deg", args->max_incidence_deg,
                   "Largest incidence angle that counts as seen [deg] (default 75)");
   cmd->add_option("--drone-radius", args->drone_radius, "Vehicle radius [m] (default 0.3)");
-  cmd->add_option("--safety-margin", args->safety_margin, "Clearance beyond the radius [m] (default 0.2)");
-  cmd->add_option("--max-speed", args->max_speed, "Cruise speed for costs and estimates [m/s] (default 1)");
-  cmd->add_option("--max-yaw-rate-deg", args->max_yaw_rate_deg, "Yaw rate limit [deg/s] (default 60)");
-  cmd->add_option("--sample-spacing", args->sample_spacing, "Surface sample spacing [m] (default 0.1)");
-  cmd->add_option("--grid-resolution", args->grid_resolution, "Free-space grid resolution [m] (default 0.2)");
-  cmd->add_option("--bounds-margin", args->bounds_margin,
-                  "Pad the flight volume around the map's box horizontally [m] (default 0, indoor)");
-  cmd->add_option("--targets", args->targets, "vertical (walls, default) | all (needs a pitched camera)");
-  cmd->add_option("--altitude-min", args->altitude_min, "Lowest viewpoint/leg altitude [m] (default floor + 0.5)");
-  cmd->add_option("--altitude-max", args->altitude_max, "Highest altitude [m] (default map top - radius - margin)");
+  cmd->add_option("--safety-margin", args->safety_margin,
+                  "Clearance beyond the radius [m] (default 0.2)");
+  cmd->add_option("--max-speed", args->max_speed,
+                  "Cruise speed for costs and estimates [m/s] (default 1)");
+  cmd->add_option("--max-yaw-rate-deg", args->max_yaw_rate_deg,
+                  "Yaw rate limit [deg/s] (default 60)");
+  cmd->add_option("--sample-spacing", args->sample_spacing,
+                  "Surface sample spacing [m] (default 0.1)");
+  cmd->add_option("--grid-resolution", args->grid_resolution,
+                  "Free-space grid resolution [m] (default 0.2)");
+  cmd->add_option(
+      "--bounds-margin", args->bounds_margin,
+      "Pad the flight volume around the map's box horizontally [m] (default 0, indoor)");
+  cmd->add_option("--targets", args->targets,
+                  "vertical (walls, default) | all (needs a pitched camera)");
+  cmd->add_option("--altitude-min", args->altitude_min,
+                  "Lowest viewpoint/leg altitude [m] (default floor + 0.5)");
+  cmd->add_option("--altitude-max", args->altitude_max,
+                  "Highest altitude [m] (default map top - radius - margin)");
   cmd->add_option("--floor-z", args->floor_z, "Floor height [m] (default: lowest map point)");
-  cmd->add_option("--ceiling-z", args->ceiling_z, "Ceiling height [m] (default: highest map point)");
+  cmd->add_option("--ceiling-z", args->ceiling_z,
+                  "Ceiling height [m] (default: highest map point)");
   cmd->add_option("--cost", args->cost, "geodesic (collision-free paths, default) | straight");
   cmd->add_option("--tsp-trials", args->tsp_trials, "TSP iterated-search trials (default 200)");
   cmd->add_option("--seed", args->seed, "TSP seed (default 1)");
   cmd->add_option("--tau-max", args->tau_max, "MergeOutlier maximum threshold (default 3)");
   cmd->add_flag("--no-repair", args->no_repair, "Do not add viewpoints for uncovered surface");
   cmd->add_flag("--no-reorder", args->no_reorder, "Skip LocalReorder");
-  cmd->add_flag("--no-octomap", args->no_octomap, "Do not write the reference OctoMap beside the mission");
-  cmd->add_option("--map-scale", args->map_scale, "Multiply map coordinates by this (0.001 for a map in "
+  cmd->add_flag("--no-octomap", args->no_octomap,
+                "Do not write the reference OctoMap beside the mission");
+  cmd->add_option("--map-scale", args->map_scale,
+                  "Multiply map coordinates by this (0.001 for a map in "
                   "millimetres) (default 1)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   return [cmd, args]() -> int { return cmd->parsed() ? RunPlan(*args) : -1; };

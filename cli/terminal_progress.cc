@@ -26,8 +26,9 @@ void TerminalProgress::Update(int64_t done) {
   if (now - last_draw_ < std::chrono::milliseconds(100)) return;
   last_draw_ = now;
   if (total_ > 0) {
-    std::fprintf(stream_, "\r\033[K%s %lld/%lld (%d%%)", stage_.c_str(), static_cast<long long>(done),
-                 static_cast<long long>(total_), static_cast<int>(100 * done / total_));
+    std::fprintf(stream_, "\r\033[K%s %lld/%lld (%d%%)", stage_.c_str(),
+                 static_cast<long long>(done), static_cast<long long>(total_),
+                 static_cast<int>(100 * done / total_));
   } else {
     std::fprintf(stream_, "\r\033[K%s %lld", stage_.c_str(), static_cast<long long>(done));
   }
@@ -44,7 +45,8 @@ void TerminalProgress::EndStage(const std::string& summary) {
 }
 
 void TerminalProgress::Warn(const std::string& message) {
-  std::fprintf(stream_, "%svantage: warning: %s\n", tty_ && !quiet_ ? "\r\033[K" : "", message.c_str());
+  std::fprintf(stream_, "%svantage: warning: %s\n", tty_ && !quiet_ ? "\r\033[K" : "",
+               message.c_str());
   std::fflush(stream_);
 }
 

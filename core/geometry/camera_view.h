@@ -13,9 +13,9 @@ Eigen::Vector3d OpticalAxis(const CameraModel& camera, double yaw_rad);
 /// Why a surface point is or is not seen by a camera pose, ignoring occlusion.
 enum class ViewCheck {
   kVisible,
-  kOutOfRange,    ///< Closer than min_range_m or farther than max_range_m.
-  kOutsideFov,    ///< Outside the horizontal or vertical field of view.
-  kGrazing,       ///< Incidence angle above max_incidence_rad, or the back face.
+  kOutOfRange,  ///< Closer than min_range_m or farther than max_range_m.
+  kOutsideFov,  ///< Outside the horizontal or vertical field of view.
+  kGrazing,     ///< Incidence angle above max_incidence_rad, or the back face.
 };
 
 /// Tests a surface point `q_W` with unit normal `n_W` (pointing to the seen side) against a

@@ -21,7 +21,8 @@ const std::vector<Move>& Moves() {
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           if (dx == 0 && dy == 0 && dz == 0) continue;
-          m.push_back({Eigen::Vector3i(dx, dy, dz), std::sqrt(double(dx * dx + dy * dy + dz * dz))});
+          m.push_back(
+              {Eigen::Vector3i(dx, dy, dz), std::sqrt(double(dx * dx + dy * dy + dz * dz))});
         }
     return m;
   }();
@@ -103,7 +104,9 @@ std::vector<Eigen::Vector3i> FlightGraph::ShortestPath(const Eigen::Vector3i& fr
   }
   const uint32_t stamp = scratch.current;
   const Eigen::Vector3d goal_c = to.cast<double>();
-  auto heuristic = [&](int64_t li) { return (lattice_.Unlinear(li).cast<double>() - goal_c).norm(); };
+  auto heuristic = [&](int64_t li) {
+    return (lattice_.Unlinear(li).cast<double>() - goal_c).norm();
+  };
   MinQueue open;
   scratch.g[static_cast<size_t>(start)] = 0.0f;
   scratch.parent[static_cast<size_t>(start)] = -1;
@@ -190,9 +193,10 @@ FlightGraph::TargetIndex FlightGraph::IndexTargets(
   return index;
 }
 
-std::vector<std::pair<int32_t, double>> FlightGraph::NearestTargets(
-    const Eigen::Vector3i& source, const TargetIndex& targets, int k, double max_length_m,
-    Scratch* scratch) const {
+std::vector<std::pair<int32_t, double>> FlightGraph::NearestTargets(const Eigen::Vector3i& source,
+                                                                    const TargetIndex& targets,
+                                                                    int k, double max_length_m,
+                                                                    Scratch* scratch) const {
   std::vector<std::pair<int32_t, double>> found;
   if (!IsFlyable(source) || k <= 0) return found;
   const size_t n = static_cast<size_t>(lattice_.cell_count());

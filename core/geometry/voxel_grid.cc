@@ -143,8 +143,8 @@ std::vector<float> ComputeDistanceTransform(const OccupancyGrid& grid) {
   std::vector<float> f(max_dim), d(max_dim), z(max_dim + 1);
   std::vector<int> v(max_dim);
   const int64_t sx = 1, sy = dims.x(), sz = int64_t{dims.x()} * dims.y();
-  auto pass = [&](int axis_len, int64_t stride, int64_t count_a, int64_t stride_a,
-                  int64_t count_b, int64_t stride_b) {
+  auto pass = [&](int axis_len, int64_t stride, int64_t count_a, int64_t stride_a, int64_t count_b,
+                  int64_t stride_b) {
     for (int64_t b = 0; b < count_b; ++b) {
       for (int64_t a = 0; a < count_a; ++a) {
         const int64_t base = a * stride_a + b * stride_b;

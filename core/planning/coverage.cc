@@ -32,7 +32,7 @@ std::vector<int> CoverageModel::Visible(const Eigen::Vector3d& p_W, double yaw_r
 }
 
 std::vector<int> CoverageModel::VisibleUncovered(const Eigen::Vector3d& p_W, double yaw_rad,
-                                                const std::vector<uint8_t>& covered) const {
+                                                 const std::vector<uint8_t>& covered) const {
   std::vector<int> seen;
   for (int i : index_.WithinRadius(p_W, camera_.max_range_m)) {
     if (!covered[static_cast<size_t>(i)] && Sees(p_W, yaw_rad, i)) seen.push_back(i);
@@ -122,8 +122,8 @@ RepairSummary RepairCoverage(const CoverageModel& model, const InspectionTargets
 }
 
 std::vector<UncoveredRegion> SummarizeUncovered(const InspectionTargets& targets,
-                                                const std::vector<uint8_t>& covered,
-                                                double cell_m, size_t max_regions) {
+                                                const std::vector<uint8_t>& covered, double cell_m,
+                                                size_t max_regions) {
   std::map<std::tuple<int, int, int>, UncoveredRegion> cells;
   for (size_t i = 0; i < targets.size(); ++i) {
     if (covered[i]) continue;

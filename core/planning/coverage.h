@@ -51,7 +51,7 @@ RepairSummary RepairCoverage(const CoverageModel& model, const InspectionTargets
 
 /// Groups uncovered samples into cells of `cell_m` and reports the groups, largest first.
 std::vector<UncoveredRegion> SummarizeUncovered(const InspectionTargets& targets,
-                                                const std::vector<uint8_t>& covered,
-                                                double cell_m, size_t max_regions);
+                                                const std::vector<uint8_t>& covered, double cell_m,
+                                                size_t max_regions);
 
 }  // namespace vantage

@@ -29,10 +29,10 @@ Status FreeSpace::Build(const std::vector<Eigen::Vector3d>& obstacle_points_W,
   fs->altitude_min_m_ = options.altitude_min_m.value_or(floor_z + options.floor_clearance_m);
   fs->altitude_max_m_ = options.altitude_max_m.value_or(ceiling_z - fs->clearance_m_);
   if (!(fs->altitude_min_m_ < fs->altitude_max_m_)) {
-    return Status::Infeasible(
-        "the altitude band is empty: floor " + std::to_string(floor_z) + " m, ceiling " +
-        std::to_string(ceiling_z) + " m, clearance " + std::to_string(fs->clearance_m_) +
-        " m; set altitude_min_m/altitude_max_m or a lower drone_radius_m");
+    return Status::Infeasible("the altitude band is empty: floor " + std::to_string(floor_z) +
+                              " m, ceiling " + std::to_string(ceiling_z) + " m, clearance " +
+                              std::to_string(fs->clearance_m_) +
+                              " m; set altitude_min_m/altitude_max_m or a lower drone_radius_m");
   }
 
   // Planning lattice over the bounds; no padding: the geofence is the map's box.
@@ -70,16 +70,18 @@ Status FreeSpace::Build(const std::vector<Eigen::Vector3d>& obstacle_points_W,
         fs->obstacles_->NearestDistance(*options.start_p_W) < c) {
       const double d = fs->obstacles_->NearestDistance(*options.start_p_W);
       std::string why;
-      if (options.start_p_W->z() < fs->altitude_min_m_ || options.start_p_W->z() > fs->altitude_max_m_)
+      if (options.start_p_W->z() < fs->altitude_min_m_ ||
+          options.start_p_W->z() > fs->altitude_max_m_)
         why = "it is outside the altitude band [" + std::to_string(fs->altitude_min_m_) + ", " +
               std::to_string(fs->altitude_max_m_) + "] m";
       else if (!lattice.Contains(start_cell))
         why = "it is outside the map's bounds";
       else
-        why = "it is " + std::to_string(d) + " m from the nearest surface, less than the clearance " +
-              std::to_string(c) + " m (inside or too close to an obstacle)";
-      return Status::Infeasible("start " + FormatPoint(*options.start_p_W) + " is not free: " +
-                                why + "; choose another --start");
+        why = "it is " + std::to_string(d) +
+              " m from the nearest surface, less than the clearance " + std::to_string(c) +
+              " m (inside or too close to an obstacle)";
+      return Status::Infeasible("start " + FormatPoint(*options.start_p_W) +
+                                " is not free: " + why + "; choose another --start");
     }
     fs->start_p_W_ = *options.start_p_W;
   } else {

@@ -153,7 +153,8 @@ PlanSummary PlanMission(const ReferenceSurface& map, const PlannerOptions& optio
   progress->EndStage("");
   RepairSummary repair;
   if (options.coverage_repair) {
-    repair = RepairCoverage(coverage, targets, *space, options, &gen.viewpoints, &covered, progress);
+    repair =
+        RepairCoverage(coverage, targets, *space, options, &gen.viewpoints, &covered, progress);
   }
   clock.Mark("coverage");
   std::vector<Viewpoint>& vps = gen.viewpoints;
@@ -270,7 +271,8 @@ PlanSummary PlanMission(const ReferenceSurface& map, const PlannerOptions& optio
       const auto cells = graph.ShortestPath(graph.lattice().CellOf(a), graph.lattice().CellOf(b));
       leg.path_W = cells.empty() ? std::vector<Eigen::Vector3d>{a, b} : graph.Shortcut(cells, a, b);
     }
-    for (size_t k = 1; k < leg.path_W.size(); ++k) leg.length_m += (leg.path_W[k] - leg.path_W[k - 1]).norm();
+    for (size_t k = 1; k < leg.path_W.size(); ++k)
+      leg.length_m += (leg.path_W[k] - leg.path_W[k - 1]).norm();
   };
   {
     std::thread other([&] {
@@ -288,9 +290,11 @@ PlanSummary PlanMission(const ReferenceSurface& map, const PlannerOptions& optio
   for (size_t i = 0; i < mission->legs.size(); ++i) {
     const Leg& leg = mission->legs[i];
     st.path_length_m += leg.length_m;
-    const double yaw = i < mission->viewpoints.size() ? mission->viewpoints[i].yaw_rad : options.start_yaw_rad;
-    st.flight_time_s += std::max(leg.length_m / options.limits.max_speed_mps,
-                                 std::abs(WrapAngle(yaw - prev_yaw)) / options.limits.max_yaw_rate_radps);
+    const double yaw =
+        i < mission->viewpoints.size() ? mission->viewpoints[i].yaw_rad : options.start_yaw_rad;
+    st.flight_time_s +=
+        std::max(leg.length_m / options.limits.max_speed_mps,
+                 std::abs(WrapAngle(yaw - prev_yaw)) / options.limits.max_yaw_rate_radps);
     prev_yaw = yaw;
     for (size_t k = 1; k < leg.path_W.size(); ++k) {
       if (!space->LineOfSight(leg.path_W[k - 1], leg.path_W[k], 0.0)) {
@@ -302,7 +306,8 @@ PlanSummary PlanMission(const ReferenceSurface& map, const PlannerOptions& optio
   st.flight_time_s += options.capture_hold_s * double(mission->viewpoints.size());
   st.target_samples = static_cast<int>(targets.size());
   st.covered_samples = static_cast<int>(std::count(covered.begin(), covered.end(), uint8_t{1}));
-  st.predicted_coverage = targets.size() ? double(st.covered_samples) / double(targets.size()) : 0.0;
+  st.predicted_coverage =
+      targets.size() ? double(st.covered_samples) / double(targets.size()) : 0.0;
   st.unreachable_samples = targets.unreachable_samples;
   st.viewpoints_moved = gen.moved;
   st.viewpoints_repair = repair.added;

@@ -29,13 +29,16 @@ bool SideIsVisible(const FreeSpace& space, const CameraModel& camera, double sta
       if (deg != 0.0) continue;
       dir = n_W;
     } else {
-      dir = Eigen::AngleAxisd(deg * kPi / 180.0, Eigen::Vector3d::UnitZ()) * horizontal.normalized();
+      dir =
+          Eigen::AngleAxisd(deg * kPi / 180.0, Eigen::Vector3d::UnitZ()) * horizontal.normalized();
     }
     for (double d : distances) {
       if (d > camera.max_range_m) continue;
       Eigen::Vector3d q = p_W + dir * d;
-      if (!mostly_vertical_normal) q.z() = space.ClampAltitude(p_W.z());
-      else q.z() = space.ClampAltitude(q.z());
+      if (!mostly_vertical_normal)
+        q.z() = space.ClampAltitude(p_W.z());
+      else
+        q.z() = space.ClampAltitude(q.z());
       const Eigen::Vector3d ray = q - p_W;
       const double range = ray.norm();
       if (range < camera.min_range_m || range > camera.max_range_m) continue;
@@ -119,7 +122,8 @@ InspectionTargets BuildInspectionTargets(const SurfaceSamples& samples, const Fr
     const auto& n = samples.n_W[static_cast<size_t>(i)];
     plus[static_cast<size_t>(i)] = SideIsVisible(space, options.camera, options.standoff_m, p, n);
     if (!samples.oriented)
-      minus[static_cast<size_t>(i)] = SideIsVisible(space, options.camera, options.standoff_m, p, -n);
+      minus[static_cast<size_t>(i)] =
+          SideIsVisible(space, options.camera, options.standoff_m, p, -n);
     if (++done % 4096 == 0) progress->Update(done);
   }
 
@@ -164,12 +168,15 @@ InspectionTargets BuildInspectionTargets(const SurfaceSamples& samples, const Fr
       covered_by_sides += static_cast<int>(sp.size());
     }
     if (made.size() == 2) {
-      out.segments[static_cast<size_t>(made[0])].opposite = out.segments[static_cast<size_t>(made[1])].id;
-      out.segments[static_cast<size_t>(made[1])].opposite = out.segments[static_cast<size_t>(made[0])].id;
+      out.segments[static_cast<size_t>(made[0])].opposite =
+          out.segments[static_cast<size_t>(made[1])].id;
+      out.segments[static_cast<size_t>(made[1])].opposite =
+          out.segments[static_cast<size_t>(made[0])].id;
     }
     // Samples seen from no active side.
     for (int i : cluster) {
-      const bool seen = (use_plus && plus[static_cast<size_t>(i)]) || (use_minus && minus[static_cast<size_t>(i)]);
+      const bool seen = (use_plus && plus[static_cast<size_t>(i)]) ||
+                        (use_minus && minus[static_cast<size_t>(i)]);
       if (!seen) {
         ++out.unreachable_samples;
         out.unreachable_area_m2 += samples.area_m2[static_cast<size_t>(i)];

@@ -1,12 +1,12 @@
 #include "core/planning/path_costs.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <numeric>
 #include <queue>
-#include <atomic>
 #include <thread>
 
 #include "core/geometry/camera_view.h"
@@ -82,7 +82,8 @@ Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vecto
   }
   std::vector<std::vector<Edge>> adj(static_cast<size_t>(n));
   auto edge_length = [&](int a, int b, double grid_len) {
-    return std::max(grid_len, (nodes_W[static_cast<size_t>(a)] - nodes_W[static_cast<size_t>(b)]).norm());
+    return std::max(grid_len,
+                    (nodes_W[static_cast<size_t>(a)] - nodes_W[static_cast<size_t>(b)]).norm());
   };
   for (int i = 0; i < n; ++i)
     for (const auto& [j, len] : near[static_cast<size_t>(i)])
@@ -93,7 +94,8 @@ Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vecto
     std::vector<int> parent(static_cast<size_t>(n));
     std::iota(parent.begin(), parent.end(), 0);
     for (int i = 0; i < n; ++i)
-      for (const Edge& e : adj[static_cast<size_t>(i)]) parent[static_cast<size_t>(Find(parent, i))] = Find(parent, e.to);
+      for (const Edge& e : adj[static_cast<size_t>(i)])
+        parent[static_cast<size_t>(Find(parent, i))] = Find(parent, e.to);
     const int root0 = Find(parent, 0);
     int stray = -1;
     for (int i = 0; i < n; ++i)
@@ -175,7 +177,8 @@ CostMatrix TravelTimeCosts(const CostMatrix& lengths_m, const std::vector<double
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       if (i == j) continue;
-      const double dyaw = std::abs(WrapAngle(yaw_rad[static_cast<size_t>(j)] - yaw_rad[static_cast<size_t>(i)]));
+      const double dyaw =
+          std::abs(WrapAngle(yaw_rad[static_cast<size_t>(j)] - yaw_rad[static_cast<size_t>(i)]));
       c.at(i, j) = std::max(lengths_m.at(i, j) / max_speed_mps, dyaw / max_yaw_rate_radps);
     }
   return c;

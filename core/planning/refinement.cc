@@ -112,7 +112,8 @@ std::vector<ViewpointCluster> LocalReorder(std::vector<ViewpointCluster> cluster
       };
       const std::vector<int> path = solve_path(m + 1, local);
       std::vector<int> candidate;
-      for (size_t k = 1; k < path.size(); ++k) candidate.push_back(members[static_cast<size_t>(path[k] - 1)]);
+      for (size_t k = 1; k < path.size(); ++k)
+        candidate.push_back(members[static_cast<size_t>(path[k] - 1)]);
       if (candidate.size() == members.size() && path_cost(candidate) < path_cost(members) - 1e-9) {
         members = std::move(candidate);
       }

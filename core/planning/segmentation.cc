@@ -72,12 +72,14 @@ std::vector<std::vector<int>> SegmentSurface(const SurfaceSamples& samples,
       std::map<int, int> cluster_of_triangle;
       for (size_t c = 0; c < rep_clusters.size(); ++c)
         for (int local : rep_clusters[c].indices)
-          cluster_of_triangle.emplace(samples.triangle[static_cast<size_t>(reps[static_cast<size_t>(local)])],
-                                      static_cast<int>(c));
+          cluster_of_triangle.emplace(
+              samples.triangle[static_cast<size_t>(reps[static_cast<size_t>(local)])],
+              static_cast<int>(c));
       found.resize(rep_clusters.size());
       for (size_t local = 0; local < subset.size(); ++local) {
         const int tri = samples.triangle[static_cast<size_t>(subset[local])];
-        found[static_cast<size_t>(cluster_of_triangle.at(tri))].indices.push_back(static_cast<int>(local));
+        found[static_cast<size_t>(cluster_of_triangle.at(tri))].indices.push_back(
+            static_cast<int>(local));
       }
     }
   } else {

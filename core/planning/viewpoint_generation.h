@@ -29,8 +29,7 @@ struct ViewpointGenerationResult {
 /// cell's mean normal, looking back at the cell's centroid. Invalid poses are moved along the
 /// normal (then in altitude) within camera range, or dropped with the reason.
 ViewpointGenerationResult GenerateViewpoints(const InspectionTargets& targets,
-                                             const FreeSpace& space,
-                                             const PlannerOptions& options);
+                                             const FreeSpace& space, const PlannerOptions& options);
 
 /// Finds a valid pose that looks at `q_W` (unit normal `n_W`) from about `distance_m`:
 /// tries the distance first, then nearer and farther along the normal, then other altitudes.

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "core/flight/bspline_planner.h"
@@ -243,8 +244,34 @@ double PeakRssMb() {
 }
 
 }  // namespace
+
+// Entry point for the merged bench (tests/flight/flight_bench.cc): runs both measurements and
+// returns their JSON members (no braces, no peak RSS).
+std::string FlightControlBenchJsonFields() {
+  const SplineBench spline = RunSplineBench();
+  const MpcBench mpc = RunMpcBench();
+  char buffer[2048];
+  std::snprintf(buffer, sizeof(buffer),
+                "\"mpc_solve_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                "\"mpc_solve_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                "\"mpc_solves\": %d, \"mpc_solved\": %d, \"mpc_kept_previous\": %d, "
+                "\"mpc_braking\": %d, \"mpc_with_violation\": %d, "
+                "\"mpc_mean_iterations\": %.2f, "
+                "\"bspline_replan_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                "\"bspline_replan_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                "\"bspline_plans\": %d, \"bspline_ok\": %d, \"bspline_control_points\": %d, "
+                "\"bspline_mean_iterations\": %.2f, \"bspline_min_clearance_m\": %.3f",
+                mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count,
+                mpc.solved, mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations,
+                spline.stats.median, spline.stats.p99, spline.cpu.median, spline.cpu.p99,
+                spline.stats.count, spline.ok, spline.control_points, spline.mean_iterations,
+                spline.min_clearance_m);
+  return buffer;
+}
+
 }  // namespace vantage
 
+#ifndef VANTAGE_FLIGHT_BENCH_MERGED
 int main(int argc, char** argv) {
   bool json = false;
   for (int i = 1; i < argc; ++i) {
@@ -290,3 +317,4 @@ int main(int argc, char** argv) {
   std::printf("peak RSS %.1f MB\n", rss);
   return 0;
 }
+#endif  // VANTAGE_FLIGHT_BENCH_MERGED

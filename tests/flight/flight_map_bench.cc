@@ -171,7 +171,9 @@ double ThreadCpuMs() {
   return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
 }
 
-int Run(bool json, int repeats) {
+// With `json_fields` non-null, stores the JSON members (no braces, no peak RSS) there instead
+// of printing; the merged flight_bench uses that.
+int Run(bool json, int repeats, std::string* json_fields) {
   using Clock = std::chrono::steady_clock;
   OccupancyMapOptions map_options;
   map_options.bounds_min_W = kRoomMin - Eigen::Vector3d::Constant(0.5);
@@ -291,7 +293,23 @@ int Run(bool json, int repeats) {
   const Stats select = Summarize(select_ms);
   const Stats mark = Summarize(mark_ms);
   const double rss = PeakRssMb();
-  if (json) {
+  if (json_fields != nullptr) {
+    char buffer[2048];
+    std::snprintf(
+        buffer, sizeof(buffer),
+        "\"map_insert_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+        "\"map_insert_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+        "\"map_insert_warmup_max_ms\": %.3f, "
+        "\"view_angle_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+        "\"view_angle_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+        "\"mark_scanned_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+        "\"blocked_check_ms_per_viewpoint\": %.3f, \"distance_query_us\": %.4f, "
+        "\"map_create_ms\": %.1f, \"map_repeats\": %d",
+        insert.median_ms, insert.p99_ms, insert_cpu.median_ms, insert_cpu.p99_ms, warmup_max_ms,
+        select.median_ms, select.p99_ms, select_cpu.median_ms, select_cpu.p99_ms, mark.median_ms,
+        mark.p99_ms, blocked_ms_per_viewpoint, distance_us, create_ms, repeats);
+    *json_fields = buffer;
+  } else if (json) {
     std::printf(
         "{\"map_insert_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
         "\"map_insert_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
@@ -341,8 +359,17 @@ int Run(bool json, int repeats) {
 }
 
 }  // namespace
+
+// Entry point for the merged bench (tests/flight/flight_bench.cc).
+std::string FlightMapBenchJsonFields(int repeats) {
+  std::string fields;
+  Run(true, repeats, &fields);
+  return fields;
+}
+
 }  // namespace vantage
 
+#ifndef VANTAGE_FLIGHT_BENCH_MERGED
 int main(int argc, char** argv) {
   bool json = false;
   int repeats = 100;
@@ -356,5 +383,6 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  return vantage::Run(json, repeats);
+  return vantage::Run(json, repeats, nullptr);
 }
+#endif  // VANTAGE_FLIGHT_BENCH_MERGED

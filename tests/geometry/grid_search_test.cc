@@ -26,8 +26,8 @@ TEST(FlightGraphTest, ShortestPathGoesAroundWall) {
     if (c.x() == 20) through_gap = c.y() >= 16;
   }
   EXPECT_TRUE(through_gap);
-  const auto poly = g.Shortcut(path, g.lattice().CenterOf({5, 2, 1}),
-                               g.lattice().CenterOf({35, 2, 1}));
+  const auto poly =
+      g.Shortcut(path, g.lattice().CenterOf({5, 2, 1}), g.lattice().CenterOf({35, 2, 1}));
   double len = 0;
   for (size_t i = 1; i < poly.size(); ++i) {
     EXPECT_TRUE(g.SegmentIsFlyable(poly[i - 1], poly[i]));

@@ -20,13 +20,13 @@ TEST(FreeSpaceTest, DefaultBandAndClearance) {
   o.start_p_W = Eigen::Vector3d(3, 2, 1);
   const auto fs = RoomSpace(o);
   ASSERT_TRUE(fs);
-  EXPECT_DOUBLE_EQ(fs->altitude_min_m(), 0.5);               // floor + 0.5
-  EXPECT_DOUBLE_EQ(fs->altitude_max_m(), 2.5 - 0.5);         // top - radius - margin
+  EXPECT_DOUBLE_EQ(fs->altitude_min_m(), 0.5);        // floor + 0.5
+  EXPECT_DOUBLE_EQ(fs->altitude_max_m(), 2.5 - 0.5);  // top - radius - margin
   EXPECT_TRUE(fs->IsValidPose({3, 2, 1}));
-  EXPECT_TRUE(fs->IsValidPose({0.55, 2, 1}));                // 0.55 m from the wall
-  EXPECT_FALSE(fs->IsValidPose({0.45, 2, 1}));               // inside the clearance
-  EXPECT_FALSE(fs->IsValidPose({3, 2, 2.2}));                // above the band
-  EXPECT_FALSE(fs->IsValidPose({7, 2, 1}));                  // outside the geofence
+  EXPECT_TRUE(fs->IsValidPose({0.55, 2, 1}));   // 0.55 m from the wall
+  EXPECT_FALSE(fs->IsValidPose({0.45, 2, 1}));  // inside the clearance
+  EXPECT_FALSE(fs->IsValidPose({3, 2, 2.2}));   // above the band
+  EXPECT_FALSE(fs->IsValidPose({7, 2, 1}));     // outside the geofence
 }
 
 TEST(FreeSpaceTest, DefaultStartIsNearTheCentre) {
@@ -40,7 +40,8 @@ TEST(FreeSpaceTest, BlockedStartIsRefusedWithTheReason) {
   PlannerOptions o;
   o.start_p_W = Eigen::Vector3d(0.2, 2, 1);
   std::unique_ptr<FreeSpace> fs;
-  const Status s = FreeSpace::Build(testing::RoomPoints(6, 4, 2.5, 0.05), {0, 0, 0}, {6, 4, 2.5}, o, &fs);
+  const Status s =
+      FreeSpace::Build(testing::RoomPoints(6, 4, 2.5, 0.05), {0, 0, 0}, {6, 4, 2.5}, o, &fs);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("start"), std::string::npos);
   EXPECT_NE(s.message().find("clearance"), std::string::npos) << s.message();

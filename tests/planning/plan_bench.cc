@@ -49,8 +49,10 @@ int main(int argc, char** argv) {
   if (maps.empty()) {
     const std::string shared = VANTAGE_SHARED_DIR, src = VANTAGE_SOURCE_DIR;
     for (const char* m : {"floorplan1", "floorplan2", "tunnel_straight"})
-      maps.emplace_back(shared + "/maps/" + m + ".ply", src + "/samples/shared_maps/" + m + ".json");
-    maps.emplace_back(shared + "/maps/office_surface.pcd", src + "/samples/shared_maps/office_surface.json");
+      maps.emplace_back(shared + "/maps/" + m + ".ply",
+                        src + "/samples/shared_maps/" + m + ".json");
+    maps.emplace_back(shared + "/maps/office_surface.pcd",
+                      src + "/samples/shared_maps/office_surface.json");
     maps.emplace_back(shared + "/maps/tunnel.bt", src + "/samples/shared_maps/tunnel_bt.json");
   }
   std::vector<Row> rows;
@@ -77,7 +79,8 @@ int main(int argc, char** argv) {
         Mission m;
         const PlanSummary s = PlanMission(ref, o, nullptr, &m, nullptr);
         if (!s.status.ok()) {
-          std::fprintf(stderr, "%s (%s): %s\n", row.map.c_str(), preset.c_str(), s.status.ToString().c_str());
+          std::fprintf(stderr, "%s (%s): %s\n", row.map.c_str(), preset.c_str(),
+                       s.status.ToString().c_str());
           break;
         }
         times.push_back(s.total_seconds);
@@ -85,7 +88,8 @@ int main(int argc, char** argv) {
         row.coverage = m.stats.predicted_coverage;
         row.viewpoints = static_cast<int>(m.viewpoints.size());
         row.through_walls = m.stats.legs_through_walls;
-        if (r == 0) row.stages = s.timings;
+        if (r == 0)
+          row.stages = s.timings;
         else
           for (size_t k = 0; k < row.stages.size() && k < s.timings.size(); ++k)
             row.stages[k].seconds = std::min(row.stages[k].seconds, s.timings[k].seconds);
@@ -96,13 +100,16 @@ int main(int argc, char** argv) {
       rows.push_back(row);
     }
   }
-  std::printf("| map | preset | viewpoints | path [m] | predicted coverage | legs through walls | plan time [s] (median of %d) |\n",
-              repeat);
+  std::printf(
+      "| map | preset | viewpoints | path [m] | predicted coverage | legs through walls | plan "
+      "time [s] (median of %d) |\n",
+      repeat);
   std::printf("|---|---|---:|---:|---:|---:|---:|\n");
   for (const Row& r : rows)
     std::printf("| %s | %s | %d | %.1f | %.4f | %d | %.2f |\n", r.map.c_str(), r.preset.c_str(),
                 r.viewpoints, r.path_m, r.coverage, r.through_walls, r.seconds);
-  std::printf("\nStage times of the default preset (fastest of %d runs), seconds:\n\n| map |", repeat);
+  std::printf("\nStage times of the default preset (fastest of %d runs), seconds:\n\n| map |",
+              repeat);
   const Row* first = nullptr;
   for (const Row& r : rows)
     if (r.preset == "default") {

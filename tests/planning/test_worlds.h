@@ -13,9 +13,11 @@ namespace vantage::testing {
 inline void AddBox(ReferenceSurface* mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   const int base = static_cast<int>(mesh->points_W.size());
   for (int i = 0; i < 8; ++i) {
-    mesh->points_W.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
+    mesh->points_W.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+                                i & 4 ? hi.z() : lo.z());
   }
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : faces) {
     mesh->triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
     mesh->triangles.emplace_back(base + f[0], base + f[2], base + f[3]);

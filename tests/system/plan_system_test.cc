@@ -34,7 +34,8 @@ struct RunResult {
 };
 
 RunResult RunVantage(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("vantage_system_" + std::to_string(::getpid()) + ".log");
+  const fs::path log =
+      fs::temp_directory_path() / ("vantage_system_" + std::to_string(::getpid()) + ".log");
   const std::string cmd = kVantage + " " + args + " > " + log.string() + " 2>&1";
   RunResult r;
   const int status = std::system(cmd.c_str());
@@ -48,7 +49,8 @@ RunResult RunVantage(const std::string& args) {
 }
 
 fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("vantage_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("vantage_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -119,7 +121,8 @@ TEST_P(PlanSystemTest, MissionIsSafeCompleteAndDeterministic) {
     for (size_t k = 1; k < leg.path_W.size(); ++k) {
       const Eigen::Vector3d p = leg.path_W[k - 1], q = leg.path_W[k];
       const int n = std::max(1, static_cast<int>(std::ceil((q - p).norm() / 0.05)));
-      for (int s = 0; s <= n; ++s) worst = std::min(worst, surface.NearestDistance(p + (q - p) * (double(s) / n)));
+      for (int s = 0; s <= n; ++s)
+        worst = std::min(worst, surface.NearestDistance(p + (q - p) * (double(s) / n)));
     }
   }
   EXPECT_GE(worst, m.limits.drone_radius_m + 0.5 * m.limits.safety_margin_m)
@@ -130,7 +133,8 @@ TEST_P(PlanSystemTest, MissionIsSafeCompleteAndDeterministic) {
 std::vector<PlanCase> Cases() {
   std::vector<PlanCase> cases;
   for (const char* s : {"tunnel_bend", "office_floor", "column_hall", "column_hall_cloud"}) {
-    cases.push_back({s, kSource + "/samples/" + s + ".ply", kSource + "/samples/configs/" + s + ".json", 0.98});
+    cases.push_back(
+        {s, kSource + "/samples/" + s + ".ply", kSource + "/samples/configs/" + s + ".json", 0.98});
   }
   cases.push_back({"shared_floorplan1", kShared + "/maps/floorplan1.ply",
                    kSource + "/samples/shared_maps/floorplan1.json", 0.98});
@@ -142,7 +146,9 @@ std::vector<PlanCase> Cases() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, PlanSystemTest, ::testing::ValuesIn(Cases()),
-                         [](const ::testing::TestParamInfo<PlanCase>& param_info) { return param_info.param.name; });
+                         [](const ::testing::TestParamInfo<PlanCase>& param_info) {
+                           return param_info.param.name;
+                         });
 
 // ---- Bad input: exit code 2, a clear message, and no output file. ----
 
@@ -164,7 +170,8 @@ TEST_P(BadInputTest, ExitsTwoWithMessageAndNoOutput) {
     std::ofstream(map, std::ios::binary) << c.file_contents;
   }
   const fs::path out = dir / "mission.json";
-  const RunResult r = RunVantage("plan " + map.string() + " -q -o " + out.string() + " " + c.extra_args);
+  const RunResult r =
+      RunVantage("plan " + map.string() + " -q -o " + out.string() + " " + c.extra_args);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("vantage: error: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(c.expect_in_message), std::string::npos) << r.output;
@@ -178,15 +185,18 @@ TEST_P(BadInputTest, ExitsTwoWithMessageAndNoOutput) {
 
 std::string BoxRoomPly(double size_x, double size_y, double height) {
   // Four 0.1 m thick walls around a size_x x size_y room, as an ASCII PLY of boxes.
-  std::vector<std::array<double, 6>> boxes = {
-      {0, 0, 0, size_x, 0.1, height}, {0, size_y - 0.1, 0, size_x, size_y, height},
-      {0, 0, 0, 0.1, size_y, height}, {size_x - 0.1, 0, 0, size_x, size_y, height}};
+  std::vector<std::array<double, 6>> boxes = {{0, 0, 0, size_x, 0.1, height},
+                                              {0, size_y - 0.1, 0, size_x, size_y, height},
+                                              {0, 0, 0, 0.1, size_y, height},
+                                              {size_x - 0.1, 0, 0, size_x, size_y, height}};
   std::ostringstream v, f;
   int base = 0;
   for (const auto& b : boxes) {
     for (int i = 0; i < 8; ++i)
-      v << (i & 1 ? b[3] : b[0]) << " " << (i & 2 ? b[4] : b[1]) << " " << (i & 4 ? b[5] : b[2]) << "\n";
-    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+      v << (i & 1 ? b[3] : b[0]) << " " << (i & 2 ? b[4] : b[1]) << " " << (i & 4 ? b[5] : b[2])
+        << "\n";
+    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                         {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     for (const auto& face : q) {
       f << "3 " << base + face[0] << " " << base + face[1] << " " << base + face[2] << "\n";
       f << "3 " << base + face[0] << " " << base + face[2] << " " << base + face[3] << "\n";
@@ -194,7 +204,8 @@ std::string BoxRoomPly(double size_x, double size_y, double height) {
     base += 8;
   }
   std::ostringstream ply;
-  ply << "ply\nformat ascii 1.0\nelement vertex " << base << "\nproperty float x\nproperty float y\n"
+  ply << "ply\nformat ascii 1.0\nelement vertex " << base
+      << "\nproperty float x\nproperty float y\n"
       << "property float z\nelement face " << boxes.size() * 12
       << "\nproperty list uchar int vertex_indices\nend_header\n"
       << v.str() << f.str();
@@ -218,22 +229,27 @@ std::vector<BadCase> BadCases() {
       {"truncated_ply", room.substr(0, room.size() / 2), ".ply", "", "map.ply"},
       {"nan_coordinates", "0 0 0\n1 nan 0\n2 2 2\n", ".xyz", "", "map.xyz"},
       {"degenerate_mesh",
-       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "
+       "float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n2 0 0\n3 "
+       "0 1 2\n",
        ".ply", "", "map.ply"},
       {"start_inside_wall", room, ".ply", "--start 0.05 2 1", "start"},
       {"start_outside_band", room, ".ply", "--start 3 2 0.1", "start"},
       {"no_free_space", BoxRoomPly(0.9, 0.9, 2.5), ".ply", "", "free"},
       {"no_segment", FloorAndCeilingPly(), ".ply", "", "no segment found"},
       {"no_feasible_viewpoint", room, ".ply",
-       "--no-repair --config " + kSource + "/tests/system/data/no_lattice.json", "no feasible viewpoint"},
+       "--no-repair --config " + kSource + "/tests/system/data/no_lattice.json",
+       "no feasible viewpoint"},
       {"far_too_large", BoxRoomPly(6000, 4000, 2500), ".ply", "", "map.ply"},
       {"bad_option_value", room, ".ply", "--overlap 1.5", "overlap"},
   };
 }
 
 INSTANTIATE_TEST_SUITE_P(Plan, BadInputTest, ::testing::ValuesIn(BadCases()),
-                         [](const ::testing::TestParamInfo<BadCase>& param_info) { return param_info.param.name; });
+                         [](const ::testing::TestParamInfo<BadCase>& param_info) {
+                           return param_info.param.name;
+                         });
 
 }  // namespace
 }  // namespace vantage
