@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
         o.both_sides = b.both_sides;
         o.coverage_repair = b.coverage_repair;
       }
-      std::vector<double> times;
+      std::vector<std::pair<double, std::vector<StageTiming>>> runs;
       Row row;
       row.map = map_path.substr(map_path.find_last_of('/') + 1);
       row.preset = preset;
@@ -83,20 +83,17 @@ int main(int argc, char** argv) {
                        s.status.ToString().c_str());
           break;
         }
-        times.push_back(s.total_seconds);
+        runs.emplace_back(s.total_seconds, s.timings);
         row.path_m = m.stats.path_length_m;
         row.coverage = m.stats.predicted_coverage;
         row.viewpoints = static_cast<int>(m.viewpoints.size());
         row.through_walls = m.stats.legs_through_walls;
-        if (r == 0)
-          row.stages = s.timings;
-        else
-          for (size_t k = 0; k < row.stages.size() && k < s.timings.size(); ++k)
-            row.stages[k].seconds = std::min(row.stages[k].seconds, s.timings[k].seconds);
       }
-      if (times.empty()) continue;
-      std::sort(times.begin(), times.end());
-      row.seconds = times[times.size() / 2];
+      if (runs.empty()) continue;
+      std::sort(runs.begin(), runs.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+      row.seconds = runs[runs.size() / 2].first;
+      row.stages = runs[runs.size() / 2].second;
       rows.push_back(row);
     }
   }
@@ -108,7 +105,7 @@ int main(int argc, char** argv) {
   for (const Row& r : rows)
     std::printf("| %s | %s | %d | %.1f | %.4f | %d | %.2f |\n", r.map.c_str(), r.preset.c_str(),
                 r.viewpoints, r.path_m, r.coverage, r.through_walls, r.seconds);
-  std::printf("\nStage times of the default preset (fastest of %d runs), seconds:\n\n| map |",
+  std::printf("\nStage times of the default preset (the median run of %d), seconds:\n\n| map |",
               repeat);
   const Row* first = nullptr;
   for (const Row& r : rows)
