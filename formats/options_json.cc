@@ -53,6 +53,8 @@ const std::vector<NumberField>& Numbers() {
        [](PlannerOptions& o) { return &o.limits.max_yaw_rate_radps; }, 6},
       {"segmentation", "smoothness_rad",
        [](PlannerOptions& o) { return &o.segmentation.smoothness_rad; }, 6},
+      {"segmentation", "mesh_smoothness_rad",
+       [](PlannerOptions& o) { return &o.segmentation.mesh_smoothness_rad; }, 6},
       {"segmentation", "curvature_threshold",
        [](PlannerOptions& o) { return &o.segmentation.curvature_threshold; }, 6},
       {"", "sample_spacing_m", [](PlannerOptions& o) { return &o.sample_spacing_m; }, 4},

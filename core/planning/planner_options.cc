@@ -15,6 +15,7 @@ PlannerOptions PlannerOptions::PaperBaseline() {
   o.segmentation.growth_neighbours = 100;
   o.segmentation.smoothness_rad = 2.0 * 3.14159265358979323846 / 180.0;
   o.segmentation.curvature_threshold = 1.0;
+  o.segmentation.mesh_smoothness_rad = 2.0 * 3.14159265358979323846 / 180.0;
   return o;
 }
 
@@ -65,6 +66,8 @@ Status PlannerOptions::Validate() const {
   if (!(segmentation.growth_neighbours >= 3))
     return bad("segmentation.growth_neighbours", "must be >= 3");
   if (!(segmentation.smoothness_rad > 0)) return bad("segmentation.smoothness_rad", "must be > 0");
+  if (!(segmentation.mesh_smoothness_rad > 0))
+    return bad("segmentation.mesh_smoothness_rad", "must be > 0");
   if (!(segmentation.curvature_threshold > 0))
     return bad("segmentation.curvature_threshold", "must be > 0");
   if (!(segmentation.min_segment_samples >= 1))

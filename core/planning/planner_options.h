@@ -23,16 +23,23 @@ enum class CostModel {
   kStraightLine,  ///< Euclidean distance, walls ignored (the paper prototype's baseline).
 };
 
-/// Region-growing parameters (PCL RegionGrowing). See docs/planner.md for the tuning.
+/// Region-growing parameters. Clouds and OctoMaps use PCL RegionGrowing on estimated normals
+/// and curvature; meshes grow over exact face normals. See docs/planner.md for the tuning.
 struct SegmentationOptions {
-  /// Neighbours used to estimate normals of point clouds. Default 16.
-  int normal_neighbours = 16;
+  /// Neighbours used to estimate normals of point clouds. Default 30.
+  int normal_neighbours = 30;
   /// Neighbours examined while growing a region. Default 16.
   int growth_neighbours = 16;
-  /// Largest angle between neighbouring normals inside one segment, radians. Default 4 deg.
-  double smoothness_rad = 0.06981317007977318;
-  /// Curvature above which a point stops region growth. Default 0.05.
-  double curvature_threshold = 0.05;
+  /// Clouds: largest angle between neighbouring normals inside one segment, radians.
+  /// Default 20 deg (scanned walls carry a few centimetres of noise).
+  double smoothness_rad = 0.3490658503988659;
+  /// Clouds: curvature above which a point does not seed further growth. Default 1.0 (off:
+  /// the curvature of a noisy scan says more about the noise than about the shape).
+  double curvature_threshold = 1.0;
+  /// Meshes: largest angle between the normals of neighbouring faces inside one segment,
+  /// radians. Default 4 deg (keeps walls meeting at a corner, and the facets of a coarse
+  /// curved surface, apart).
+  double mesh_smoothness_rad = 0.06981317007977318;
   /// Segments with fewer samples are merged into the "small patches" pool, which still gets
   /// coverage repair viewpoints. Default 20.
   int min_segment_samples = 20;

@@ -52,7 +52,7 @@ std::vector<std::vector<int>> SegmentSurface(const SurfaceSamples& samples,
       pn.normal_z = float(n.z());
       cloud->push_back(pn);
     }
-    const float cos_limit = float(std::cos(options.smoothness_rad));
+    const float cos_limit = float(std::cos(options.mesh_smoothness_rad));
     pcl::ConditionalEuclideanClustering<pcl::PointNormal> cec(false);
     cec.setInputCloud(cloud);
     cec.setConditionFunction([cos_limit](const pcl::PointNormal& a, const pcl::PointNormal& b,
