@@ -237,11 +237,13 @@ SplineBench RunSplineBench() {
   return bench;
 }
 
+#ifndef VANTAGE_FLIGHT_BENCH_MERGED
 double PeakRssMb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;  // Linux reports kilobytes.
 }
+#endif
 
 }  // namespace
 

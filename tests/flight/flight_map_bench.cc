@@ -295,19 +295,19 @@ int Run(bool json, int repeats, std::string* json_fields) {
   const double rss = PeakRssMb();
   if (json_fields != nullptr) {
     char buffer[2048];
-    std::snprintf(
-        buffer, sizeof(buffer),
-        "\"map_insert_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-        "\"map_insert_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-        "\"map_insert_warmup_max_ms\": %.3f, "
-        "\"view_angle_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-        "\"view_angle_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-        "\"mark_scanned_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-        "\"blocked_check_ms_per_viewpoint\": %.3f, \"distance_query_us\": %.4f, "
-        "\"map_create_ms\": %.1f, \"map_repeats\": %d",
-        insert.median_ms, insert.p99_ms, insert_cpu.median_ms, insert_cpu.p99_ms, warmup_max_ms,
-        select.median_ms, select.p99_ms, select_cpu.median_ms, select_cpu.p99_ms, mark.median_ms,
-        mark.p99_ms, blocked_ms_per_viewpoint, distance_us, create_ms, repeats);
+    std::snprintf(buffer, sizeof(buffer),
+                  "\"map_insert_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                  "\"map_insert_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                  "\"map_insert_warmup_max_ms\": %.3f, "
+                  "\"view_angle_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                  "\"view_angle_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                  "\"mark_scanned_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                  "\"blocked_check_ms_per_viewpoint\": %.3f, \"distance_query_us\": %.4f, "
+                  "\"map_create_ms\": %.1f, \"map_repeats\": %d",
+                  insert.median_ms, insert.p99_ms, insert_cpu.median_ms, insert_cpu.p99_ms,
+                  warmup_max_ms, select.median_ms, select.p99_ms, select_cpu.median_ms,
+                  select_cpu.p99_ms, mark.median_ms, mark.p99_ms, blocked_ms_per_viewpoint,
+                  distance_us, create_ms, repeats);
     *json_fields = buffer;
   } else if (json) {
     std::printf(

@@ -1,0 +1,1091 @@
+#include "core/flight/mission_executor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
+
+#include "core/geometry/camera_view.h"
+
+namespace vantage {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Tracks older than this are dropped (perception lost them), seconds.
+constexpr double kTrackMaxAgeS = 1.0;
+// A viewpoint position closer than drone radius + this to any obstacle is blocked, metres.
+constexpr double kPositionBlockedExtraM = 0.1;
+// Spacing of the surface samples generated on the mission's segments, metres.
+constexpr double kSurfaceSampleSpacingM = 0.25;
+// Largest A* grid accepted, cells (about 17 bytes a cell).
+constexpr int64_t kMaxAstarCells = 8000000;
+
+// The next time of a periodic task due at `next_s` and run at `t_s`: one period later, or one
+// period after now when the task fell behind (a paused phase), so it never runs every tick.
+double NextTick(double next_s, double t_s, double period_s) {
+  next_s += period_s;
+  return next_s <= t_s ? t_s + period_s : next_s;
+}
+
+double NowMs() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+TimingStats Percentiles(std::vector<double> ms) {
+  TimingStats s;
+  s.count = static_cast<int>(ms.size());
+  if (ms.empty()) return s;
+  std::sort(ms.begin(), ms.end());
+  s.median_ms = ms[ms.size() / 2];
+  const size_t i99 = std::min(ms.size() - 1, static_cast<size_t>(std::ceil(0.99 * ms.size())) - 1);
+  s.p99_ms = ms[i99];
+  s.max_ms = ms.back();
+  return s;
+}
+
+std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer), format, a, b, c);
+  return buffer;
+}
+
+// Surface samples on the rectangles of the mission's segments, for the view-angle planner.
+std::vector<SurfaceSample> SamplesFromSegments(const std::vector<Segment>& segments) {
+  std::vector<SurfaceSample> samples;
+  for (const Segment& seg : segments) {
+    if (!seg.center_W.allFinite() || !seg.axes_W.allFinite() || !seg.normal_W.allFinite() ||
+        seg.normal_W.norm() < 1e-9) {
+      continue;
+    }
+    const double ex = std::max(0.0, seg.extent_m(0));
+    const double ey = std::max(0.0, seg.extent_m(1));
+    const int nx = std::max(1, static_cast<int>(std::ceil(ex / kSurfaceSampleSpacingM)));
+    const int ny = std::max(1, static_cast<int>(std::ceil(ey / kSurfaceSampleSpacingM)));
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < ny; ++j) {
+        SurfaceSample s;
+        const double u = ((i + 0.5) / nx - 0.5) * ex;
+        const double w = ((j + 0.5) / ny - 0.5) * ey;
+        s.p_W = seg.center_W + u * seg.axes_W.col(0) + w * seg.axes_W.col(1);
+        s.n_W = seg.normal_W.normalized();
+        samples.push_back(s);
+      }
+    }
+  }
+  return samples;
+}
+
+bool FiniteTrack(const DynamicObstacleTrack& t) {
+  return t.center_W.allFinite() && t.velocity_W.allFinite() && t.half_size_m.allFinite() &&
+         (t.half_size_m.array() > 0.0).all();
+}
+
+}  // namespace
+
+const char* ExecutorPhaseName(ExecutorPhase phase) {
+  switch (phase) {
+    case ExecutorPhase::kIdle:
+      return "idle";
+    case ExecutorPhase::kTakeoff:
+      return "takeoff";
+    case ExecutorPhase::kTransit:
+      return "transit";
+    case ExecutorPhase::kAlignYaw:
+      return "align_yaw";
+    case ExecutorPhase::kCapture:
+      return "capture";
+    case ExecutorPhase::kReturnHome:
+      return "return_home";
+    case ExecutorPhase::kLand:
+      return "land";
+    case ExecutorPhase::kDone:
+      return "done";
+  }
+  return "unknown";
+}
+
+const char* ViewpointOutcomeName(ViewpointOutcome outcome) {
+  switch (outcome) {
+    case ViewpointOutcome::kPending:
+      return "pending";
+    case ViewpointOutcome::kVisited:
+      return "visited";
+    case ViewpointOutcome::kAdapted:
+      return "adapted";
+    case ViewpointOutcome::kRelocated:
+      return "relocated";
+    case ViewpointOutcome::kSkipped:
+      return "skipped";
+  }
+  return "unknown";
+}
+
+Status MissionExecutorOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!positive(goal_tolerance_m)) return Status::InvalidArgument("goal_tolerance_m must be > 0");
+  if (!positive(stop_speed_mps)) return Status::InvalidArgument("stop_speed_mps must be > 0");
+  if (!positive(yaw_tolerance_rad) || yaw_tolerance_rad >= kPi) {
+    return Status::InvalidArgument("yaw_tolerance_rad must be in (0, pi)");
+  }
+  if (!non_negative(capture_hold_s)) return Status::InvalidArgument("capture_hold_s must be >= 0");
+  if (!positive(mpc_rate_hz)) return Status::InvalidArgument("mpc_rate_hz must be > 0");
+  if (!positive(check_rate_hz)) return Status::InvalidArgument("check_rate_hz must be > 0");
+  if (!positive(log_rate_hz)) return Status::InvalidArgument("log_rate_hz must be > 0");
+  if (!non_negative(takeoff_extra_height_m)) {
+    return Status::InvalidArgument("takeoff_extra_height_m must be >= 0");
+  }
+  if (!non_negative(relocate_radius_m)) {
+    return Status::InvalidArgument("relocate_radius_m must be >= 0");
+  }
+  if (!positive(relocate_step_m)) return Status::InvalidArgument("relocate_step_m must be > 0");
+  if (!positive(astar_resolution_m)) {
+    return Status::InvalidArgument("astar_resolution_m must be > 0");
+  }
+  if (astar_max_expansions < 1) return Status::InvalidArgument("astar_max_expansions must be >= 1");
+  if (max_plan_failures < 1) return Status::InvalidArgument("max_plan_failures must be >= 1");
+  if (!(std::isfinite(leg_timeout_factor) && leg_timeout_factor >= 1.0)) {
+    return Status::InvalidArgument("leg_timeout_factor must be >= 1");
+  }
+  if (!non_negative(leg_timeout_extra_s)) {
+    return Status::InvalidArgument("leg_timeout_extra_s must be >= 0");
+  }
+  if (!positive(state_timeout_s)) return Status::InvalidArgument("state_timeout_s must be > 0");
+  if (!positive(scan_timeout_s)) return Status::InvalidArgument("scan_timeout_s must be > 0");
+  if (!(std::isfinite(limit_tolerance) && limit_tolerance >= 1.0)) {
+    return Status::InvalidArgument("limit_tolerance must be >= 1");
+  }
+  if (!non_negative(land_height_m)) return Status::InvalidArgument("land_height_m must be >= 0");
+  Status s = bspline.Validate();
+  if (!s.ok()) return Status::InvalidArgument("bspline." + s.message());
+  s = replan.Validate();
+  if (!s.ok()) return Status::InvalidArgument("replan." + s.message());
+  s = mpc.Validate();
+  if (!s.ok()) return Status::InvalidArgument("mpc." + s.message());
+  s = view_angle.Validate();
+  if (!s.ok()) return Status::InvalidArgument("view_angle." + s.message());
+  return Status::Ok();
+}
+
+MissionExecutor::MissionExecutor(const MissionExecutorOptions& options, const Mission& mission,
+                                 std::unique_ptr<OccupancyMap> map, FlightLogWriter* log)
+    : options_(options), mission_(mission), map_(std::move(map)), log_(log) {
+  status_ = options_.Validate();
+  const VehicleLimits& lim = mission_.limits;
+  if (status_.ok()) status_ = mission_.camera.Validate();
+  if (status_.ok() &&
+      !(lim.drone_radius_m > 0.0 && lim.safety_margin_m >= 0.0 && lim.max_speed_mps > 0.0 &&
+        lim.max_accel_mps2 > 0.0 && lim.max_yaw_rate_radps > 0.0 &&
+        std::isfinite(lim.clearance_m()) && std::isfinite(lim.max_speed_mps) &&
+        std::isfinite(lim.max_accel_mps2) && std::isfinite(lim.max_yaw_rate_radps))) {
+    status_ = Status::InvalidArgument("mission limits must be positive and finite");
+  }
+  if (status_.ok() && !(mission_.bounds_min_W.allFinite() && mission_.bounds_max_W.allFinite() &&
+                        (mission_.bounds_min_W.array() < mission_.bounds_max_W.array()).all())) {
+    status_ = Status::InvalidArgument("mission bounds (the geofence) must have min < max");
+  }
+  if (status_.ok()) {
+    for (const Viewpoint& vp : mission_.viewpoints) {
+      if (!vp.p_W.allFinite() || !std::isfinite(vp.yaw_rad)) {
+        status_ = Status::InvalidArgument("viewpoint " + std::to_string(vp.id.value()) +
+                                          " has a non-finite pose");
+        break;
+      }
+    }
+  }
+  if (status_.ok() && (!mission_.start_p_W.allFinite() || !std::isfinite(mission_.start_yaw_rad))) {
+    status_ = Status::InvalidArgument("mission start pose is not finite");
+  }
+  if (status_.ok() && map_ == nullptr) status_ = Status::InvalidArgument("no occupancy map");
+
+  // The mission's limits win over the sub-component defaults.
+  options_.bspline.max_speed_mps = lim.max_speed_mps;
+  options_.bspline.max_accel_mps2 = lim.max_accel_mps2;
+  options_.bspline.collision_distance_m = lim.drone_radius_m;
+  options_.bspline.safety_distance_m =
+      std::max(options_.bspline.safety_distance_m, lim.clearance_m());
+  options_.mpc.max_speed_mps = lim.max_speed_mps;
+  options_.mpc.max_accel_mps2 = lim.max_accel_mps2;
+  options_.mpc.collision_distance_m = lim.drone_radius_m;
+  options_.mpc.static_safety_distance_m = lim.clearance_m();
+  options_.replan.collision_distance_m = lim.drone_radius_m + 0.1;
+  if (options_.deterministic) {
+    options_.bspline.max_solver_time_s = 1e3;
+    options_.mpc.max_solver_time_s = 1e3;
+  }
+  if (status_.ok()) {
+    bspline_ = std::make_unique<BsplinePlanner>(options_.bspline);
+    mpc_ = std::make_unique<MpcController>(options_.mpc);
+    const std::vector<SurfaceSample> samples = SamplesFromSegments(mission_.segments);
+    if (!samples.empty()) {
+      auto planner =
+          std::make_unique<ViewAnglePlanner>(options_.view_angle, mission_.camera, samples);
+      if (planner->status().ok()) view_angle_ = std::move(planner);
+    }
+  }
+  summary_.viewpoints_total = static_cast<int>(mission_.viewpoints.size());
+  for (const Viewpoint& vp : mission_.viewpoints) {
+    ViewpointRecord r;
+    r.id = vp.id;
+    r.p_W = vp.p_W;
+    r.yaw_rad = vp.yaw_rad;
+    summary_.viewpoints.push_back(r);
+  }
+  summary_.min_clearance_m = std::numeric_limits<double>::infinity();
+  if (!status_.ok()) phase_ = ExecutorPhase::kDone;
+}
+
+MissionExecutor::~MissionExecutor() = default;
+
+void MissionExecutor::Event(double t_s, FlightEventType type, ViewpointId id,
+                            const std::string& detail) {
+  if (log_ != nullptr) log_->WriteEvent(t_s, type, id, detail);
+}
+
+void MissionExecutor::SetPhase(double t_s, ExecutorPhase phase) {
+  phase_ = phase;
+  phase_start_s_ = t_s;
+  Event(t_s, FlightEventType::kPhase, goal_.viewpoint, ExecutorPhaseName(phase));
+}
+
+bool MissionExecutor::InFence(const Eigen::Vector3d& p_W, double margin_m) const {
+  return p_W.allFinite() && (p_W.array() >= mission_.bounds_min_W.array() + margin_m).all() &&
+         (p_W.array() <= mission_.bounds_max_W.array() - margin_m).all();
+}
+
+double MissionExecutor::LimitYaw(double target_yaw_rad, double dt_s) {
+  const double max_step = mission_.limits.max_yaw_rate_radps * std::max(0.0, dt_s);
+  const double diff = WrapAngle(target_yaw_rad - yaw_cmd_rad_);
+  const double step = std::clamp(diff, -max_step, max_step);
+  yaw_cmd_rad_ = WrapAngle(yaw_cmd_rad_ + step);
+  return dt_s > 0.0 ? step / dt_s : 0.0;
+}
+
+FlightSetpoint MissionExecutor::Hover(double t_s, const Eigen::Vector3d& p_W,
+                                      double yaw_rad) const {
+  FlightSetpoint sp;
+  sp.t_s = t_s;
+  Eigen::Vector3d p = p_W.allFinite() ? p_W : mission_.start_p_W;
+  const bool fence_valid = mission_.bounds_min_W.allFinite() && mission_.bounds_max_W.allFinite() &&
+                           (mission_.bounds_min_W.array() < mission_.bounds_max_W.array()).all();
+  sp.p_W = fence_valid ? p.cwiseMax(mission_.bounds_min_W).cwiseMin(mission_.bounds_max_W) : p;
+  sp.yaw_rad = std::isfinite(yaw_rad) ? WrapAngle(yaw_rad) : 0.0;
+  return sp;
+}
+
+FlightSetpoint MissionExecutor::Brake(double t_s, const VehicleState& state) const {
+  FlightSetpoint sp = Hover(t_s, state.p_W, yaw_cmd_rad_);
+  const double speed = state.v_W.norm();
+  if (!std::isfinite(speed) || speed < options_.stop_speed_mps) return sp;
+  const Eigen::Vector3d dir = state.v_W / speed;
+  sp.p_W = state.p_W;
+  sp.v_W = dir * std::min(speed, mission_.limits.max_speed_mps);
+  sp.a_W = -dir * mission_.limits.max_accel_mps2;
+  return sp;
+}
+
+bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) const {
+  const VehicleLimits& lim = mission_.limits;
+  if (!sp.p_W.allFinite() || !sp.v_W.allFinite() || !sp.a_W.allFinite() ||
+      !std::isfinite(sp.yaw_rad) || !std::isfinite(sp.yaw_rate_radps) || !std::isfinite(sp.t_s)) {
+    *why = "non-finite setpoint";
+    return false;
+  }
+  if (sp.v_W.norm() > lim.max_speed_mps * options_.limit_tolerance) {
+    *why = Fmt("setpoint speed %.3f m/s above the limit", sp.v_W.norm());
+    return false;
+  }
+  if (sp.a_W.cwiseAbs().maxCoeff() > lim.max_accel_mps2 * options_.limit_tolerance) {
+    *why = Fmt("setpoint acceleration %.3f m/s^2 above the limit", sp.a_W.cwiseAbs().maxCoeff());
+    return false;
+  }
+  if (std::abs(sp.yaw_rate_radps) > lim.max_yaw_rate_radps * (1.0 + 1e-9)) {
+    *why = "setpoint yaw rate above the limit";
+    return false;
+  }
+  if (!InFence(sp.p_W, 0.0)) {
+    *why = "setpoint outside the geofence";
+    return false;
+  }
+  return true;
+}
+
+bool MissionExecutor::FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
+                                std::vector<Eigen::Vector3d>* guide) const {
+  guide->clear();
+  const double r = options_.astar_resolution_m;
+  const Eigen::Vector3d origin = mission_.bounds_min_W;
+  const Eigen::Vector3d span = mission_.bounds_max_W - mission_.bounds_min_W;
+  const Eigen::Vector3i dims = (span / r).array().ceil().cast<int>().max(1);
+  const int64_t cells = static_cast<int64_t>(dims.x()) * dims.y() * dims.z();
+  if (cells > kMaxAstarCells) return false;
+  auto cell_of = [&](const Eigen::Vector3d& p) {
+    Eigen::Vector3i c = ((p - origin) / r).array().floor().cast<int>();
+    return c.cwiseMax(Eigen::Vector3i::Zero()).cwiseMin(dims - Eigen::Vector3i::Ones()).eval();
+  };
+  auto index_of = [&](const Eigen::Vector3i& c) {
+    return (static_cast<int64_t>(c.z()) * dims.y() + c.y()) * dims.x() + c.x();
+  };
+  auto center_of = [&](const Eigen::Vector3i& c) {
+    return (origin + (c.cast<double>().array() + 0.5).matrix() * r).eval();
+  };
+  const Eigen::Vector3i start = cell_of(from_W);
+  const Eigen::Vector3i goal = cell_of(to_W);
+  const Eigen::Vector3d goal_center = center_of(goal);
+
+  for (const double threshold :
+       {mission_.limits.clearance_m(), mission_.limits.drone_radius_m + 0.05}) {
+    // 0 unknown, 1 free, 2 blocked.
+    std::vector<uint8_t> free_state(cells, 0);
+    std::vector<double> g(cells, std::numeric_limits<double>::infinity());
+    std::vector<int64_t> parent(cells, -1);
+    auto is_free = [&](const Eigen::Vector3i& c, int64_t idx) {
+      if (free_state[idx] == 0) {
+        const Eigen::Vector3d p = center_of(c);
+        free_state[idx] = (map_->Distance(p, nullptr) >= threshold && InFence(p, 0.0)) ? 1 : 2;
+      }
+      return free_state[idx] == 1;
+    };
+    using Entry = std::pair<double, int64_t>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+    const int64_t start_idx = index_of(start);
+    const int64_t goal_idx = index_of(goal);
+    g[start_idx] = 0.0;
+    open.push({(center_of(start) - goal_center).norm(), start_idx});
+    int expansions = 0;
+    bool found = false;
+    while (!open.empty() && expansions < options_.astar_max_expansions) {
+      const auto [f, idx] = open.top();
+      open.pop();
+      const Eigen::Vector3i c(static_cast<int>(idx % dims.x()),
+                              static_cast<int>((idx / dims.x()) % dims.y()),
+                              static_cast<int>(idx / (static_cast<int64_t>(dims.x()) * dims.y())));
+      const double gc = g[idx];
+      if (f > gc + (center_of(c) - goal_center).norm() + 1e-6) continue;  // Stale entry.
+      if (idx == goal_idx) {
+        found = true;
+        break;
+      }
+      ++expansions;
+      for (int dz = -1; dz <= 1; ++dz) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (dx == 0 && dy == 0 && dz == 0) continue;
+            const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+            if ((n.array() < 0).any() || (n.array() >= dims.array()).any()) continue;
+            const int64_t nidx = index_of(n);
+            if (nidx != goal_idx && !is_free(n, nidx)) continue;
+            const double step = r * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+            const double ng = gc + step;
+            if (ng + 1e-9 < g[nidx]) {
+              g[nidx] = ng;
+              parent[nidx] = idx;
+              open.push({ng + (center_of(n) - goal_center).norm(), nidx});
+            }
+          }
+        }
+      }
+    }
+    if (!found) continue;
+    std::vector<Eigen::Vector3d> cells_path;
+    for (int64_t idx = goal_idx; idx >= 0; idx = parent[idx]) {
+      const Eigen::Vector3i c(static_cast<int>(idx % dims.x()),
+                              static_cast<int>((idx / dims.x()) % dims.y()),
+                              static_cast<int>(idx / (static_cast<int64_t>(dims.x()) * dims.y())));
+      cells_path.push_back(center_of(c));
+      if (idx == start_idx) break;
+    }
+    std::reverse(cells_path.begin(), cells_path.end());
+    std::vector<Eigen::Vector3d> raw;
+    raw.push_back(from_W);
+    for (size_t i = 1; i + 1 < cells_path.size(); ++i) raw.push_back(cells_path[i]);
+    raw.push_back(to_W);
+    // Greedy shortcut: from each kept point, jump to the farthest point still in view.
+    auto segment_clear = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      const double need = std::min(threshold, map_->Distance(a, nullptr));
+      const double len = (b - a).norm();
+      const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * r))));
+      for (int k = 1; k <= n; ++k) {
+        const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / n);
+        if (map_->Distance(p, nullptr) < std::min(need, threshold) && k < n) return false;
+      }
+      return true;
+    };
+    guide->push_back(raw.front());
+    size_t i = 0;
+    while (i + 1 < raw.size()) {
+      size_t j = raw.size() - 1;
+      while (j > i + 1 && !segment_clear(raw[i], raw[j])) --j;
+      guide->push_back(raw[j]);
+      i = j;
+    }
+    return true;
+  }
+  return false;
+}
+
+bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& goal,
+                             const char* why) {
+  KinematicState start;
+  start.p_W = state.p_W;
+  start.v_W = state.v_W;
+  const double speed = start.v_W.norm();
+  if (speed > mission_.limits.max_speed_mps) start.v_W *= mission_.limits.max_speed_mps / speed;
+  if (have_setpoint_ && last_setpoint_.a_W.allFinite()) {
+    start.a_W = last_setpoint_.a_W.cwiseMax(-mission_.limits.max_accel_mps2)
+                    .cwiseMin(mission_.limits.max_accel_mps2);
+  }
+  KinematicState end;
+  end.p_W = goal.p_W;
+  const bool straight = phase_ == ExecutorPhase::kTakeoff || phase_ == ExecutorPhase::kLand;
+  UniformBSpline trajectory;
+  std::string failure;
+  const double t0 = NowMs();
+  if (straight) {
+    // Take-off and landing are vertical moves near the floor: a straight, time-scaled spline
+    // (the static cost would push away from the floor the vehicle starts on or lands on).
+    trajectory = bspline_->InitialSpline(start, end, {});
+    TimeReparametrizationOptions topt;
+    topt.max_speed_mps = mission_.limits.max_speed_mps;
+    topt.max_accel_mps2 = mission_.limits.max_accel_mps2;
+    const TimeReparametrizationSummary ts = ReparametrizeTime(start, end, topt, &trajectory);
+    if (trajectory.empty()) failure = "straight spline: " + ts.status.ToString();
+  } else {
+    std::vector<Eigen::Vector3d> guide;
+    if (!FindGuide(state.p_W, goal.p_W, &guide)) {
+      failure =
+          Fmt("unreachable: no collision-free A* path within the geofence (clearance %.2f m at the "
+              "start, %.2f m at the goal)",
+              map_->Distance(state.p_W, nullptr), map_->Distance(goal.p_W, nullptr));
+    } else {
+      const BsplinePlanSummary s = bspline_->Plan(start, end, guide, *map_, &trajectory);
+      if (!s.collision_free || trajectory.empty() ||
+          s.status.code() == StatusCode::kInvalidArgument) {
+        failure = "static planner: " + s.status.ToString();
+      }
+    }
+  }
+  const double ms = NowMs() - t0;
+  if (!straight) {
+    bspline_ms_.push_back(ms);
+    if (log_ != nullptr) log_->WriteTiming(t_s, "bspline", ms);
+  }
+  if (!failure.empty()) {
+    ++summary_.plan_failures;
+    ++consecutive_plan_failures_;
+    trajectory_ = UniformBSpline();
+    Event(t_s, FlightEventType::kPlanFailed, goal.viewpoint, failure);
+    last_plan_failure_ = failure;
+    // The next attempt waits for the next periodic check, not the next tick.
+    next_check_s_ = t_s + 1.0 / options_.check_rate_hz;
+    return false;
+  }
+  consecutive_plan_failures_ = 0;
+  trajectory_ = trajectory;
+  trajectory_start_s_ = t_s;
+  ++summary_.replans;
+  Event(t_s, FlightEventType::kReplan, goal.viewpoint,
+        std::string(why) + Fmt(", duration %.3f s", trajectory_.duration_s()));
+  return true;
+}
+
+bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal* goal,
+                                     std::string* reason) {
+  const int index = viewpoint_index_;
+  const Viewpoint& vp = mission_.viewpoints[index];
+  ViewpointRecord& record = summary_.viewpoints[index];
+  const VehicleLimits& lim = mission_.limits;
+  goal->p_W = vp.p_W;
+  goal->yaw_rad = vp.yaw_rad;
+  goal->viewpoint = vp.id;
+
+  const double d = map_->Distance(vp.p_W, nullptr);
+  bool position_blocked =
+      map_->IsOccupied(vp.p_W) || d < lim.drone_radius_m + kPositionBlockedExtraM;
+  bool sight_cut = false;
+  std::string why = position_blocked ? Fmt("position %.3f m from an obstacle", d) : "";
+  if (view_angle_ != nullptr && map_->NewOccupiedCount() > 0) {
+    const std::vector<BlockedViewpoint> blocked = view_angle_->UpdateBlockedViewpoints(*map_, {vp});
+    for (const BlockedViewpoint& b : blocked) {
+      if (b.reason == BlockReason::kInsideObstacle && !position_blocked) {
+        position_blocked = true;
+        why = "position in or near newly occupied space";
+      } else if (b.reason == BlockReason::kLineOfSightCut) {
+        sight_cut = true;
+        if (why.empty()) {
+          why = "line of sight cut to " + std::to_string(b.occluded_cells) + " of " +
+                std::to_string(b.nominal_cells) + " surface cells";
+        }
+      }
+    }
+  }
+  if (!position_blocked && !sight_cut) return true;
+  if (record.reason.empty()) {
+    ++summary_.viewpoints_blocked;
+    record.reason = why;
+    Event(t_s, FlightEventType::kBlocked, vp.id, why);
+  }
+
+  if (position_blocked) {
+    // Nearest free pose: candidates on a grid around the viewpoint, nearest first (ties in a
+    // fixed order), with full clearance, inside the fence and reachable by A*.
+    const double step = options_.relocate_step_m;
+    const int n = static_cast<int>(std::floor(options_.relocate_radius_m / step));
+    std::vector<std::pair<double, Eigen::Vector3d>> candidates;
+    for (int i = -n; i <= n; ++i) {
+      for (int j = -n; j <= n; ++j) {
+        for (int k = -n; k <= n; ++k) {
+          const Eigen::Vector3d off(i * step, j * step, k * step);
+          const double dist = off.norm();
+          if (dist > options_.relocate_radius_m + 1e-9 || dist == 0.0) continue;
+          candidates.push_back({dist, vp.p_W + off});
+        }
+      }
+    }
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    bool found = false;
+    int astar_tries = 0;
+    for (const auto& [dist, p] : candidates) {
+      if (!InFence(p, lim.drone_radius_m)) continue;
+      if (map_->Distance(p, nullptr) < lim.clearance_m()) continue;
+      if (map_->DistanceToNewOccupied(p) < options_.view_angle.blocked_clearance_m) continue;
+      if (astar_tries++ >= 5) break;
+      std::vector<Eigen::Vector3d> guide;
+      if (!FindGuide(state.p_W, p, &guide)) continue;
+      goal->p_W = p;
+      found = true;
+      const bool same = goal_.viewpoint == vp.id && (goal_.p_W - p).norm() < 1e-9;
+      if (!same)
+        Event(t_s, FlightEventType::kRelocated, vp.id,
+              Fmt("moved %.3f m to a free pose (clearance %.3f m)", dist,
+                  map_->Distance(p, nullptr)));
+      break;
+    }
+    if (!found) {
+      *reason = "blocked (" + why + ") and no reachable free pose within " +
+                Fmt("%.2f m", options_.relocate_radius_m);
+      return false;
+    }
+    record.outcome = ViewpointOutcome::kRelocated;
+  }
+  if (view_angle_ != nullptr) {
+    const double t0 = NowMs();
+    const ViewAngleSummary s = view_angle_->SelectYaw(*map_, goal->p_W, vp.yaw_rad);
+    const double ms = NowMs() - t0;
+    view_angle_ms_.push_back(ms);
+    if (log_ != nullptr) log_->WriteTiming(t_s, "view_angle", ms);
+    if (s.status.ok() && std::isfinite(s.yaw_rad)) {
+      if (std::abs(WrapAngle(s.yaw_rad - vp.yaw_rad)) > 1e-9) {
+        goal->yaw_rad = s.yaw_rad;
+        if (record.outcome != ViewpointOutcome::kRelocated) {
+          record.outcome = ViewpointOutcome::kAdapted;
+        }
+        const bool same =
+            goal_.viewpoint == vp.id && std::abs(WrapAngle(goal_.yaw_rad - s.yaw_rad)) < 1e-9;
+        if (!same)
+          Event(
+              t_s, FlightEventType::kViewAngleAdapted, vp.id,
+              Fmt("yaw %.5f rad (score %.3f, nominal %.3f)", s.yaw_rad, s.score, s.nominal_score));
+      }
+    }
+  }
+  return true;
+}
+
+void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason) {
+  ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
+  record.outcome = ViewpointOutcome::kSkipped;
+  record.reason = reason;
+  ++summary_.viewpoints_skipped;
+  Event(t_s, FlightEventType::kSkipped, record.id, reason);
+  ++viewpoint_index_;
+}
+
+void MissionExecutor::BeginNextViewpoint(double t_s, const VehicleState& state) {
+  const int count = static_cast<int>(mission_.viewpoints.size());
+  trajectory_ = UniformBSpline();
+  consecutive_plan_failures_ = 0;
+  while (viewpoint_index_ < count) {
+    const Viewpoint& vp = mission_.viewpoints[viewpoint_index_];
+    if (!InFence(vp.p_W, 0.0)) {
+      Event(t_s, FlightEventType::kGeofence, vp.id, "viewpoint outside the geofence");
+      SkipViewpoint(t_s, "outside the geofence");
+      continue;
+    }
+    Goal goal;
+    std::string reason;
+    if (!ResolveBlocked(t_s, state, &goal, &reason)) {
+      SkipViewpoint(t_s, reason);
+      continue;
+    }
+    goal_ = goal;
+    new_voxels_seen_ = map_->NewOccupiedCount();
+    SetPhase(t_s, ExecutorPhase::kTransit);
+    leg_start_s_ = t_s;
+    leg_deadline_s_ = t_s + options_.leg_timeout_extra_s +
+                      options_.leg_timeout_factor * (goal_.p_W - state.p_W).norm() /
+                          mission_.limits.max_speed_mps;
+    PlanTo(t_s, state, goal_, "new goal");
+    return;
+  }
+  goal_ = Goal();
+  if (mission_.return_to_start) {
+    goal_.p_W = mission_.start_p_W;
+    goal_.yaw_rad = mission_.start_yaw_rad;
+    SetPhase(t_s, ExecutorPhase::kReturnHome);
+    leg_deadline_s_ = t_s + options_.leg_timeout_extra_s +
+                      options_.leg_timeout_factor * (goal_.p_W - state.p_W).norm() /
+                          mission_.limits.max_speed_mps;
+    PlanTo(t_s, state, goal_, "return home");
+    return;
+  }
+  StartLanding(t_s, state);
+}
+
+void MissionExecutor::StartLanding(double t_s, const VehicleState& state) {
+  if (!options_.land_at_end) {
+    goal_ = Goal();
+    goal_.p_W = state.p_W;
+    goal_.yaw_rad = yaw_cmd_rad_;
+    SetPhase(t_s, ExecutorPhase::kDone);
+    Event(t_s, FlightEventType::kMissionDone, ViewpointId(), "hovering");
+    return;
+  }
+  goal_ = Goal();
+  goal_.p_W = Eigen::Vector3d(state.p_W.x(), state.p_W.y(), home_p_W_.z() + options_.land_height_m);
+  goal_.p_W = goal_.p_W.cwiseMax(mission_.bounds_min_W).cwiseMin(mission_.bounds_max_W);
+  goal_.yaw_rad = yaw_cmd_rad_;
+  SetPhase(t_s, ExecutorPhase::kLand);
+  PlanTo(t_s, state, goal_, "landing");
+}
+
+void MissionExecutor::AfterGoalReached(double t_s, const VehicleState& state) {
+  switch (phase_) {
+    case ExecutorPhase::kTakeoff:
+      BeginNextViewpoint(t_s, state);
+      break;
+    case ExecutorPhase::kTransit:
+      Event(t_s, FlightEventType::kReached, goal_.viewpoint,
+            Fmt("at %.3f m from the goal", (state.p_W - goal_.p_W).norm()));
+      SetPhase(t_s, ExecutorPhase::kAlignYaw);
+      break;
+    case ExecutorPhase::kReturnHome:
+      StartLanding(t_s, state);
+      break;
+    case ExecutorPhase::kLand:
+      SetPhase(t_s, ExecutorPhase::kDone);
+      Event(t_s, FlightEventType::kMissionDone, ViewpointId(), "landed");
+      break;
+    default:
+      break;
+  }
+}
+
+void MissionExecutor::LogCamera(double t_s, const VehicleState& state) {
+  const bool capturing = phase_ == ExecutorPhase::kCapture;
+  const ViewpointId id = capturing ? goal_.viewpoint : ViewpointId();
+  ++summary_.camera_frames;
+  if (capturing) ++capture_frames_;
+  if (log_ != nullptr) {
+    log_->WriteCamera(t_s, state.p_W, state.yaw_rad, mission_.camera.pitch_rad, id, capturing);
+  }
+  if (capturing && view_angle_ != nullptr)
+    view_angle_->MarkScanned(*map_, state.p_W, state.yaw_rad);
+}
+
+FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, const char** source) {
+  const int n = options_.mpc.horizon_steps;
+  const double dt = options_.mpc.step_s;
+  if (t_s >= next_mpc_s_ || !mpc_->has_plan()) {
+    next_mpc_s_ = NextTick(next_mpc_s_, t_s, 1.0 / options_.mpc_rate_hz);
+    std::vector<MpcReferencePoint> reference;
+    if (trajectory_.empty()) {
+      MpcReferencePoint hold;
+      hold.p_W = goal_.p_W;
+      hold.yaw_rad = yaw_cmd_rad_;
+      reference.assign(n + 1, hold);
+    } else {
+      reference = SampleReference(trajectory_, t_s - trajectory_start_s_, n, dt, yaw_cmd_rad_);
+    }
+    std::vector<DynamicObstacleTrack> tracks;
+    for (const DynamicObstacleTrack& track : tracks_) {
+      DynamicObstacleTrack p = track;
+      p.center_W = track.PredictCenter(t_s - tracks_time_s_);
+      tracks.push_back(p);
+    }
+    KinematicState ks;
+    ks.p_W = state.p_W;
+    ks.v_W = state.v_W;
+    const bool near_floor = phase_ == ExecutorPhase::kTakeoff || phase_ == ExecutorPhase::kLand;
+    const double t0 = NowMs();
+    const MpcSummary s = mpc_->Solve(t_s, ks, reference, near_floor ? nullptr : map_.get(), tracks);
+    const double ms = NowMs() - t0;
+    mpc_ms_.push_back(ms);
+    if (log_ != nullptr) log_->WriteTiming(t_s, "mpc", ms);
+    if (s.outcome != MpcOutcome::kSolved) {
+      ++summary_.mpc_fallbacks;
+      if (s.fallback_reason != last_mpc_fallback_) {
+        Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+              std::string("mpc ") + MpcOutcomeName(s.outcome) + ": " + s.fallback_reason);
+      }
+      last_mpc_fallback_ = s.fallback_reason;
+    } else {
+      last_mpc_fallback_.clear();
+    }
+    mpc_braking_ = s.outcome == MpcOutcome::kBraking;
+  }
+  const MpcSetpoint m = mpc_->Sample(t_s);
+  FlightSetpoint sp;
+  sp.t_s = t_s;
+  sp.p_W = m.p_W;
+  sp.v_W = m.v_W;
+  sp.a_W = m.a_W;
+  *source = mpc_braking_ ? "mpc_brake" : "mpc";
+  return sp;
+}
+
+FlightSetpoint MissionExecutor::Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
+                                       const char* source) {
+  sp.t_s = t_s;
+  std::string why;
+  if (!fallback_why_.empty()) {
+    why = fallback_why_;
+  } else if (!CheckSetpoint(sp, &why)) {
+    // Braking first; hover at the last good position if even braking breaks a check.
+    sp = Brake(t_s, state);
+    source = "brake";
+    std::string why_brake;
+    if (!CheckSetpoint(sp, &why_brake)) {
+      sp = Hover(t_s, have_setpoint_ ? last_setpoint_.p_W : state.p_W, yaw_cmd_rad_);
+      source = "hover";
+    }
+  }
+  if (!why.empty()) {
+    if (why != fallback_reason_) {
+      ++summary_.fallbacks;
+      Event(t_s, FlightEventType::kFallback, goal_.viewpoint, why);
+    }
+    fallback_reason_ = why;
+  } else {
+    fallback_reason_.clear();
+  }
+  std::string final_why;
+  if (!CheckSetpoint(sp, &final_why)) {
+    // Only reachable with a vehicle outside the fence: hover at the clamped position.
+    sp = Hover(t_s, sp.p_W, yaw_cmd_rad_);
+    source = "hover";
+  }
+  last_setpoint_ = sp;
+  have_setpoint_ = true;
+  if (log_ != nullptr && t_s >= next_log_s_) {
+    log_->WriteState(state);
+    log_->WriteSetpoint(sp, source);
+  }
+  if (t_s >= next_log_s_) next_log_s_ = NextTick(next_log_s_, t_s, 1.0 / options_.log_rate_hz);
+  return sp;
+}
+
+FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
+  ++summary_.steps;
+  if (!std::isfinite(t_s)) t_s = last_t_s_;
+  const double dt = started_ ? std::max(0.0, t_s - last_t_s_) : 0.0;
+  t_s = std::max(t_s, last_t_s_);
+  last_t_s_ = t_s;
+  fallback_why_.clear();
+
+  const VehicleState* in = inputs.state;
+  const bool state_ok = in != nullptr && in->valid && in->p_W.allFinite() && in->v_W.allFinite() &&
+                        std::isfinite(in->yaw_rad);
+  if (state_ok) {
+    last_state_ = *in;
+    last_state_time_s_ = t_s;
+    if (state_dropout_) {
+      state_dropout_ = false;
+      Event(t_s, FlightEventType::kSensorRecovered, goal_.viewpoint, "state");
+    }
+  }
+  if (!started_) {
+    if (!state_ok || !status_.ok()) {
+      // Unusable executor: hold where the vehicle is. No state yet: a zero-velocity setpoint at
+      // the mission start (adapters must not forward setpoints before they have a state).
+      FlightSetpoint sp = state_ok ? Hover(t_s, in->p_W, in->yaw_rad)
+                                   : Hover(t_s, mission_.start_p_W, mission_.start_yaw_rad);
+      last_setpoint_ = sp;
+      return sp;
+    }
+    started_ = true;
+    start_time_s_ = t_s;
+    home_p_W_ = last_state_.p_W;
+    yaw_cmd_rad_ = WrapAngle(last_state_.yaw_rad);
+    next_frame_s_ = t_s;
+    next_log_s_ = t_s;
+    next_check_s_ = t_s;
+    next_mpc_s_ = t_s;
+    if (log_ != nullptr) {
+      log_->WriteRecord("home", t_s,
+                        {{"p", FlightLogWriter::Vector(home_p_W_, 4)},
+                         {"yaw", FlightLogWriter::Number(yaw_cmd_rad_, 5)}});
+    }
+    const double climb_to = mission_.start_p_W.z() + options_.takeoff_extra_height_m;
+    if (home_p_W_.z() < climb_to - options_.goal_tolerance_m) {
+      goal_ = Goal();
+      goal_.p_W = Eigen::Vector3d(home_p_W_.x(), home_p_W_.y(), climb_to);
+      goal_.yaw_rad = yaw_cmd_rad_;
+      SetPhase(t_s, ExecutorPhase::kTakeoff);
+      PlanTo(t_s, last_state_, goal_, "take-off");
+    } else {
+      SetPhase(t_s, ExecutorPhase::kTakeoff);
+      BeginNextViewpoint(t_s, last_state_);
+    }
+  }
+  VehicleState state = last_state_;
+  state.t_s = t_s;
+  if (!state_ok && t_s - last_state_time_s_ > options_.state_timeout_s && !state_dropout_) {
+    state_dropout_ = true;
+    ++summary_.sensor_dropouts;
+    Event(t_s, FlightEventType::kSensorDropout, goal_.viewpoint, "state");
+  }
+
+  if (state_ok) {
+    summary_.min_clearance_m =
+        std::min(summary_.min_clearance_m, map_->Distance(state.p_W, nullptr));
+    if (have_prev_position_) summary_.path_length_m += (state.p_W - prev_position_W_).norm();
+    prev_position_W_ = state.p_W;
+    have_prev_position_ = true;
+  }
+
+  // Obstacle tracks (kept with their time, predicted at constant velocity, dropped when old).
+  if (inputs.obstacles != nullptr) {
+    tracks_.clear();
+    for (const DynamicObstacleTrack& t : inputs.obstacles->tracks) {
+      if (FiniteTrack(t)) tracks_.push_back(t);
+    }
+    tracks_time_s_ = std::isfinite(inputs.obstacles->t_s) ? inputs.obstacles->t_s : t_s;
+  }
+  if (!tracks_.empty() && t_s - tracks_time_s_ > kTrackMaxAgeS) tracks_.clear();
+
+  // LiDAR scans.
+  if (inputs.cloud != nullptr && inputs.cloud->T_WS.matrix().allFinite()) {
+    std::vector<DynamicObstacleTrack> tracks;
+    for (const DynamicObstacleTrack& track : tracks_) {
+      DynamicObstacleTrack p = track;
+      p.center_W = track.PredictCenter(t_s - tracks_time_s_);
+      tracks.push_back(p);
+    }
+    const double t0 = NowMs();
+    map_->InsertScan(inputs.cloud->points_S, inputs.cloud->T_WS, tracks);
+    const double ms = NowMs() - t0;
+    map_insert_ms_.push_back(ms);
+    if (log_ != nullptr) log_->WriteTiming(t_s, "map_insert", ms);
+    ++summary_.scans_inserted;
+    last_scan_time_s_ = t_s;
+    if (scan_dropout_) {
+      scan_dropout_ = false;
+      Event(t_s, FlightEventType::kSensorRecovered, goal_.viewpoint, "lidar");
+    }
+  } else if (last_scan_time_s_ >= 0.0 && !scan_dropout_ &&
+             t_s - last_scan_time_s_ > options_.scan_timeout_s) {
+    scan_dropout_ = true;
+    ++summary_.sensor_dropouts;
+    Event(t_s, FlightEventType::kSensorDropout, goal_.viewpoint, "lidar");
+  }
+
+  // Camera frames at the camera rate.
+  if (t_s >= next_frame_s_) {
+    LogCamera(t_s, state);
+    const double period = 1.0 / mission_.camera.frame_rate_hz;
+    while (next_frame_s_ <= t_s) next_frame_s_ += period;
+  }
+
+  if (!status_.ok()) {
+    return Finish(t_s, state, Hover(t_s, state.p_W, yaw_cmd_rad_), "hover");
+  }
+  if (state_dropout_) {
+    fallback_why_ = "state dropout: holding the last setpoint position";
+    return Finish(t_s, state,
+                  Hover(t_s, have_setpoint_ ? last_setpoint_.p_W : state.p_W, yaw_cmd_rad_),
+                  "hover");
+  }
+  if (scan_dropout_ && phase_ != ExecutorPhase::kDone) {
+    fallback_why_ = "lidar dropout: braking and hovering until scans return";
+    FlightSetpoint sp = Brake(t_s, state);
+    const double yaw_rate = LimitYaw(yaw_cmd_rad_, dt);
+    sp.yaw_rad = yaw_cmd_rad_;
+    sp.yaw_rate_radps = yaw_rate;
+    mpc_->Reset();
+    return Finish(t_s, state, sp, "brake");
+  }
+
+  const bool moving_phase = phase_ == ExecutorPhase::kTakeoff ||
+                            phase_ == ExecutorPhase::kTransit ||
+                            phase_ == ExecutorPhase::kReturnHome || phase_ == ExecutorPhase::kLand;
+  // Periodic checks: blocked goal, leg time-out, replan trigger.
+  if (moving_phase && t_s >= next_check_s_) {
+    next_check_s_ = NextTick(next_check_s_, t_s, 1.0 / options_.check_rate_hz);
+    if (phase_ == ExecutorPhase::kTransit && map_->NewOccupiedCount() != new_voxels_seen_) {
+      new_voxels_seen_ = map_->NewOccupiedCount();
+      Goal goal;
+      std::string reason;
+      if (!ResolveBlocked(t_s, state, &goal, &reason)) {
+        SkipViewpoint(t_s, reason);
+        BeginNextViewpoint(t_s, state);
+      } else if ((goal.p_W - goal_.p_W).norm() > 1e-9 ||
+                 std::abs(WrapAngle(goal.yaw_rad - goal_.yaw_rad)) > 1e-9) {
+        goal_ = goal;
+      }
+    }
+    if ((phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome) &&
+        t_s > leg_deadline_s_) {
+      if (phase_ == ExecutorPhase::kTransit) {
+        SkipViewpoint(t_s, "leg timed out");
+        BeginNextViewpoint(t_s, state);
+      } else {
+        Event(t_s, FlightEventType::kFallback, ViewpointId(), "return home timed out: landing");
+        StartLanding(t_s, state);
+      }
+    }
+    const bool checked = phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome;
+    if (checked) {
+      const ReplanDecision d =
+          CheckReplan(trajectory_, t_s - trajectory_start_s_, goal_.p_W, *map_, options_.replan);
+      if (d.replan) {
+        const bool ok = PlanTo(t_s, state, goal_, ReplanReasonName(d.reason));
+        if (!ok && consecutive_plan_failures_ >= options_.max_plan_failures) {
+          if (phase_ == ExecutorPhase::kTransit) {
+            SkipViewpoint(t_s, "no plan after " + std::to_string(consecutive_plan_failures_) +
+                                   " attempts: " + last_plan_failure_);
+            BeginNextViewpoint(t_s, state);
+          } else {
+            Event(t_s, FlightEventType::kFallback, ViewpointId(), "no route home: landing");
+            StartLanding(t_s, state);
+          }
+        }
+      }
+    } else if (trajectory_.empty() && phase_ != ExecutorPhase::kDone) {
+      PlanTo(t_s, state, goal_, "retry");
+    }
+  }
+
+  // Yaw: towards the goal's capture yaw (rate limited), held while landing.
+  const double yaw_rate = LimitYaw(goal_.yaw_rad, dt);
+  FlightSetpoint sp;
+  const char* source = "mpc";
+  if (phase_ == ExecutorPhase::kDone) {
+    sp = Hover(t_s, goal_.p_W, yaw_cmd_rad_);
+    source = "hover";
+  } else if (moving_phase && trajectory_.empty()) {
+    fallback_why_ = "no trajectory: braking";
+    sp = Brake(t_s, state);
+    source = "brake";
+  } else {
+    sp = Track(t_s, state, &source);
+  }
+  sp.yaw_rad = yaw_cmd_rad_;
+  sp.yaw_rate_radps = yaw_rate;
+
+  // Progress of the state machine.
+  const bool at_goal = (state.p_W - goal_.p_W).norm() < options_.goal_tolerance_m &&
+                       state.v_W.norm() < options_.stop_speed_mps;
+  switch (phase_) {
+    case ExecutorPhase::kTakeoff:
+    case ExecutorPhase::kTransit:
+    case ExecutorPhase::kReturnHome:
+    case ExecutorPhase::kLand:
+      if (at_goal && !trajectory_.empty() &&
+          t_s - trajectory_start_s_ >= 0.5 * trajectory_.duration_s()) {
+        AfterGoalReached(t_s, state);
+      }
+      break;
+    case ExecutorPhase::kAlignYaw:
+      if (std::abs(WrapAngle(state.yaw_rad - goal_.yaw_rad)) < options_.yaw_tolerance_rad &&
+          std::abs(WrapAngle(yaw_cmd_rad_ - goal_.yaw_rad)) < 1e-9) {
+        capture_frames_ = 0;
+        SetPhase(t_s, ExecutorPhase::kCapture);
+        next_frame_s_ = t_s;  // First capture frame right away.
+      }
+      break;
+    case ExecutorPhase::kCapture:
+      if (t_s - phase_start_s_ >= options_.capture_hold_s && capture_frames_ > 0) {
+        ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
+        if (record.outcome == ViewpointOutcome::kPending)
+          record.outcome = ViewpointOutcome::kVisited;
+        record.p_W = goal_.p_W;
+        record.yaw_rad = goal_.yaw_rad;
+        ++summary_.viewpoints_visited;
+        if (record.outcome == ViewpointOutcome::kAdapted) ++summary_.viewpoints_adapted;
+        if (record.outcome == ViewpointOutcome::kRelocated) ++summary_.viewpoints_relocated;
+        Event(t_s, FlightEventType::kCaptured, record.id,
+              std::to_string(capture_frames_) + " frames");
+        ++viewpoint_index_;
+        BeginNextViewpoint(t_s, state);
+      }
+      break;
+    default:
+      break;
+  }
+  return Finish(t_s, state, sp, source);
+}
+
+MissionExecutorSummary MissionExecutor::Summary() const {
+  MissionExecutorSummary s = summary_;
+  s.status = status_;
+  s.phase = phase_;
+  s.flight_time_s = started_ ? last_t_s_ - start_time_s_ : 0.0;
+  if (!std::isfinite(s.min_clearance_m)) s.min_clearance_m = 0.0;
+  s.mpc_ms = Percentiles(mpc_ms_);
+  s.bspline_ms = Percentiles(bspline_ms_);
+  s.view_angle_ms = Percentiles(view_angle_ms_);
+  s.map_insert_ms = Percentiles(map_insert_ms_);
+  return s;
+}
+
+void MissionExecutor::WriteSummaryToLog(double t_s) const {
+  if (log_ == nullptr) return;
+  const MissionExecutorSummary s = Summary();
+  using W = FlightLogWriter;
+  for (const ViewpointRecord& r : s.viewpoints) {
+    log_->WriteRecord("viewpoint", t_s,
+                      {{"id", W::Integer(r.id.value())},
+                       {"outcome", W::String(ViewpointOutcomeName(r.outcome))},
+                       {"p", W::Vector(r.p_W, 4)},
+                       {"yaw", W::Number(r.yaw_rad, 5)},
+                       {"reason", W::String(r.reason)}});
+  }
+  log_->WriteRecord("summary", t_s,
+                    {{"status", W::String(s.status.ToString())},
+                     {"phase", W::String(ExecutorPhaseName(s.phase))},
+                     {"viewpoints", W::Integer(s.viewpoints_total)},
+                     {"visited", W::Integer(s.viewpoints_visited)},
+                     {"blocked", W::Integer(s.viewpoints_blocked)},
+                     {"adapted", W::Integer(s.viewpoints_adapted)},
+                     {"relocated", W::Integer(s.viewpoints_relocated)},
+                     {"skipped", W::Integer(s.viewpoints_skipped)},
+                     {"replans", W::Integer(s.replans)},
+                     {"plan_failures", W::Integer(s.plan_failures)},
+                     {"fallbacks", W::Integer(s.fallbacks)},
+                     {"mpc_fallbacks", W::Integer(s.mpc_fallbacks)},
+                     {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
+                     {"scans", W::Integer(s.scans_inserted)},
+                     {"camera_frames", W::Integer(s.camera_frames)},
+                     {"min_clearance_m", W::Number(s.min_clearance_m, 4)},
+                     {"path_length_m", W::Number(s.path_length_m, 4)},
+                     {"flight_time_s", W::Number(s.flight_time_s, 3)}});
+  auto stats = [](const TimingStats& t) {
+    return "{\"count\":" + W::Integer(t.count) + ",\"median\":" + W::Number(t.median_ms, 3) +
+           ",\"p99\":" + W::Number(t.p99_ms, 3) + ",\"max\":" + W::Number(t.max_ms, 3) + "}";
+  };
+  log_->WriteRecord("timing_summary", t_s,
+                    {{"mpc_ms", stats(s.mpc_ms)},
+                     {"bspline_ms", stats(s.bspline_ms)},
+                     {"view_angle_ms", stats(s.view_angle_ms)},
+                     {"map_insert_ms", stats(s.map_insert_ms)}});
+}
+
+}  // namespace vantage

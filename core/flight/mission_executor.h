@@ -1,0 +1,281 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/common/mission.h"
+#include "core/common/status.h"
+#include "core/common/typed_id.h"
+#include "core/flight/bspline.h"
+#include "core/flight/bspline_planner.h"
+#include "core/flight/flight_log.h"
+#include "core/flight/mpc_controller.h"
+#include "core/flight/occupancy_map.h"
+#include "core/flight/vehicle_interface.h"
+#include "core/flight/view_angle_planner.h"
+
+namespace vantage {
+
+/// Settings of the mission executor. The vehicle limits come from the mission.
+struct MissionExecutorOptions {
+  /// Position tolerance for "at the goal", metres. Default 0.15 m.
+  double goal_tolerance_m = 0.15;
+  /// Speed below which the vehicle counts as stopped, m/s. Default 0.1 m/s.
+  double stop_speed_mps = 0.1;
+  /// Yaw tolerance for "aligned", radians. Default 3 deg.
+  double yaw_tolerance_rad = 0.05235987755982988;
+  /// Time held at each viewpoint for the capture, seconds; at least one camera frame is taken.
+  /// Default 1 s.
+  double capture_hold_s = 1.0;
+  /// Rate of the MPC solves (setpoints are sampled from its plan in between), Hz. Default 10.
+  double mpc_rate_hz = 10.0;
+  /// Rate of the replan / blocked-viewpoint checks, Hz. Default 5.
+  double check_rate_hz = 5.0;
+  /// Rate of "state" and "setpoint" log records, Hz. Default 10.
+  double log_rate_hz = 10.0;
+  /// Take-off climb above the first state, metres, when the vehicle starts below the
+  /// mission's start pose; the climb ends at the start pose's height. Default 0 (the start
+  /// height alone decides).
+  double takeoff_extra_height_m = 0.0;
+  /// Blocked viewpoint: free poses are searched within this distance of it, metres. Default 1 m.
+  double relocate_radius_m = 1.0;
+  /// Spacing of the relocation candidates, metres. Default 0.1 m.
+  double relocate_step_m = 0.1;
+  /// Resolution of the A* guide search, metres. Default 0.2 m.
+  double astar_resolution_m = 0.2;
+  /// A* node budget before a goal counts as unreachable. Default 300000.
+  int astar_max_expansions = 300000;
+  /// A viewpoint leg is given up after this many consecutive failed plans. Default 3.
+  int max_plan_failures = 3;
+  /// A leg is given up when it takes longer than this factor times its planned duration plus
+  /// `leg_timeout_extra_s`. Defaults 4 and 30 s.
+  double leg_timeout_factor = 4.0;
+  double leg_timeout_extra_s = 30.0;
+  /// No state for this long is a state dropout (hold with the last good setpoint), seconds.
+  /// Default 0.2 s.
+  double state_timeout_s = 0.2;
+  /// No LiDAR scan for this long, once scans have been seen, is a LiDAR dropout: the vehicle
+  /// brakes and hovers until scans return, seconds. Default 0.5 s.
+  double scan_timeout_s = 0.5;
+  /// A setpoint is out of limits when its speed exceeds max_speed_mps times this, or an axis
+  /// of its acceleration exceeds max_accel_mps2 times this. Default 1.25 (MPC limits are soft).
+  double limit_tolerance = 1.25;
+  /// Lift the wall-time caps of the B-spline planner and the MPC (iteration caps remain), so
+  /// that the result does not depend on machine speed. For simulation and tests. Default false.
+  bool deterministic = false;
+  /// Land at the end (after returning to start when the mission says so). Default true.
+  bool land_at_end = true;
+  /// Height above the first state's height at which the landing ends, metres. Default 0.
+  double land_height_m = 0.0;
+
+  /// Sub-component settings. Speed and acceleration limits are overwritten from the mission.
+  BsplinePlannerOptions bspline;
+  ReplanOptions replan;
+  MpcControllerOptions mpc;
+  ViewAnglePlannerOptions view_angle;
+
+  /// OK, or names the first field that is out of range.
+  Status Validate() const;
+};
+
+/// Phases of the state machine, in mission order.
+enum class ExecutorPhase {
+  kIdle,        ///< Before the first Step().
+  kTakeoff,     ///< Climbing to the start pose.
+  kTransit,     ///< Flying the B-spline/MPC route to the current goal.
+  kAlignYaw,    ///< Stopped at the goal, turning to the capture yaw.
+  kCapture,     ///< Holding for the capture.
+  kReturnHome,  ///< Flying back to the start pose.
+  kLand,        ///< Descending.
+  kDone,        ///< Finished; the setpoint holds the final position.
+};
+
+const char* ExecutorPhaseName(ExecutorPhase phase);
+
+/// What happened to one viewpoint.
+enum class ViewpointOutcome { kPending, kVisited, kAdapted, kRelocated, kSkipped };
+
+const char* ViewpointOutcomeName(ViewpointOutcome outcome);
+
+struct ViewpointRecord {
+  ViewpointId id;
+  ViewpointOutcome outcome = ViewpointOutcome::kPending;
+  /// Pose actually used for the capture (valid unless skipped).
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  /// Why it was blocked or skipped; empty otherwise.
+  std::string reason;
+};
+
+/// Percentiles of wall-time measurements, milliseconds (informational, not deterministic).
+struct TimingStats {
+  int count = 0;
+  double median_ms = 0.0;
+  double p99_ms = 0.0;
+  double max_ms = 0.0;
+};
+
+/// The run so far.
+struct MissionExecutorSummary {
+  /// OK while flying and when the mission completed; otherwise why the executor could not
+  /// start (invalid options/mission, map failure) or why it ended early.
+  Status status;
+  ExecutorPhase phase = ExecutorPhase::kIdle;
+  int viewpoints_total = 0;
+  int viewpoints_visited = 0;    ///< Captured (nominal, adapted or relocated).
+  int viewpoints_blocked = 0;    ///< Found blocked (then adapted, relocated or skipped).
+  int viewpoints_adapted = 0;    ///< Captured with a yaw chosen by the view-angle planner.
+  int viewpoints_relocated = 0;  ///< Captured from a moved pose.
+  int viewpoints_skipped = 0;
+  int replans = 0;
+  int plan_failures = 0;
+  int fallbacks = 0;      ///< Setpoints replaced by braking or hover.
+  int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
+  int sensor_dropouts = 0;
+  int scans_inserted = 0;
+  int camera_frames = 0;
+  int steps = 0;
+  /// Smallest distance-field value at the vehicle's reported positions, metres.
+  double min_clearance_m = 0.0;
+  double flight_time_s = 0.0;
+  double path_length_m = 0.0;
+  TimingStats mpc_ms, bspline_ms, view_angle_ms, map_insert_ms;
+  std::vector<ViewpointRecord> viewpoints;
+};
+
+/// Inputs of one Step(). `cloud` and `obstacles` are null when nothing new arrived.
+struct ExecutorInputs {
+  /// Null (or `valid` false) when no state estimate arrived this tick.
+  const VehicleState* state = nullptr;
+  const PointCloudInput* cloud = nullptr;
+  const DynamicObstacleInput* obstacles = nullptr;
+};
+
+/// The mission executor (issue 4, part 5): a single-threaded, deterministic state machine that
+/// the caller drives at a fixed setpoint rate (50-100 Hz) with Step(). Take-off, then for each
+/// viewpoint in flight order: check it against the live map (blocked -> relocate to the
+/// nearest reachable free pose within `relocate_radius_m` and/or adapt the yaw with the
+/// view-angle planner, or skip with a reason), plan an A*-guided B-spline to it, track it with
+/// the MPC (replanning when CheckReplan says so), align the yaw, hold for the capture; finally
+/// return to start (when the mission says so) and land.
+///
+/// Every setpoint is checked (finite, speed, acceleration, yaw rate, geofence = mission
+/// bounds); a failing one is replaced by braking or hover and logged. Step() never throws and
+/// never returns a non-finite value. See docs/flight-executor.md.
+class MissionExecutor {
+ public:
+  /// `map` is the onboard map, already seeded (from the mission's reference OctoMap, or from
+  /// points in tests); the executor updates it with the scans it is given. `log` may be null.
+  /// Problems (invalid options or mission) are reported by status(); Step() then hovers.
+  MissionExecutor(const MissionExecutorOptions& options, const Mission& mission,
+                  std::unique_ptr<OccupancyMap> map, FlightLogWriter* log);
+  ~MissionExecutor();
+  MissionExecutor(const MissionExecutor&) = delete;
+  MissionExecutor& operator=(const MissionExecutor&) = delete;
+
+  const Status& status() const { return status_; }
+
+  /// One tick at time `t_s` (seconds, non-decreasing; a smaller or non-finite time is taken as
+  /// the last one). Returns the setpoint to send. The first valid state is home and starts the
+  /// mission; before it the setpoint is a zero-velocity one at the mission start, which an
+  /// adapter must not forward. An executor with a bad status() holds the vehicle's position.
+  FlightSetpoint Step(double t_s, const ExecutorInputs& inputs);
+
+  bool done() const { return phase_ == ExecutorPhase::kDone; }
+  ExecutorPhase phase() const { return phase_; }
+  /// Index into mission.viewpoints of the current goal (== count when past the last).
+  int current_viewpoint_index() const { return viewpoint_index_; }
+
+  /// Summary of the run so far, with timing percentiles.
+  MissionExecutorSummary Summary() const;
+  /// Writes the "summary" record to the log (deterministic fields) and a "timing_summary".
+  void WriteSummaryToLog(double t_s) const;
+
+  const OccupancyMap& map() const { return *map_; }
+  OccupancyMap* mutable_map() { return map_.get(); }
+  /// The reference trajectory in use (empty when none).
+  const UniformBSpline& trajectory() const { return trajectory_; }
+
+ private:
+  struct Goal {
+    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+    double yaw_rad = 0.0;
+    ViewpointId viewpoint;  // Invalid for take-off, home and landing goals.
+  };
+
+  void SetPhase(double t_s, ExecutorPhase phase);
+  void Event(double t_s, FlightEventType type, ViewpointId id, const std::string& detail);
+  void BeginNextViewpoint(double t_s, const VehicleState& state);
+  void SkipViewpoint(double t_s, const std::string& reason);
+  bool ResolveBlocked(double t_s, const VehicleState& state, Goal* goal, std::string* reason);
+  bool PlanTo(double t_s, const VehicleState& state, const Goal& goal, const char* why);
+  bool FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
+                 std::vector<Eigen::Vector3d>* guide) const;
+  bool InFence(const Eigen::Vector3d& p_W, double margin_m) const;
+  FlightSetpoint Track(double t_s, const VehicleState& state, const char** source);
+  FlightSetpoint Hover(double t_s, const Eigen::Vector3d& p_W, double yaw_rad) const;
+  FlightSetpoint Brake(double t_s, const VehicleState& state) const;
+  bool CheckSetpoint(const FlightSetpoint& sp, std::string* why) const;
+  FlightSetpoint Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
+                        const char* source);
+  void AfterGoalReached(double t_s, const VehicleState& state);
+  void StartLanding(double t_s, const VehicleState& state);
+  void LogCamera(double t_s, const VehicleState& state);
+  double LimitYaw(double target_yaw_rad, double dt_s);
+
+  MissionExecutorOptions options_;
+  Mission mission_;
+  std::unique_ptr<OccupancyMap> map_;
+  FlightLogWriter* log_;
+  Status status_;
+  std::unique_ptr<BsplinePlanner> bspline_;
+  std::unique_ptr<MpcController> mpc_;
+  std::unique_ptr<ViewAnglePlanner> view_angle_;
+
+  ExecutorPhase phase_ = ExecutorPhase::kIdle;
+  int viewpoint_index_ = 0;
+  Goal goal_;
+  UniformBSpline trajectory_;
+  double trajectory_start_s_ = 0.0;
+  double leg_start_s_ = 0.0;
+  double leg_deadline_s_ = 0.0;
+  int consecutive_plan_failures_ = 0;
+  double phase_start_s_ = 0.0;
+  double next_mpc_s_ = 0.0;
+  double next_check_s_ = 0.0;
+  double next_log_s_ = 0.0;
+  double next_frame_s_ = 0.0;
+  double last_t_s_ = 0.0;
+  bool started_ = false;
+  Eigen::Vector3d home_p_W_ = Eigen::Vector3d::Zero();
+  // Last good state and the time it arrived; the last setpoint sent.
+  VehicleState last_state_;
+  double last_state_time_s_ = -1.0;
+  bool state_dropout_ = false;
+  double last_scan_time_s_ = -1.0;
+  bool scan_dropout_ = false;
+  std::vector<DynamicObstacleTrack> tracks_;
+  double tracks_time_s_ = 0.0;
+  FlightSetpoint last_setpoint_;
+  bool have_setpoint_ = false;
+  double yaw_cmd_rad_ = 0.0;
+  std::string fallback_reason_;
+  // Set during a Step when the executor itself replaces the setpoint (dropouts, no plan).
+  std::string fallback_why_;
+  std::string last_plan_failure_;
+  std::string last_mpc_fallback_;
+  bool mpc_braking_ = false;
+  int new_voxels_seen_ = 0;
+  int capture_frames_ = 0;
+  double start_time_s_ = 0.0;
+
+  MissionExecutorSummary summary_;
+  std::vector<double> mpc_ms_, bspline_ms_, view_angle_ms_, map_insert_ms_;
+  bool have_prev_position_ = false;
+  Eigen::Vector3d prev_position_W_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace vantage

@@ -1,0 +1,578 @@
+// Mission executor in scripted worlds built in code: a corridor with walls known from the
+// reference map, unforeseen boxes only the simulated LiDAR sees, a person crossing the leg,
+// solver time-outs and sensor dropouts. The vehicle is an ideal double integrator that follows
+// the setpoints. Plus an end-to-end run of `vantage-fly --dry-run` on a tiny mission.
+// With VANTAGE_EXEC_TEST_LOG=<dir> set, each scenario's flight log is written to
+// <dir>/<test name>.jsonl for inspection.
+#include "core/flight/mission_executor.h"
+
+#include <sys/wait.h>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/flight/flight_log.h"
+#include "core/flight/occupancy_map.h"
+#include "core/geometry/camera_view.h"
+#include "formats/atomic_file.h"
+#include "formats/mission_json.h"
+#include "formats/octomap_writer.h"
+#include "formats/sha256.h"
+
+namespace vantage {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Box {
+  Eigen::Vector3d min, max;
+  double Distance(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = (min - p).cwiseMax(p - max).cwiseMax(0.0);
+    return d.norm();
+  }
+  // Entry distance of the ray o + s dir (|dir| = 1) into the box, or +inf.
+  double Ray(const Eigen::Vector3d& o, const Eigen::Vector3d& dir) const {
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(dir(a)) < 1e-12) {
+        if (o(a) < min(a) || o(a) > max(a)) return std::numeric_limits<double>::infinity();
+        continue;
+      }
+      double ta = (min(a) - o(a)) / dir(a), tb = (max(a) - o(a)) / dir(a);
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
+  }
+};
+
+// A corridor along x, walls at |y| = 1.5 .. 1.6, floor at z = 0 .. -0.1, x in [-1, 12].
+std::vector<Box> CorridorWalls() {
+  return {{{-1.0, 1.5, -0.1}, {12.0, 1.6, 3.0}},
+          {{-1.0, -1.6, -0.1}, {12.0, -1.5, 3.0}},
+          {{-1.0, -1.6, -0.1}, {12.0, 1.6, 0.0}}};
+}
+
+// Occupied points on the boxes' voxels (0.1 m map): voxel centres inside each box.
+std::vector<Eigen::Vector3d> VoxelPoints(const std::vector<Box>& boxes) {
+  std::vector<Eigen::Vector3d> points;
+  for (const Box& b : boxes) {
+    for (double x = std::floor(b.min.x() * 10) / 10 + 0.05; x < b.max.x(); x += 0.1) {
+      for (double y = std::floor(b.min.y() * 10) / 10 + 0.05; y < b.max.y(); y += 0.1) {
+        for (double z = std::floor(b.min.z() * 10) / 10 + 0.05; z < b.max.z(); z += 0.1) {
+          if (x > b.min.x() && y > b.min.y() && z > b.min.z()) points.emplace_back(x, y, z);
+        }
+      }
+    }
+  }
+  return points;
+}
+
+Segment WallSegment(int id, double y, double normal_y) {
+  Segment s;
+  s.id = SegmentId(id);
+  s.center_W = Eigen::Vector3d(5.5, y, 1.5);
+  s.axes_W.col(0) = Eigen::Vector3d::UnitX();
+  s.axes_W.col(1) = Eigen::Vector3d::UnitZ();
+  s.axes_W.col(2) = Eigen::Vector3d(0.0, normal_y, 0.0);
+  s.normal_W = Eigen::Vector3d(0.0, normal_y, 0.0);
+  s.extent_m = Eigen::Vector3d(12.0, 2.8, 0.0);
+  return s;
+}
+
+Mission CorridorMission(const std::vector<Eigen::Vector3d>& viewpoints_p,
+                        const std::vector<double>& yaws) {
+  Mission m;
+  m.start_p_W = Eigen::Vector3d(0.0, 0.0, 1.0);
+  m.start_yaw_rad = 0.0;
+  m.bounds_min_W = Eigen::Vector3d(-1.0, -1.6, 0.0);
+  m.bounds_max_W = Eigen::Vector3d(12.0, 1.6, 3.0);
+  m.return_to_start = false;
+  m.segments = {WallSegment(0, 1.5, -1.0), WallSegment(1, -1.5, 1.0)};
+  for (size_t i = 0; i < viewpoints_p.size(); ++i) {
+    Viewpoint v;
+    v.id = ViewpointId(static_cast<int>(i));
+    v.segment = SegmentId(yaws[i] > 0 ? 0 : 1);
+    v.p_W = viewpoints_p[i];
+    v.yaw_rad = yaws[i];
+    m.viewpoints.push_back(v);
+  }
+  return m;
+}
+
+struct Person {
+  Eigen::Vector3d start_W;
+  Eigen::Vector3d velocity_W;
+  double t_begin_s = 0.0;
+  double t_end_s = 0.0;
+  Eigen::Vector3d half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
+  bool Active(double t) const { return t >= t_begin_s && t <= t_end_s; }
+  Box At(double t) const {
+    const Eigen::Vector3d c = start_W + velocity_W * (t - t_begin_s);
+    return {c - half_size_m, c + half_size_m};
+  }
+};
+
+struct World {
+  std::vector<Box> reference;   // In the map from the start.
+  std::vector<Box> unforeseen;  // Only the LiDAR sees them.
+  std::vector<Person> people;
+  // Scans are withheld in [dropout_begin_s, dropout_end_s); state is invalid in the other window.
+  double scan_dropout_begin_s = -1.0, scan_dropout_end_s = -1.0;
+  double state_dropout_begin_s = -1.0, state_dropout_end_s = -1.0;
+  // Height the vehicle starts at; NaN: at the mission's start pose.
+  double vehicle_start_z = std::numeric_limits<double>::quiet_NaN();
+
+  double TrueDistance(const Eigen::Vector3d& p, double t) const {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Box& b : reference) d = std::min(d, b.Distance(p));
+    for (const Box& b : unforeseen) d = std::min(d, b.Distance(p));
+    for (const Person& q : people) {
+      if (q.Active(t)) d = std::min(d, q.At(t).Distance(p));
+    }
+    return d;
+  }
+
+  // A yaw-fixed spinning LiDAR: 120 azimuths x 15 elevations (-35..35 deg), 10 m range.
+  PointCloudInput Scan(const Eigen::Vector3d& p, double t) const {
+    PointCloudInput cloud;
+    cloud.t_s = t;
+    cloud.T_WS = Eigen::Translation3d(p) * Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 120; ++i) {
+      for (int j = 0; j < 15; ++j) {
+        const double az = 2.0 * kPi * i / 120.0;
+        const double el = (-35.0 + 5.0 * j) * kPi / 180.0;
+        const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                  std::sin(el));
+        double s = 10.0;
+        for (const Box& b : reference) s = std::min(s, b.Ray(p, dir));
+        for (const Box& b : unforeseen) s = std::min(s, b.Ray(p, dir));
+        for (const Person& q : people) {
+          if (q.Active(t)) s = std::min(s, q.At(t).Ray(p, dir));
+        }
+        cloud.points_S.push_back(dir * (s < 10.0 ? s + 0.01 : 12.0));
+      }
+    }
+    return cloud;
+  }
+};
+
+// Ideal double integrator following the setpoints (PD + feed-forward).
+struct IdealVehicle {
+  VehicleState state;
+  void Follow(const FlightSetpoint& sp, double dt) {
+    const int substeps = 10;
+    const double h = dt / substeps;
+    for (int k = 0; k < substeps; ++k) {
+      const double age = k * h;
+      const Eigen::Vector3d p_sp = sp.p_W + sp.v_W * age + 0.5 * sp.a_W * age * age;
+      const Eigen::Vector3d v_sp = sp.v_W + sp.a_W * age;
+      const Eigen::Vector3d a = sp.a_W + 4.0 * (p_sp - state.p_W) + 3.0 * (v_sp - state.v_W);
+      state.v_W += a * h;
+      state.p_W += state.v_W * h;
+    }
+    state.yaw_rad = sp.yaw_rad;
+    state.t_s += dt;
+  }
+};
+
+struct RunResult {
+  MissionExecutorSummary summary;
+  bool finite = true;
+  bool within_limits = true;
+  bool in_fence = true;
+  double min_true_distance_m = std::numeric_limits<double>::infinity();
+  double min_person_distance_m = std::numeric_limits<double>::infinity();
+  double max_speed_mps = 0.0;
+  std::string log;
+  Eigen::Vector3d final_p_W = Eigen::Vector3d::Zero();
+};
+
+RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions options,
+              double max_time_s) {
+  OccupancyMapOptions map_options;
+  map_options.bounds_min_W = mission.bounds_min_W - Eigen::Vector3d::Constant(0.3);
+  map_options.bounds_max_W = mission.bounds_max_W + Eigen::Vector3d::Constant(0.3);
+  std::unique_ptr<OccupancyMap> map;
+  EXPECT_TRUE(OccupancyMap::CreateFromPoints(map_options, VoxelPoints(world.reference), &map).ok());
+  std::ostringstream log_text;
+  FlightLogWriter log(&log_text);
+  MissionExecutor executor(options, mission, std::move(map), &log);
+  EXPECT_TRUE(executor.status().ok()) << executor.status().ToString();
+
+  IdealVehicle vehicle;
+  vehicle.state.p_W = mission.start_p_W;
+  if (std::isfinite(world.vehicle_start_z)) vehicle.state.p_W.z() = world.vehicle_start_z;
+  vehicle.state.yaw_rad = mission.start_yaw_rad;
+  RunResult result;
+  const double dt = 0.02;  // 50 Hz setpoints.
+  int tick = 0;
+  for (double t = 0.0; t <= max_time_s && !executor.done(); t = (++tick) * dt) {
+    ExecutorInputs inputs;
+    VehicleState state = vehicle.state;
+    state.t_s = t;
+    const bool state_dropout = t >= world.state_dropout_begin_s && t < world.state_dropout_end_s;
+    if (state_dropout) state.p_W.x() = std::numeric_limits<double>::quiet_NaN();
+    inputs.state = &state;
+    PointCloudInput cloud;
+    const bool scan_dropout = t >= world.scan_dropout_begin_s && t < world.scan_dropout_end_s;
+    if (tick % 5 == 0 && !scan_dropout) {  // 10 Hz LiDAR.
+      cloud = world.Scan(vehicle.state.p_W, t);
+      inputs.cloud = &cloud;
+    }
+    DynamicObstacleInput obstacles;
+    if (tick % 5 == 0) {  // 10 Hz tracks, from ground truth.
+      obstacles.t_s = t;
+      for (size_t i = 0; i < world.people.size(); ++i) {
+        const Person& q = world.people[i];
+        if (!q.Active(t)) continue;
+        DynamicObstacleTrack track;
+        track.track_id = static_cast<int>(i);
+        track.center_W = q.start_W + q.velocity_W * (t - q.t_begin_s);
+        track.velocity_W = q.velocity_W;
+        track.half_size_m = q.half_size_m;
+        obstacles.tracks.push_back(track);
+      }
+      inputs.obstacles = &obstacles;
+    }
+    const FlightSetpoint sp = executor.Step(t, inputs);
+    if (!sp.p_W.allFinite() || !sp.v_W.allFinite() || !sp.a_W.allFinite() ||
+        !std::isfinite(sp.yaw_rad) || !std::isfinite(sp.yaw_rate_radps)) {
+      result.finite = false;
+      break;
+    }
+    const VehicleLimits& lim = mission.limits;
+    if (sp.v_W.norm() > lim.max_speed_mps * options.limit_tolerance + 1e-9 ||
+        sp.a_W.cwiseAbs().maxCoeff() > lim.max_accel_mps2 * options.limit_tolerance + 1e-9 ||
+        std::abs(sp.yaw_rate_radps) > lim.max_yaw_rate_radps + 1e-9) {
+      result.within_limits = false;
+    }
+    if ((sp.p_W.array() < mission.bounds_min_W.array()).any() ||
+        (sp.p_W.array() > mission.bounds_max_W.array()).any()) {
+      result.in_fence = false;
+    }
+    vehicle.Follow(sp, dt);
+    result.min_true_distance_m =
+        std::min(result.min_true_distance_m, world.TrueDistance(vehicle.state.p_W, t + dt));
+    result.max_speed_mps = std::max(result.max_speed_mps, vehicle.state.v_W.norm());
+    for (const Person& q : world.people) {
+      if (q.Active(t + dt)) {
+        result.min_person_distance_m =
+            std::min(result.min_person_distance_m, q.At(t + dt).Distance(vehicle.state.p_W));
+      }
+    }
+  }
+  executor.WriteSummaryToLog(tick * dt);
+  result.summary = executor.Summary();
+  result.log = log_text.str();
+  result.final_p_W = vehicle.state.p_W;
+  if (const char* dir = std::getenv("VANTAGE_EXEC_TEST_LOG")) {
+    std::ofstream(std::string(dir) + "/" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".jsonl")
+        << result.log;
+  }
+  return result;
+}
+
+MissionExecutorOptions TestOptions() {
+  MissionExecutorOptions options;
+  options.deterministic = true;  // Lift wall-time caps: outcomes do not depend on CPU speed.
+  options.land_at_end = false;
+  return options;
+}
+
+void ExpectSafe(const RunResult& r, double drone_radius_m) {
+  EXPECT_TRUE(r.finite);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_TRUE(r.in_fence);
+  EXPECT_GT(r.min_true_distance_m, drone_radius_m);
+}
+
+TEST(MissionExecutorTest, FliesAClearCorridorAndCapturesEveryViewpoint) {
+  World world;
+  world.reference = CorridorWalls();
+  const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, -0.2, 1.2}, {9.0, 0.2, 1.2}},
+                                          {kPi / 2, -kPi / 2, kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 3);
+  EXPECT_EQ(r.summary.viewpoints_skipped, 0);
+  EXPECT_EQ(r.summary.viewpoints_blocked, 0);
+  EXPECT_GE(r.summary.replans, 3);
+  EXPECT_EQ(r.summary.fallbacks, 0);
+  EXPECT_GT(r.summary.scans_inserted, 10);
+  EXPECT_GT(r.summary.camera_frames, 10);
+  EXPECT_GT(r.summary.mpc_ms.count, 0);
+  EXPECT_GT(r.summary.bspline_ms.count, 0);
+  for (const ViewpointRecord& v : r.summary.viewpoints) {
+    EXPECT_EQ(v.outcome, ViewpointOutcome::kVisited);
+  }
+  // The vehicle ends at the last viewpoint, facing its yaw.
+  EXPECT_LT((r.final_p_W - mission.viewpoints.back().p_W).norm(), 0.2);
+  EXPECT_NE(r.log.find("\"event\":\"captured\""), std::string::npos);
+  EXPECT_NE(r.log.find("\"type\":\"camera\""), std::string::npos);
+}
+
+TEST(MissionExecutorTest, AdaptsTheViewAngleWhenABoxBlocksTheLineOfSight) {
+  World world;
+  world.reference = CorridorWalls();
+  // A box 0.5 m in front of the south wall, right where viewpoint 1 looks.
+  world.unforeseen = {{{5.3, -1.5, 0.0}, {6.7, -0.9, 2.6}}};
+  const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, 0.4, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 2);
+  EXPECT_GE(r.summary.viewpoints_blocked, 1);
+  const ViewpointRecord& v = r.summary.viewpoints[1];
+  EXPECT_EQ(v.outcome, ViewpointOutcome::kAdapted) << v.reason;
+  EXPECT_FALSE(v.reason.empty());
+  EXPECT_GT(std::abs(WrapAngle(v.yaw_rad + kPi / 2)), 0.1);
+  EXPECT_NE(r.log.find("\"event\":\"view_angle_adapted\""), std::string::npos);
+}
+
+TEST(MissionExecutorTest, RelocatesAViewpointInsideAnUnforeseenObstacle) {
+  World world;
+  world.reference = CorridorWalls();
+  // A pillar around viewpoint 1: its position is inside the new obstacle.
+  world.unforeseen = {{{5.7, -0.3, 0.0}, {6.3, 0.3, 3.0}}};
+  const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, 0.0, 1.2}, {9.0, 0.0, 1.2}},
+                                          {kPi / 2, kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 150.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 3);
+  EXPECT_GE(r.summary.viewpoints_relocated, 1);
+  const ViewpointRecord& v = r.summary.viewpoints[1];
+  EXPECT_EQ(v.outcome, ViewpointOutcome::kRelocated) << v.reason;
+  // The capture pose is free (clearance to the true pillar) and within the search radius.
+  EXPECT_GE(world.TrueDistance(v.p_W, 0.0), mission.limits.clearance_m() - 0.1);
+  EXPECT_LE((v.p_W - mission.viewpoints[1].p_W).norm(), 1.0 + 1e-9);
+  EXPECT_NE(r.log.find("\"event\":\"relocated\""), std::string::npos);
+}
+
+TEST(MissionExecutorTest, SkipsAViewpointWithNoFreePoseAndOneBehindAWall) {
+  World world;
+  world.reference = CorridorWalls();
+  // A pillar swallows viewpoint 1 and the search radius is too small to leave it (a free pose
+  // needs 0.8 m), and a reference wall closes the corridor at x = 7.5, so viewpoint 2 behind
+  // it is unreachable.
+  world.unforeseen = {{{5.7, -0.3, 0.0}, {6.3, 0.3, 3.0}}};
+  world.reference.push_back({{7.5, -1.6, 0.0}, {7.7, 1.6, 3.0}});
+  const Mission mission = CorridorMission({{2.0, 0.0, 1.2}, {6.0, 0.0, 1.2}, {9.0, 0.0, 1.2}},
+                                          {kPi / 2, kPi / 2, -kPi / 2});
+  MissionExecutorOptions options = TestOptions();
+  options.relocate_radius_m = 0.3;
+  const RunResult r = Fly(world, mission, options, 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+  EXPECT_EQ(r.summary.viewpoints_skipped, 2);
+  EXPECT_EQ(r.summary.viewpoints[1].outcome, ViewpointOutcome::kSkipped);
+  EXPECT_NE(r.summary.viewpoints[1].reason.find("no reachable free pose"), std::string::npos)
+      << r.summary.viewpoints[1].reason;
+  EXPECT_EQ(r.summary.viewpoints[2].outcome, ViewpointOutcome::kSkipped);
+  EXPECT_NE(r.summary.viewpoints[2].reason.find("unreachable"), std::string::npos)
+      << r.summary.viewpoints[2].reason;
+  EXPECT_NE(r.log.find("\"event\":\"skipped\""), std::string::npos);
+}
+
+TEST(MissionExecutorTest, AvoidsAPersonCrossingTheLeg) {
+  World world;
+  world.reference = CorridorWalls();
+  // Walks across the corridor at x = 3 and reaches the centre line when the vehicle, flying
+  // from x = 0 to x = 8, would be there; then leaves through a door (the track ends).
+  Person person;
+  person.start_W = Eigen::Vector3d(3.0, -1.25, 0.9);
+  person.velocity_W = Eigen::Vector3d(0.0, 0.45, 0.0);
+  person.t_begin_s = 0.6;
+  person.t_end_s = 6.2;
+  world.people = {person};
+  const Mission mission = CorridorMission({{8.0, 0.0, 1.2}}, {kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 90.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+  // It came close (the MPC had to give way) but never within the drone radius.
+  EXPECT_LT(r.min_person_distance_m, 1.0);
+  EXPECT_GT(r.min_person_distance_m, mission.limits.drone_radius_m);
+  // The person was never burned into the map as a static obstacle.
+  EXPECT_EQ(r.summary.viewpoints_blocked, 0);
+}
+
+TEST(MissionExecutorTest, SolverTimeOutsNeverGiveANaNOrACollision) {
+  World world;
+  world.reference = CorridorWalls();
+  world.unforeseen = {{{4.0, -0.5, 0.0}, {4.6, 0.1, 2.5}}};
+  const Mission mission = CorridorMission({{6.0, 0.0, 1.2}}, {kPi / 2});
+  MissionExecutorOptions options = TestOptions();
+  options.deterministic = false;
+  options.mpc.max_solver_time_s = 1e-9;  // Every MPC solve runs out of time.
+  const RunResult r = Fly(world, mission, options, 20.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_GT(r.summary.mpc_fallbacks, 0);
+  EXPECT_EQ(r.summary.mpc_fallbacks, r.summary.mpc_ms.count);
+  EXPECT_NE(r.log.find("mpc braking"), std::string::npos);
+}
+
+TEST(MissionExecutorTest, RidesOutStateAndLidarDropouts) {
+  World world;
+  world.reference = CorridorWalls();
+  world.state_dropout_begin_s = 2.0;
+  world.state_dropout_end_s = 3.0;
+  world.scan_dropout_begin_s = 5.0;
+  world.scan_dropout_end_s = 7.0;
+  const Mission mission = CorridorMission({{4.0, 0.0, 1.2}, {8.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 2);
+  EXPECT_EQ(r.summary.sensor_dropouts, 2);
+  EXPECT_GE(r.summary.fallbacks, 2);
+  EXPECT_NE(r.log.find("\"event\":\"sensor_dropout\",\"viewpoint\":0,\"detail\":\"state\""),
+            std::string::npos);
+  EXPECT_NE(r.log.find("\"detail\":\"lidar\""), std::string::npos);
+  EXPECT_NE(r.log.find("\"event\":\"sensor_recovered\""), std::string::npos);
+}
+
+TEST(MissionExecutorTest, TakesOffReturnsHomeAndLands) {
+  World world;
+  world.reference = CorridorWalls();
+  world.vehicle_start_z = 0.35;  // Standing on its legs, 0.35 m above the floor.
+  Mission mission = CorridorMission({{3.0, 0.0, 1.2}}, {kPi / 2});
+  mission.return_to_start = true;
+  mission.start_p_W = Eigen::Vector3d(0.0, 0.0, 1.0);
+  MissionExecutorOptions options = TestOptions();
+  options.land_at_end = true;
+  const RunResult r = Fly(world, mission, options, 90.0);
+  ExpectSafe(r, 0.3);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+  // Back where it took off from.
+  EXPECT_LT((r.final_p_W - Eigen::Vector3d(0.0, 0.0, 0.35)).norm(), 0.2);
+  EXPECT_NE(r.log.find("\"detail\":\"takeoff\""), std::string::npos);
+  EXPECT_NE(r.log.find("\"detail\":\"take-off, duration"), std::string::npos);
+  EXPECT_NE(r.log.find("\"detail\":\"return_home\""), std::string::npos);
+  EXPECT_NE(r.log.find("\"detail\":\"landed\""), std::string::npos);
+}
+
+std::string WithoutTimings(const std::string& log) {
+  std::istringstream in(log);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (line.find("\"type\":\"timing") == std::string::npos) out += line + "\n";
+  }
+  return out;
+}
+
+TEST(MissionExecutorTest, SameInputGivesTheSameLogApartFromTimings) {
+  World world;
+  world.reference = CorridorWalls();
+  world.unforeseen = {{{5.3, -1.5, 0.0}, {6.7, -0.9, 2.6}}};
+  const Mission mission = CorridorMission({{6.0, 0.4, 1.2}}, {-kPi / 2});
+  const RunResult a = Fly(world, mission, TestOptions(), 60.0);
+  const RunResult b = Fly(world, mission, TestOptions(), 60.0);
+  EXPECT_EQ(a.summary.phase, ExecutorPhase::kDone);
+  EXPECT_GT(a.log.size(), 1000u);
+  EXPECT_EQ(WithoutTimings(a.log), WithoutTimings(b.log));
+}
+
+TEST(MissionExecutorTest, InvalidOptionsAndMissionAreReportedAndStepHovers) {
+  MissionExecutorOptions options;
+  options.mpc_rate_hz = 0.0;
+  EXPECT_NE(options.Validate().message().find("mpc_rate_hz"), std::string::npos);
+  options = MissionExecutorOptions();
+  options.mpc.horizon_steps = 0;
+  EXPECT_NE(options.Validate().message().find("mpc."), std::string::npos);
+
+  Mission mission = CorridorMission({{3.0, 0.0, 1.2}}, {0.0});
+  mission.bounds_max_W = mission.bounds_min_W;  // Empty geofence.
+  std::unique_ptr<OccupancyMap> map;
+  ASSERT_TRUE(
+      OccupancyMap::CreateFromPoints(OccupancyMapOptions(), VoxelPoints(CorridorWalls()), &map)
+          .ok());
+  MissionExecutor executor(MissionExecutorOptions(), mission, std::move(map), nullptr);
+  EXPECT_FALSE(executor.status().ok());
+  EXPECT_NE(executor.status().message().find("geofence"), std::string::npos);
+  EXPECT_TRUE(executor.done());
+  VehicleState state;
+  state.p_W = Eigen::Vector3d(0, 0, 1);
+  ExecutorInputs inputs;
+  inputs.state = &state;
+  const FlightSetpoint sp = executor.Step(0.0, inputs);
+  EXPECT_TRUE(sp.p_W.isApprox(state.p_W));  // Holds where the vehicle is.
+  EXPECT_EQ(sp.v_W.norm(), 0.0);
+  EXPECT_EQ(sp.a_W.norm(), 0.0);
+}
+
+#ifdef VANTAGE_FLY_BINARY
+// Writes a tiny corridor mission with its reference OctoMap into a fresh directory.
+std::string WriteTinyMission(const std::string& name, bool corrupt_sha) {
+  const std::string dir = ::testing::TempDir() + "/vantage_fly_" + name;
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  const std::string bt = dir + "/mission.bt";
+  WriteOccupancyOctomap(VoxelPoints(CorridorWalls()), bt, OctomapWriteOptions());
+  Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  mission.return_to_start = true;
+  ReferenceOctomap ref;
+  ref.file = "mission.bt";
+  ref.sha256 = corrupt_sha ? std::string(64, '0') : Sha256OfFile(bt);
+  ref.resolution_m = 0.1;
+  mission.reference_octomap = ref;
+  WriteFileAtomically(dir + "/mission.json", MissionToJson(mission));
+  return dir;
+}
+
+int RunFly(const std::string& args, const std::string& dir) {
+  const std::string cmd = std::string("'") + VANTAGE_FLY_BINARY + "' " + args + " > '" + dir +
+                          "/stdout.txt' 2> '" + dir + "/stderr.txt'";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(VantageFlyTest, DryRunFliesATinyMissionEndToEnd) {
+  const std::string dir = WriteTinyMission("ok", false);
+  ASSERT_EQ(RunFly("'" + dir + "/mission.json' --dry-run --log '" + dir + "/flight.jsonl'", dir), 0)
+      << ReadFileToString(dir + "/stderr.txt") << ReadFileToString(dir + "/stdout.txt");
+  const std::string out = ReadFileToString(dir + "/stdout.txt");
+  EXPECT_NE(out.find("mission done"), std::string::npos) << out;
+  EXPECT_NE(out.find("2/2 viewpoints visited"), std::string::npos) << out;
+  const std::string log = ReadFileToString(dir + "/flight.jsonl");
+  EXPECT_EQ(log.rfind("{\"type\":\"header\",\"format\":\"vantage.flight_log\"", 0), 0u);
+  EXPECT_NE(log.find("\"type\":\"summary\""), std::string::npos);
+  EXPECT_NE(log.find("\"visited\":2"), std::string::npos);
+  EXPECT_NE(log.find("\"detail\":\"landed\""), std::string::npos);
+  // A second run gives the same log apart from the timing records.
+  ASSERT_EQ(
+      RunFly("'" + dir + "/mission.json' --dry-run --quiet --log '" + dir + "/again.jsonl'", dir),
+      0);
+  EXPECT_EQ(WithoutTimings(log), WithoutTimings(ReadFileToString(dir + "/again.jsonl")));
+}
+
+TEST(VantageFlyTest, RejectsAReferenceMapWithTheWrongHash) {
+  const std::string dir = WriteTinyMission("bad_sha", true);
+  EXPECT_EQ(RunFly("'" + dir + "/mission.json' --dry-run", dir), 2);
+  const std::string err = ReadFileToString(dir + "/stderr.txt");
+  EXPECT_EQ(err.rfind("vantage-fly: error: ", 0), 0u) << err;
+  EXPECT_NE(err.find("SHA-256"), std::string::npos) << err;
+}
+
+TEST(VantageFlyTest, WithoutDryRunSaysThatNoAdapterExists) {
+  const std::string dir = WriteTinyMission("no_adapter", false);
+  EXPECT_EQ(RunFly("'" + dir + "/mission.json'", dir), 2);
+  EXPECT_NE(ReadFileToString(dir + "/stderr.txt").find("--dry-run"), std::string::npos);
+}
+#endif
+
+}  // namespace
+}  // namespace vantage
