@@ -150,6 +150,36 @@ INSTANTIATE_TEST_SUITE_P(Maps, PlanSystemTest, ::testing::ValuesIn(Cases()),
                            return param_info.param.name;
                          });
 
+// Every map in ../shared/maps plans with the config suited to it (samples/shared_maps).
+class SharedMapTest : public ::testing::TestWithParam<std::pair<std::string, std::string>> {};
+
+TEST_P(SharedMapTest, Plans) {
+  const auto& [file, config] = GetParam();
+  const std::string map = kShared + "/maps/" + file;
+  if (!fs::exists(map)) GTEST_SKIP() << "map not found: " << map << " (shared data absent)";
+  const fs::path dir = TempDir("shared_" + config);
+  const std::string out = (dir / "mission.json").string();
+  const RunResult r = RunVantage("plan " + map + " --config " + kSource + "/samples/shared_maps/" +
+                                 config + ".json -q -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Mission m = MissionFromJson(ReadFileToString(out), out);
+  EXPECT_GT(m.viewpoints.size(), 10u);
+  EXPECT_GE(m.stats.predicted_coverage, 0.95);
+  EXPECT_EQ(m.stats.legs_through_walls, 0);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllSharedMaps, SharedMapTest,
+    ::testing::Values(std::make_pair("floorplan2.ply", "floorplan2"),
+                      std::make_pair("tunnel_straight.ply", "tunnel_straight"),
+                      std::make_pair("dronearena_static_map.pcd", "dronearena_static_map"),
+                      std::make_pair("mocap.stl", "mocap"), std::make_pair("MBS.pcd", "MBS"),
+                      std::make_pair("pipe.pcd", "pipe")),
+    [](const ::testing::TestParamInfo<std::pair<std::string, std::string>>& param_info) {
+      return param_info.param.second;
+    });
+
 // ---- Bad input: exit code 2, a clear message, and no output file. ----
 
 struct BadCase {
