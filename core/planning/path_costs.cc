@@ -61,16 +61,43 @@ Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vecto
   }
   const FlightGraph::TargetIndex index = graph.IndexTargets(cells);
   progress->BeginStage("path costs", n);
-  // 1. Exact lengths to the nearest nodes (2 threads; each node's result is independent).
+  // 1. Lengths to the nearest nodes (2 threads; each node's result is independent).
   std::vector<std::vector<std::pair<int32_t, double>>> near(static_cast<size_t>(n));
   const int k = std::min(n, neighbours + 1);
   std::atomic<int64_t> done{0};
+  // A pair whose straight segment lies in flyable space needs no search: the segment is its
+  // shortest path. Only a node with a blocked pair among its Euclidean-nearest neighbours runs
+  // the bounded Dijkstra that settles its nearest nodes by path length.
+  std::vector<std::vector<std::pair<int32_t, double>>> visible(static_cast<size_t>(n));
   auto work = [&](int t, int threads) {
     FlightGraph::Scratch scratch;
+    std::vector<std::pair<double, int>> by_distance;
     for (int i = t; i < n; i += threads) {
-      near[static_cast<size_t>(i)] =
-          graph.NearestTargets(cells[static_cast<size_t>(i)], index, k,
-                               std::numeric_limits<double>::infinity(), &scratch);
+      by_distance.clear();
+      for (int j = 0; j < n; ++j) {
+        if (j != i)
+          by_distance.emplace_back(
+              (nodes_W[static_cast<size_t>(i)] - nodes_W[static_cast<size_t>(j)]).squaredNorm(), j);
+      }
+      const size_t kk = std::min<size_t>(static_cast<size_t>(k - 1), by_distance.size());
+      std::partial_sort(by_distance.begin(), by_distance.begin() + static_cast<std::ptrdiff_t>(kk),
+                        by_distance.end());
+      bool all_visible = true;
+      for (size_t c = 0; c < kk; ++c) {
+        const int j = by_distance[c].second;
+        if (graph.SegmentIsFlyable(nodes_W[static_cast<size_t>(i)],
+                                   nodes_W[static_cast<size_t>(j)])) {
+          visible[static_cast<size_t>(i)].emplace_back(j, std::sqrt(by_distance[c].first));
+        } else {
+          all_visible = false;
+        }
+      }
+      // Some neighbour is behind a wall: settle the nearest nodes by path length instead.
+      if (!all_visible) {
+        near[static_cast<size_t>(i)] =
+            graph.NearestTargets(cells[static_cast<size_t>(i)], index, k,
+                                 std::numeric_limits<double>::infinity(), &scratch);
+      }
       const int64_t d = ++done;
       if (t == 0 && d % 64 == 0) progress->Update(d);
     }
@@ -85,9 +112,11 @@ Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vecto
     return std::max(grid_len,
                     (nodes_W[static_cast<size_t>(a)] - nodes_W[static_cast<size_t>(b)]).norm());
   };
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
+    for (const auto& [j, len] : visible[static_cast<size_t>(i)]) AddEdge(adj, i, j, len);
     for (const auto& [j, len] : near[static_cast<size_t>(i)])
       if (j != i) AddEdge(adj, i, j, edge_length(i, j, len));
+  }
 
   // 2. Connect stray components to their nearest outside node.
   while (true) {
