@@ -1,0 +1,72 @@
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/common/status.h"
+#include "core/sim/world.h"
+
+namespace vantage {
+
+/// A spinning 360 degree LiDAR. Defaults are close to a Livox Mid-360: vertical field of view
+/// -7 deg .. +52 deg, 40 m range, 10 Hz, about 20k points per scan (32 x 625 beams).
+struct LidarOptions {
+  /// Beams around the vertical axis per scan. Default 625.
+  int horizontal_beams = 625;
+  /// Beams spread evenly over the vertical field of view. Default 32.
+  int vertical_beams = 32;
+  /// Lowest and highest beam elevation above the sensor's horizontal plane [rad].
+  /// Defaults -7 deg and +52 deg.
+  double min_elevation_rad = -0.12217304763960307;
+  double max_elevation_rad = 0.9075712110370514;
+  /// Closest and farthest return [m]. Defaults 0.1 m and 40 m.
+  double min_range_m = 0.1;
+  double max_range_m = 40.0;
+  /// Scans per second [Hz]. Default 10 Hz.
+  double rate_hz = 10.0;
+  /// Standard deviation of the Gaussian range noise [m]; 0 for exact ranges. Default 0.02 m.
+  double range_noise_m = 0.02;
+  /// Seed of the noise generator. Default 1.
+  uint64_t seed = 1;
+  /// Layers the beams hit. Default everything.
+  unsigned layers = kLayerAll;
+
+  /// OK, or names the first field out of range.
+  Status Validate() const;
+};
+
+/// One scan. The sensor frame S has x forward (along the vehicle yaw), y left, z up; it is
+/// level (the double-integrator vehicle has no roll or pitch).
+struct LidarScan {
+  double t_s = 0.0;
+  /// Pose of the sensor in the world: p_W = T_W_S * p_S.
+  Eigen::Isometry3d T_W_S = Eigen::Isometry3d::Identity();
+  /// Returns in the sensor frame [m, S]. Beams without a return within range give no point.
+  std::vector<Eigen::Vector3d> points_S;
+};
+
+/// Ray casts one scan per call. Deterministic: the noise of scan k depends only on the seed and
+/// on k (the number of earlier Scan calls), so the same call sequence gives the same points.
+class LidarModel {
+ public:
+  /// `options` must be valid (see Validate).
+  explicit LidarModel(const LidarOptions& options);
+
+  /// Scans `world` at time `t_s` from a sensor at p_W with heading yaw_rad.
+  LidarScan Scan(const World& world, const Eigen::Vector3d& p_W, double yaw_rad, double t_s);
+
+  const LidarOptions& options() const { return options_; }
+  /// Beam directions in the sensor frame (unit), row by row.
+  const std::vector<Eigen::Vector3d>& directions_S() const { return directions_S_; }
+
+ private:
+  LidarOptions options_;
+  std::vector<Eigen::Vector3d> directions_S_;
+  uint64_t scan_count_ = 0;
+};
+
+}  // namespace vantage

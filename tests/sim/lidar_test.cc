@@ -1,0 +1,132 @@
+#include "core/sim/lidar.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace vantage {
+namespace {
+
+// Only a box whose west face is the plane x = 5 for |y| <= 1, |z| <= 1; no floor, open sky.
+World BoxWorld() {
+  WorldDescription d;
+  d.floor = false;
+  d.open_sky = true;
+  OrientedBox box;
+  box.center_W = {5.5, 0.0, 0.0};
+  box.size_m = {1.0, 2.0, 2.0};
+  d.static_boxes.push_back(box);
+  World world;
+  EXPECT_TRUE(World::Build(d, &world).ok());
+  return world;
+}
+
+LidarOptions FlatRing() {
+  LidarOptions o;
+  o.horizontal_beams = 360;  // 1 degree apart, beam 0 along +x.
+  o.vertical_beams = 1;
+  o.min_elevation_rad = 0.0;
+  o.max_elevation_rad = 0.0;
+  o.range_noise_m = 0.0;
+  return o;
+}
+
+TEST(LidarTest, HitsKnownBoxAtKnownRanges) {
+  const World world = BoxWorld();
+  LidarModel lidar(FlatRing());
+  const LidarScan scan = lidar.Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0);
+  // The face spans azimuths |a| <= atan(1 / 5) = 11.31 deg: beams -11 .. +11.
+  ASSERT_EQ(scan.points_S.size(), 23u);
+  for (const Eigen::Vector3d& p : scan.points_S) {
+    EXPECT_NEAR(p.x(), 5.0, 1e-9);
+    EXPECT_LE(std::abs(p.y()), 1.0);
+    EXPECT_NEAR(p.z(), 0.0, 1e-12);
+  }
+  // The straight-ahead beam reads exactly 5 m; beam 10 deg reads 5 / cos(10 deg).
+  bool found_0 = false, found_10 = false;
+  for (const Eigen::Vector3d& p : scan.points_S) {
+    const double az = std::atan2(p.y(), p.x());
+    if (std::abs(az) < 1e-9) {
+      found_0 = true;
+      EXPECT_NEAR(p.norm(), 5.0, 1e-9);
+    }
+    if (std::abs(az - 10.0 * M_PI / 180.0) < 1e-9) {
+      found_10 = true;
+      EXPECT_NEAR(p.norm(), 5.0 / std::cos(10.0 * M_PI / 180.0), 1e-9);
+    }
+  }
+  EXPECT_TRUE(found_0);
+  EXPECT_TRUE(found_10);
+}
+
+TEST(LidarTest, PointsAreInTheSensorFrame) {
+  const World world = BoxWorld();
+  LidarModel lidar(FlatRing());
+  // Sensor 2 m west of the face, looking north: the box is on its right (-y in S).
+  const LidarScan scan = lidar.Scan(world, Eigen::Vector3d(3.0, 0.0, 0.0), M_PI / 2, 1.5);
+  ASSERT_FALSE(scan.points_S.empty());
+  EXPECT_DOUBLE_EQ(scan.t_s, 1.5);
+  for (const Eigen::Vector3d& p_S : scan.points_S) {
+    EXPECT_NEAR(p_S.y(), -2.0, 1e-9);
+    const Eigen::Vector3d p_W = scan.T_W_S * p_S;
+    EXPECT_NEAR(p_W.x(), 5.0, 1e-9);
+  }
+}
+
+TEST(LidarTest, RangeLimitAndVerticalBeams) {
+  const World world = BoxWorld();
+  LidarOptions o = FlatRing();
+  o.max_range_m = 4.9;
+  EXPECT_TRUE(LidarModel(o).Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0).points_S.empty());
+  // Three rows at -30, 0, +30 deg: the +-30 deg rows pass over / under the face
+  // (|z| = 5 tan 30 = 2.9 > 1).
+  o = FlatRing();
+  o.vertical_beams = 3;
+  o.min_elevation_rad = -M_PI / 6;
+  o.max_elevation_rad = M_PI / 6;
+  LidarModel lidar(o);
+  EXPECT_EQ(lidar.directions_S().size(), 3u * 360u);
+  EXPECT_EQ(lidar.Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0).points_S.size(), 23u);
+}
+
+TEST(LidarTest, NoiseIsSeededAndOfTheRightSize) {
+  const World world = BoxWorld();
+  LidarOptions o = FlatRing();
+  o.range_noise_m = 0.05;
+  o.seed = 7;
+  LidarModel a(o), b(o);
+  double sum_sq = 0.0;
+  int n = 0;
+  for (int k = 0; k < 50; ++k) {
+    const LidarScan sa = a.Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.1 * k);
+    const LidarScan sb = b.Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.1 * k);
+    ASSERT_EQ(sa.points_S.size(), sb.points_S.size());
+    for (size_t i = 0; i < sa.points_S.size(); ++i) {
+      EXPECT_EQ(sa.points_S[i], sb.points_S[i]);
+      const double truth = 5.0 / std::cos(std::atan2(sa.points_S[i].y(), sa.points_S[i].x()));
+      sum_sq += std::pow(sa.points_S[i].norm() - truth, 2);
+      ++n;
+    }
+  }
+  const double sigma = std::sqrt(sum_sq / n);
+  EXPECT_NEAR(sigma, 0.05, 0.01);
+  o.seed = 8;
+  LidarModel c(o);
+  EXPECT_NE(c.Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0).points_S[0],
+            LidarModel(FlatRing()).Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0).points_S[0]);
+}
+
+TEST(LidarTest, ValidateNamesBrokenField) {
+  LidarOptions o;
+  EXPECT_TRUE(o.Validate().ok());
+  o.vertical_beams = 0;
+  EXPECT_NE(o.Validate().message().find("vertical_beams"), std::string::npos);
+  o = LidarOptions();
+  o.max_range_m = -1.0;
+  EXPECT_NE(o.Validate().message().find("max_range_m"), std::string::npos);
+  // Defaults: about 20k beams per scan at 10 Hz, 40 m.
+  EXPECT_EQ(LidarModel(LidarOptions()).directions_S().size(), 20000u);
+}
+
+}  // namespace
+}  // namespace vantage

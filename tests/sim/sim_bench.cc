@@ -1,0 +1,131 @@
+// Timings of the simulator's world queries and coverage metric on the shared maps, and the
+// review pictures of one scenario. Not a test: prints numbers for docs/coverage.md.
+//   sim_bench [output_dir]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "core/sim/coverage.h"
+#include "core/sim/lidar.h"
+#include "core/sim/world.h"
+#include "formats/map_reader.h"
+#include "formats/render.h"
+#include "formats/scenario_json.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace vantage {
+namespace {
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+void BenchWorld(const std::string& label, const World& world, const Eigen::Vector3d& p) {
+  LidarModel lidar{LidarOptions()};
+  const int scans = 20;
+  size_t points = 0;
+  const auto t0 = Clock::now();
+  for (int k = 0; k < scans; ++k) points += lidar.Scan(world, p, 0.1 * k, 0.1 * k).points_S.size();
+  const auto t1 = Clock::now();
+  const int queries = 20000;
+  double sum = 0.0;
+  for (int k = 0; k < queries; ++k) {
+    const Eigen::Vector3d q =
+        p + Eigen::Vector3d(std::sin(k * 0.37) * 5.0, std::cos(k * 0.23) * 5.0, 0.5 * std::sin(k));
+    sum += world.Distance(q, 0.0).distance_m;
+  }
+  const auto t2 = Clock::now();
+  const double scan_s = Seconds(t0, t1) / scans;
+  std::printf(
+      "%-28s tris %8zu nodes %8d | lidar %zu rays: %.2f ms/scan (%.1fx the 10 Hz budget), "
+      "%.0f pts/scan, %.2f Mrays/s | distance %.2f us/query (checksum %.1f)\n",
+      label.c_str(), world.triangles().size(), world.bvh_node_count(), lidar.directions_S().size(),
+      1e3 * scan_s, 0.1 / scan_s, static_cast<double>(points) / scans,
+      lidar.directions_S().size() / scan_s / 1e6, 1e6 * Seconds(t1, t2) / queries, sum);
+}
+
+}  // namespace
+}  // namespace vantage
+
+int main(int argc, char** argv) {
+  using namespace vantage;
+  const fs::path shared(VANTAGE_SHARED_DIR);
+  const fs::path out = argc > 1 ? fs::path(argv[1]) : fs::path("sim_bench_out");
+  fs::create_directories(out);
+  // World queries on every shared map.
+  for (const char* name : {"floorplan1.ply", "floorplan2.ply", "tunnel_straight.ply", "tunnel.bt",
+                           "office_surface.pcd", "mocap.stl"}) {
+    const fs::path path = shared / "maps" / name;
+    if (!fs::exists(path)) continue;
+    const auto t0 = Clock::now();
+    const SurfaceMap map = ReadSurfaceMap(path.string());
+    const WorldDescription d = WorldFromMap(map, Scenario(), 0.1);
+    const auto t1 = Clock::now();
+    World world;
+    if (!World::Build(d, &world).ok()) return 1;
+    const auto t2 = Clock::now();
+    std::printf("%-28s read+voxelise %.3f s, BVH build %.3f s\n", name, Seconds(t0, t1),
+                Seconds(t1, t2));
+    const Eigen::Vector3d mid = 0.5 * (world.map_min_W() + world.map_max_W());
+    BenchWorld(name, world, Eigen::Vector3d(mid.x(), mid.y(), 1.0));
+  }
+  // Coverage metric on each scenario with a synthetic camera track: a 360 deg turn at the start
+  // (72 frames), then the same at 4 points 3 m away. Only for timing and for the pictures.
+  for (const auto& entry : fs::directory_iterator(shared / "scenarios")) {
+    if (entry.path().extension() != ".json") continue;
+    const Scenario s = ReadScenario(entry.path().string());
+    const SurfaceMap map = ReadSurfaceMap(s.reference_map_path);
+    const WorldDescription d = WorldFromMap(map, s, 0.1);
+    World world;
+    if (!World::Build(d, &world).ok()) return 1;
+    const CameraModel camera;
+    const CoverageOptions options;
+    const auto t0 = Clock::now();
+    const auto samples = SampleReferenceSurface(world, options.sample_spacing_m);
+    const auto t1 = Clock::now();
+    const CoverageTargets targets = FindCoverageTargets(world, samples, s.start_W, camera, options);
+    const auto t2 = Clock::now();
+    std::vector<CameraFrame> frames;
+    const Eigen::Vector3d offsets[] = {{0, 0, 0}, {3, 0, 0}, {-3, 0, 0}, {0, 3, 0}, {0, -3, 0}};
+    double t = 0.0;
+    for (const auto& o : offsets) {
+      for (int k = 0; k < 72; ++k, t += 0.2) frames.push_back({t, s.start_W + o, k * M_PI / 36});
+    }
+    const CoverageResult r = EvaluateCoverage(world, samples, targets, frames, camera, options);
+    const auto t3 = Clock::now();
+    std::printf(
+        "%-28s samples %7zu (%.3f s) | targets %7d, reachable voxels %7d (%.3f s) | %zu frames "
+        "%.3f s (%.2f ms/frame): covered %d excluded %d coverage %.4f zbuffer %.4f\n",
+        s.name.c_str(), samples.size(), Seconds(t0, t1), targets.target_count,
+        targets.reachable_voxels, Seconds(t1, t2), frames.size(), Seconds(t2, t3),
+        1e3 * Seconds(t2, t3) / frames.size(), r.covered_samples, r.excluded_samples, r.coverage,
+        r.zbuffer_coverage);
+    if (s.name == "floorplan1_dynamic_6" || s.name == "tunnel_straight_dynamic_5") {
+      RenderScene scene;
+      scene.title = s.name + " (synthetic camera track)";
+      scene.map_vertices_W = world.vertices_W();
+      scene.map_triangles = world.triangles();
+      scene.static_boxes = s.static_obstacles;
+      scene.moving_boxes = s.dynamic_obstacles;
+      for (const auto& f : frames) scene.flown_path_W.push_back(f.p_W);
+      scene.planned_path_W = {s.start_W, s.start_W + Eigen::Vector3d(3, 0, 0)};
+      scene.viewpoints = {{s.start_W + Eigen::Vector3d(3, 0, 0), 0.0},
+                          {s.start_W + Eigen::Vector3d(0, 3, 0), M_PI / 2}};
+      scene.samples = samples;
+      scene.sample_states = r.state;
+      scene.has_start = true;
+      scene.start_W = s.start_W;
+      const auto r0 = Clock::now();
+      WriteTopDownPng((out / (s.name + ".png")).string(), scene);
+      WriteTopDownSvg((out / (s.name + ".svg")).string(), scene);
+      WriteCoveragePly((out / (s.name + "_coverage.ply")).string(), samples, r.state);
+      std::printf("%-28s pictures written in %.3f s to %s\n", s.name.c_str(),
+                  Seconds(r0, Clock::now()), out.string().c_str());
+    }
+  }
+  return 0;
+}
