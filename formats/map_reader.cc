@@ -535,13 +535,13 @@ SurfaceMap Finish(const std::string& path, RawMap raw, const MapReadOptions& opt
     throw InputError(path, "the map is " + FormatNumber(extent_m) +
                                " m across (largest bounding-box side), more than max_extent_m = " +
                                FormatNumber(options.max_extent_m) +
-                               " m. If the file is in millimetres, convert it to metres (scale "
-                               "0.001); otherwise remove stray far-away points");
+                               " m. If the file is in millimetres, scale it to metres (vantage "
+                               "plan --map-scale 0.001); otherwise remove stray far-away points");
   }
   if (all_integral && extent_m > options.integral_warn_extent_m) {
     map.warnings.push_back("the map is " + FormatNumber(extent_m) +
                            " m across and every coordinate is an integer: it is probably in "
-                           "millimetres; scale it by 0.001");
+                           "millimetres; scale it by 0.001 (vantage plan --map-scale 0.001)");
   } else if (extent_m > options.warn_extent_m) {
     map.warnings.push_back("the map is " + FormatNumber(extent_m) +
                            " m across; check that it is in metres and has no stray points");
