@@ -9,5 +9,7 @@ namespace vantage {
 using CommandRunner = std::function<int()>;
 
 CommandRunner AddPlanCommand(CLI::App& app);
+CommandRunner AddSimCommand(CLI::App& app);
+CommandRunner AddRenderCommand(CLI::App& app);
 
 }  // namespace vantage

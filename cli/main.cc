@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("vantage ") + VANTAGE_VERSION);
   std::vector<vantage::CommandRunner> commands;
   commands.push_back(vantage::AddPlanCommand(app));
+  commands.push_back(vantage::AddSimCommand(app));
+  commands.push_back(vantage::AddRenderCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

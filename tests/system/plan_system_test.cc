@@ -150,6 +150,28 @@ INSTANTIATE_TEST_SUITE_P(Maps, PlanSystemTest, ::testing::ValuesIn(Cases()),
                            return param_info.param.name;
                          });
 
+TEST(RenderSystemTest, DrawsASampleMissionAsPngAndSvg) {
+  const fs::path dir = TempDir("render");
+  const std::string mission = kSource + "/samples/missions/office_floor.mission.json";
+  const std::string map = kSource + "/samples/office_floor.ply";
+  const RunResult png =
+      RunVantage("render " + mission + " --map " + map + " -o " + (dir / "m.png").string());
+  ASSERT_EQ(png.exit_code, 0) << png.output;
+  const std::string bytes = ReadFileToString((dir / "m.png").string());
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  const RunResult svg =
+      RunVantage("render " + mission + " --map " + map + " -o " + (dir / "m.svg").string());
+  ASSERT_EQ(svg.exit_code, 0) << svg.output;
+  EXPECT_NE(ReadFileToString((dir / "m.svg").string()).find("<svg"), std::string::npos);
+  // The wrong map is refused, and nothing is written.
+  const RunResult wrong = RunVantage("render " + mission + " --map " + kSource +
+                                     "/samples/column_hall.ply -o " + (dir / "w.png").string());
+  EXPECT_EQ(wrong.exit_code, 2) << wrong.output;
+  EXPECT_FALSE(fs::exists(dir / "w.png"));
+  fs::remove_all(dir);
+}
+
 // Every map in ../shared/maps plans with the config suited to it (samples/shared_maps).
 class SharedMapTest : public ::testing::TestWithParam<std::pair<std::string, std::string>> {};
 

@@ -1,0 +1,344 @@
+// `vantage sim MISSION --scenario FILE -o DIR`: flies a mission with the onboard flight stack in
+// a simulated, partly unknown world and reports coverage, safety and timing (issue 5).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <unistd.h>
+
+#include "cli/commands.h"
+#include "cli/terminal_progress.h"
+#include "core/common/errors.h"
+#include "core/flight/flight_log.h"
+#include "core/flight/occupancy_map.h"
+#include "core/sim/coverage.h"
+#include "core/sim/report.h"
+#include "core/sim/simulator.h"
+#include "core/sim/world.h"
+#include "formats/atomic_file.h"
+#include "formats/map_reader.h"
+#include "formats/mission_json.h"
+#include "formats/render.h"
+#include "formats/scenario_json.h"
+#include "formats/sha256.h"
+
+#ifndef VANTAGE_VERSION
+#define VANTAGE_VERSION "unknown"
+#endif
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Start positions of the scenario and the mission further apart than this get a warning [m].
+constexpr double kStartMismatchWarnM = 0.5;
+
+struct SimArgs {
+  std::string mission_path;
+  std::string scenario_path;
+  std::string output_dir;
+  std::optional<uint64_t> seed;
+  bool no_view_adapt = false;
+  bool no_dynamic_avoidance = false;
+  double max_time_s = 0.0;
+  bool quiet = false;
+};
+
+// Removes the staging directory unless Release() was called.
+class StagingDir {
+ public:
+  explicit StagingDir(fs::path path) : path_(std::move(path)) {}
+  ~StagingDir() {
+    if (!released_) {
+      std::error_code ec;
+      fs::remove_all(path_, ec);
+    }
+  }
+  StagingDir(const StagingDir&) = delete;
+  StagingDir& operator=(const StagingDir&) = delete;
+  const fs::path& path() const { return path_; }
+  void Release() { released_ = true; }
+
+ private:
+  fs::path path_;
+  bool released_ = false;
+};
+
+std::unique_ptr<OccupancyMap> LoadReferenceOctomap(const Mission& mission,
+                                                   const std::string& mission_path) {
+  if (!mission.reference_octomap) {
+    throw InputError(mission_path,
+                     "the mission names no reference_octomap; re-run 'vantage plan' without "
+                     "--no-octomap, which writes the reference OctoMap beside the mission");
+  }
+  const ReferenceOctomap& ref = *mission.reference_octomap;
+  const fs::path bt = fs::path(ref.file).is_absolute()
+                          ? fs::path(ref.file)
+                          : fs::path(mission_path).parent_path() / ref.file;
+  const std::string sha = Sha256OfFile(bt.string());  // Throws InputError when unreadable.
+  if (sha != ref.sha256) {
+    throw InputError(bt.string(), "SHA-256 " + sha + " does not match the mission's " + ref.sha256 +
+                                      "; the OctoMap changed since planning: restore it or re-run "
+                                      "'vantage plan'");
+  }
+  OccupancyMapOptions options;
+  options.resolution_m = ref.resolution_m;
+  options.bounds_min_W = mission.bounds_min_W;
+  options.bounds_max_W = mission.bounds_max_W;
+  std::unique_ptr<OccupancyMap> map;
+  const Status s = OccupancyMap::CreateFromOctomapFile(options, bt.string(), &map);
+  if (!s.ok()) throw InputError(bt.string(), "cannot load the reference OctoMap: " + s.message());
+  return map;
+}
+
+// The output directory must be new, empty, or an earlier `vantage sim` output (which is
+// replaced); anything else is refused so that no user file is deleted.
+void CheckOutputDir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) {
+    const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+    if (!fs::is_directory(parent, ec)) {
+      throw InputError(dir.string(), "the parent folder " + parent.string() +
+                                         " does not exist; create it or choose another -o");
+    }
+    return;
+  }
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir.string(), "exists and is not a folder; choose another -o");
+  }
+  if (fs::is_empty(dir, ec)) return;
+  if (!fs::exists(dir / "report.json", ec)) {
+    throw InputError(dir.string(),
+                     "exists and is not an earlier 'vantage sim' output (no report.json); "
+                     "choose another -o or remove it");
+  }
+}
+
+std::string Fmt(const char* format, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, value);
+  return buffer;
+}
+
+int RunSim(const SimArgs& args) {
+  TerminalProgress progress(args.quiet);
+  if (!(std::isfinite(args.max_time_s) && args.max_time_s >= 0.0)) {
+    throw InputError("", "--max-time must be a number of seconds >= 0 (0 = from the mission)");
+  }
+  const fs::path out_dir = fs::path(args.output_dir).lexically_normal();
+  if (out_dir.empty() || out_dir.filename().empty() || out_dir.filename() == "." ||
+      out_dir.filename() == "..") {
+    throw InputError(args.output_dir, "-o must name a folder to create, e.g. -o runs/office");
+  }
+  CheckOutputDir(out_dir);
+
+  progress.BeginStage("reading " + args.mission_path, 0);
+  const Mission mission = MissionFromJson(ReadFileToString(args.mission_path),
+                                          fs::path(args.mission_path).filename().string());
+  ScenarioCheckOptions check;
+  check.drone_radius_m = mission.limits.drone_radius_m;
+  const Scenario scenario = ReadScenario(args.scenario_path, check);
+  const std::string map_sha = Sha256OfFile(scenario.reference_map_path);
+  if (map_sha != mission.provenance.input_sha256) {
+    throw InputError(args.scenario_path,
+                     "its reference map " + scenario.reference_map_path + " (SHA-256 " + map_sha +
+                         ") is not the map the mission was planned on (" +
+                         mission.provenance.input_file + ", SHA-256 " +
+                         mission.provenance.input_sha256 +
+                         "); plan the mission on this scenario's map or use the matching "
+                         "scenario");
+  }
+  std::unique_ptr<OccupancyMap> onboard_map = LoadReferenceOctomap(mission, args.mission_path);
+  const SurfaceMap surface = ReadSurfaceMap(scenario.reference_map_path);
+  for (const std::string& w : surface.warnings) {
+    progress.Warn(scenario.reference_map_path + ": " + w);
+  }
+  World world;
+  if (Status s = World::Build(WorldFromMap(surface, scenario), &world); !s.ok()) {
+    throw InputError(args.scenario_path, "cannot build the simulated world: " + s.message());
+  }
+  progress.EndStage(std::to_string(mission.viewpoints.size()) + " viewpoints, " +
+                    std::to_string(world.triangles().size()) + " triangles, " +
+                    std::to_string(world.static_boxes().size()) + " static and " +
+                    std::to_string(world.moving_boxes().size()) + " moving obstacles");
+  if ((scenario.start_W - mission.start_p_W).norm() > kStartMismatchWarnM) {
+    progress.Warn("the scenario starts " +
+                  Fmt("%.2f m", (scenario.start_W - mission.start_p_W).norm()) +
+                  " from the mission's start; the executor first flies to the mission start");
+  }
+
+  SimulatorOptions options;
+  options.seed = args.seed ? *args.seed : scenario.seed;
+  options.lidar = scenario.lidar;
+  options.perception = scenario.perception;
+  options.vehicle = scenario.vehicle;
+  options.view_angle_adaptation = !args.no_view_adapt;
+  options.dynamic_avoidance = !args.no_dynamic_avoidance;
+  options.max_time_s = args.max_time_s;
+  if (Status s = options.Validate(); !s.ok()) {
+    throw InputError(args.scenario_path, "invalid simulator settings: " + s.message());
+  }
+
+  // Everything is written into a staging folder beside DIR, renamed to DIR at the end.
+  const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
+  StagingDir staging(parent / ("." + out_dir.filename().string() + ".tmp-" +
+                               std::to_string(static_cast<long>(::getpid()))));
+  {
+    std::error_code ec;
+    fs::remove_all(staging.path(), ec);
+    if (!fs::create_directory(staging.path(), ec)) {
+      throw InputError(out_dir.string(), "cannot create a folder beside it (" + ec.message() +
+                                             "); check that " + parent.string() + " is writable");
+    }
+  }
+  const fs::path log_path = staging.path() / "flight_log.jsonl";
+  std::ofstream log_stream(log_path, std::ios::out | std::ios::trunc);
+  if (!log_stream) {
+    throw InputError(out_dir.string(),
+                     "cannot write the flight log; check that " + parent.string() + " is writable");
+  }
+  FlightLogWriter log(&log_stream);
+  log.WriteHeader(
+      {{"mission", FlightLogWriter::String(fs::path(args.mission_path).filename().string())},
+       {"scenario", FlightLogWriter::String(scenario.name)},
+       {"reference_sha256", FlightLogWriter::String(mission.reference_octomap->sha256)},
+       {"vehicle", FlightLogWriter::String("sim")},
+       {"seed", FlightLogWriter::Integer(static_cast<int64_t>(options.seed))},
+       {"setpoint_rate_hz", FlightLogWriter::Number(options.setpoint_rate_hz, 3)},
+       {"camera_rate_hz", FlightLogWriter::Number(mission.camera.frame_rate_hz, 3)},
+       {"view_angle_adaptation", options.view_angle_adaptation ? "true" : "false"},
+       {"dynamic_avoidance", options.dynamic_avoidance ? "true" : "false"},
+       {"viewpoints", FlightLogWriter::Integer(static_cast<int64_t>(mission.viewpoints.size()))}});
+
+  SimRecord record;
+  const SimulationSummary sim = RunSimulation(
+      world, mission, scenario.start_W, std::move(onboard_map), options, &log, &progress, &record);
+  if (!sim.status.ok()) {
+    throw InputError(args.mission_path, "cannot fly this mission: " + sim.status.message());
+  }
+  log_stream.close();
+  if (!log_stream) throw InputError(out_dir.string(), "writing the flight log failed (disk full?)");
+  if (!sim.mission_done) {
+    progress.Warn("the flight was stopped at the time limit (" + Fmt("%.0f s", sim.sim_time_s) +
+                  ") before the mission finished; raise --max-time to fly all of it");
+  }
+
+  CoverageOptions coverage_options;
+  coverage_options.body_radius_m = mission.limits.drone_radius_m;
+  progress.BeginStage("coverage", 0);
+  const std::vector<CoverageSample> samples =
+      SampleReferenceSurface(world, coverage_options.sample_spacing_m);
+  const CoverageTargets targets =
+      FindCoverageTargets(world, samples, scenario.start_W, mission.camera, coverage_options);
+  const CoverageResult coverage =
+      EvaluateCoverage(world, samples, targets, record.frames, mission.camera, coverage_options);
+  progress.EndStage(Fmt("%.4f", coverage.coverage) + " of " +
+                    std::to_string(coverage.target_samples - coverage.excluded_samples) +
+                    " target samples (" + std::to_string(coverage.excluded_samples) + " excluded)");
+  if (!targets.start_free) {
+    progress.Warn("the start is not in free space of the reference world; no sample is a target");
+  }
+
+  progress.BeginStage("writing " + out_dir.string(), 0);
+  const SimReport report = [&] {
+    SimReport r = MakeSimReport(record, coverage);
+    // The executor's count includes viewpoints found blocked whatever happened to them next.
+    r.viewpoints_blocked = sim.executor.viewpoints_blocked;
+    return r;
+  }();
+  SimRunInfo info;
+  info.mission_file = fs::path(args.mission_path).filename().string();
+  info.scenario_name = scenario.name;
+  info.seed = options.seed;
+  info.tool_version = std::string("vantage ") + VANTAGE_VERSION;
+  WriteSimReportJson((staging.path() / "report.json").string(), report, info);
+  WriteTrajectoryCsv((staging.path() / "trajectory.csv").string(), record.frames);
+
+  RenderScene scene;
+  scene.title =
+      scenario.name + " - " + info.mission_file + Fmt(" - coverage %.3f", report.coverage);
+  scene.map_vertices_W = world.vertices_W();
+  scene.map_triangles = world.triangles();
+  scene.static_boxes = world.static_boxes();
+  scene.moving_boxes = world.moving_boxes();
+  for (const Leg& leg : mission.legs) {
+    scene.planned_path_W.insert(scene.planned_path_W.end(), leg.path_W.begin(), leg.path_W.end());
+  }
+  for (const CameraFrame& f : record.frames) scene.flown_path_W.push_back(f.p_W);
+  for (const Viewpoint& vp : mission.viewpoints) scene.viewpoints.push_back({vp.p_W, vp.yaw_rad});
+  scene.samples = samples;
+  scene.sample_states = coverage.state;
+  scene.has_start = true;
+  scene.start_W = scenario.start_W;
+  WriteTopDownPng((staging.path() / "top_down.png").string(), scene);
+  WriteTopDownSvg((staging.path() / "top_down.svg").string(), scene);
+  WriteCoveragePly((staging.path() / "coverage.ply").string(), samples, coverage.state);
+
+  {
+    std::error_code ec;
+    if (fs::exists(out_dir, ec)) fs::remove_all(out_dir, ec);
+    fs::rename(staging.path(), out_dir, ec);
+    if (ec) {
+      throw InputError(out_dir.string(),
+                       "cannot move the results into place (" + ec.message() + ")");
+    }
+    staging.Release();
+  }
+  progress.EndStage(
+      "report.json, trajectory.csv, flight_log.jsonl, top_down.png/.svg, "
+      "coverage.ply");
+
+  std::printf("sim: %s\n", out_dir.string().c_str());
+  std::printf("  %s after %.1f s simulated (%.1fx real time), seed %llu\n",
+              sim.mission_done ? "mission done" : "stopped at the time limit", report.flight_time_s,
+              report.real_time_factor, static_cast<unsigned long long>(options.seed));
+  std::printf("  coverage %.4f (%d of %d target samples, %d excluded), z-buffer %.4f\n",
+              report.coverage, report.coverage_covered_samples,
+              report.coverage_target_samples - report.coverage_excluded_samples,
+              report.coverage_excluded_samples, report.zbuffer_coverage);
+  std::printf("  collisions %d, min clearance %.3f m, path %.1f m, mean |dyaw| %.4f rad\n",
+              report.collisions, report.min_clearance_m, report.path_length_m,
+              report.mean_abs_yaw_change_rad);
+  std::printf("  viewpoints %d visited, %d blocked, %d skipped of %zu\n", report.viewpoints_visited,
+              report.viewpoints_blocked, report.viewpoints_skipped, mission.viewpoints.size());
+  for (const CollisionEvent& c : record.collisions) {
+    std::printf("  collision at t = %.2f s with %s at (%.2f, %.2f, %.2f)\n", c.t_s,
+                WorldObjectName(c.object), c.p_W.x(), c.p_W.y(), c.p_W.z());
+  }
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner AddSimCommand(CLI::App& app) {
+  auto args = std::make_shared<SimArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim",
+      "Fly a mission with the onboard flight stack in a simulated world and measure coverage.");
+  cmd->add_option("mission", args->mission_path, "Mission file written by 'vantage plan'")
+      ->required();
+  cmd->add_option("--scenario", args->scenario_path,
+                  "Scenario file (format vantage.scenario; docs/scenario-format.md)")
+      ->required();
+  cmd->add_option("-o,--output", args->output_dir,
+                  "Folder to write (report.json, trajectory.csv, flight log, pictures)")
+      ->required();
+  cmd->add_option("--seed", args->seed, "Seed of every noise source (default: the scenario's)");
+  cmd->add_flag("--no-view-adapt", args->no_view_adapt,
+                "Disable the executor's view-angle adaptation (fly the nominal yaws)");
+  cmd->add_flag("--no-dynamic-avoidance", args->no_dynamic_avoidance,
+                "Give the flight stack no tracks of moving obstacles (they still move)");
+  cmd->add_option("--max-time", args->max_time_s,
+                  "Stop after this much simulated time [s] (default from the mission)");
+  cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+  return [cmd, args]() -> int { return cmd->parsed() ? RunSim(*args) : -1; };
+}
+
+}  // namespace vantage

@@ -1,0 +1,91 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/common/mission.h"
+#include "core/common/progress.h"
+#include "core/common/status.h"
+#include "core/flight/flight_log.h"
+#include "core/flight/mission_executor.h"
+#include "core/flight/occupancy_map.h"
+#include "core/sim/lidar.h"
+#include "core/sim/perception.h"
+#include "core/sim/report.h"
+#include "core/sim/vehicle.h"
+#include "core/sim/world.h"
+
+namespace vantage {
+
+/// Settings of the closed-loop simulation (docs/simulator.md).
+struct SimulatorOptions {
+  /// Rate at which the executor is stepped and setpoints are sent [Hz]. Default 50 Hz.
+  double setpoint_rate_hz = 50.0;
+  /// Simulated time after which the flight is stopped [s]. 0 (default) derives it from the
+  /// mission: 120 s + 4 x its estimated flight time + 10 s per viewpoint.
+  double max_time_s = 0.0;
+  /// Let the executor adapt the capture yaw of blocked viewpoints with the view-angle planner.
+  /// When false the executor gets the mission without its segments, so it has no surface to
+  /// score and flies the nominal yaws. Default true.
+  bool view_angle_adaptation = true;
+  /// Feed the perceived tracks of moving obstacles to the executor (and so to the MPC and the
+  /// map's dynamic-return filter). When false the obstacles still move in the world and are
+  /// still seen by the LiDAR, but no track reaches the flight stack. Default true.
+  bool dynamic_avoidance = true;
+  /// Body radius for the collision monitor [m]; <= 0 (default) takes the mission's
+  /// drone_radius_m.
+  double body_radius_m = 0.0;
+  /// Seed of every noise source, as in the scenario format: the LiDAR gets `seed`, perception
+  /// `seed + 1`, odometry `seed + 2`. Default 1.
+  uint64_t seed = 1;
+  /// Sensor and vehicle models. Their own seeds are overwritten from `seed`.
+  LidarOptions lidar;
+  PerceptionOptions perception;
+  VehicleModelOptions vehicle;
+  /// Executor settings. `deterministic` is forced on (simulated time must not depend on the
+  /// speed of the machine).
+  MissionExecutorOptions executor;
+
+  /// OK, or names the first field that is out of range.
+  Status Validate() const;
+};
+
+/// How the simulated flight went.
+struct SimulationSummary {
+  /// OK when the flight ran (even if it stopped at max_time_s); otherwise why it could not
+  /// start (invalid options, mission rejected by the executor).
+  Status status;
+  /// The executor reached its Done phase before max_time_s.
+  bool mission_done = false;
+  /// Simulated time at the end [s].
+  double sim_time_s = 0.0;
+  int64_t steps = 0;
+  int lidar_scans = 0;
+  /// Track messages handed to the executor (0 with dynamic_avoidance off).
+  int track_messages = 0;
+  /// Tracks perceived in total (also counted with dynamic_avoidance off).
+  int64_t tracks_perceived = 0;
+  /// The executor's own summary at the end.
+  MissionExecutorSummary executor;
+};
+
+/// Flies `mission` in `world`: the onboard mission executor (the code the drone runs) is
+/// stepped at setpoint_rate_hz; a VehicleModel follows its setpoints; the LiDAR scans the world
+/// at its rate and the scans go to the executor's occupancy map; perception reports moving
+/// obstacles at the LiDAR rate; the inspection camera records the true pose at the mission
+/// camera's frame rate; a CollisionMonitor checks the body against the whole world at every
+/// step. The vehicle starts at rest at `start_W` with the mission's start yaw.
+///
+/// `map` is the onboard map seeded with the reference (the mission's reference OctoMap).
+/// `log` and `progress` may be null. Fills `record` (frames, states, collisions, viewpoints,
+/// planner cycle wall times, wall time). Deterministic for the same inputs, except for the
+/// wall-time fields.
+SimulationSummary RunSimulation(const World& world, const Mission& mission,
+                                const Eigen::Vector3d& start_W, std::unique_ptr<OccupancyMap> map,
+                                const SimulatorOptions& options, FlightLogWriter* log,
+                                ProgressSink* progress, SimRecord* record);
+
+}  // namespace vantage

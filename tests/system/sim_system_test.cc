@@ -1,0 +1,250 @@
+// Plans a small room with the real `vantage plan` binary and flies it with `vantage sim` in the
+// three settings of issue 5 (static world, unforeseen boxes, boxes and a walking person); also
+// checks that bad scenarios are refused with exit code 2 and no output folder.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kVantage = std::string(VANTAGE_BINARY_DIR) + "/cli/vantage";
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+RunResult RunVantage(const std::string& args) {
+  const fs::path log =
+      fs::temp_directory_path() / ("vantage_sim_system_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = kVantage + " " + args + " > " + log.string() + " 2>&1";
+  RunResult r;
+  const int status = std::system(cmd.c_str());
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.output = ss.str();
+  fs::remove(log);
+  return r;
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+// An ASCII PLY mesh of axis-aligned boxes given as (min, max) corners.
+struct Box {
+  double x0, y0, z0, x1, y1, z1;
+};
+
+std::string BoxesPly(const std::vector<Box>& boxes) {
+  std::ostringstream v, f;
+  int base = 0;
+  for (const Box& b : boxes) {
+    for (int i = 0; i < 8; ++i) {
+      v << ((i & 1) ? b.x1 : b.x0) << ' ' << ((i & 2) ? b.y1 : b.y0) << ' '
+        << ((i & 4) ? b.z1 : b.z0) << '\n';
+    }
+    // Two triangles per face, wound outwards.
+    const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                              {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+    for (const auto& t : faces) {
+      f << "3 " << base + t[0] << ' ' << base + t[1] << ' ' << base + t[2] << '\n';
+    }
+    base += 8;
+  }
+  std::ostringstream out;
+  out << "ply\nformat ascii 1.0\nelement vertex " << base
+      << "\nproperty float x\nproperty float y\nproperty float z\nelement face "
+      << 12 * boxes.size() << "\nproperty list uchar int vertex_indices\nend_header\n"
+      << v.str() << f.str();
+  return out.str();
+}
+
+// A closed 8 m x 6 m room with 0.2 m walls, 2.5 m high (walls only, like the shared floor
+// plans), and the scenarios flown in it.
+class SimSystemTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("vantage_sim_system_" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_ / "maps");
+    const std::vector<Box> room = {{-0.2, -0.2, 0.0, 8.2, 0.0, 2.5},
+                                   {-0.2, 6.0, 0.0, 8.2, 6.2, 2.5},
+                                   {-0.2, 0.0, 0.0, 0.0, 6.0, 2.5},
+                                   {8.0, 0.0, 0.0, 8.2, 6.0, 2.5}};
+    WriteText(*dir_ / "maps" / "room.ply", BoxesPly(room));
+    std::vector<Box> other = room;
+    other[3].x1 = 8.4;  // A different map: the east wall is thicker.
+    WriteText(*dir_ / "maps" / "other_room.ply", BoxesPly(other));
+    plan_ = new RunResult(RunVantage("plan " + (*dir_ / "maps" / "room.ply").string() + " -o " +
+                                     (*dir_ / "room.mission.json").string() +
+                                     " --start 4 4 1 --quiet"));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete plan_;
+  }
+
+  void SetUp() override {
+    ASSERT_EQ(plan_->exit_code, 0) << plan_->output;
+    ASSERT_TRUE(fs::exists(*dir_ / "room.mission.json"));
+  }
+
+  // Writes a scenario beside the maps folder and returns its path.
+  static fs::path Scenario(const std::string& name, const std::string& map,
+                           const std::string& statics, const std::string& dynamics) {
+    const fs::path path = *dir_ / (name + ".json");
+    WriteText(path, "{\"format\": \"vantage.scenario\", \"version\": 1, \"name\": \"" + name +
+                        "\", \"reference_map\": \"maps/" + map +
+                        "\", \"start\": [4.0, 4.0, 1.0], \"static_obstacles\": [" + statics +
+                        "], \"dynamic_obstacles\": [" + dynamics + "]}");
+    return path;
+  }
+
+  static RunResult Sim(const fs::path& scenario, const fs::path& out, const std::string& extra) {
+    return RunVantage("sim " + (*dir_ / "room.mission.json").string() + " --scenario " +
+                      scenario.string() + " -o " + out.string() + " -q " + extra);
+  }
+
+  static nlohmann::json FlyAndCheck(const std::string& name, const std::string& statics,
+                                    const std::string& dynamics) {
+    const fs::path scenario = Scenario(name, "room.ply", statics, dynamics);
+    const fs::path out = *dir_ / ("out_" + name);
+    const RunResult r = Sim(scenario, out, "--seed 7");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    for (const char* file : {"report.json", "trajectory.csv", "flight_log.jsonl", "top_down.png",
+                             "top_down.svg", "coverage.ply"}) {
+      EXPECT_TRUE(fs::exists(out / file)) << file;
+    }
+    const std::string csv = ReadText(out / "trajectory.csv");
+    EXPECT_EQ(csv.rfind("t,x,y,z,yaw\n", 0), 0u);
+    nlohmann::json report = nlohmann::json::parse(ReadText(out / "report.json"));
+    std::printf(
+        "[%s] coverage %.4f excluded %d collisions %d min clearance %.3f m flight %.1f s "
+        "path %.1f m visited %d blocked %d skipped %d rtf %.1f\n",
+        name.c_str(), report["coverage"].get<double>(),
+        report["coverage_excluded_samples"].get<int>(), report["collisions"].get<int>(),
+        report["min_clearance_m"].get<double>(), report["flight_time_s"].get<double>(),
+        report["path_length_m"].get<double>(), report["viewpoints_visited"].get<int>(),
+        report["viewpoints_blocked"].get<int>(), report["viewpoints_skipped"].get<int>(),
+        report["real_time_factor"].get<double>());
+    // Camera frames at >= 5 Hz over the whole flight.
+    const int lines = static_cast<int>(std::count(csv.begin(), csv.end(), '\n')) - 1;
+    EXPECT_GE(lines, static_cast<int>(5.0 * report["flight_time_s"].get<double>()));
+    return report;
+  }
+
+  static fs::path* dir_;
+  static RunResult* plan_;
+};
+
+fs::path* SimSystemTest::dir_ = nullptr;
+RunResult* SimSystemTest::plan_ = nullptr;
+
+// Two boxes standing in front of the south and north walls, which the map does not show.
+const char* kBoxes =
+    "{\"center\": [2.5, 0.5, 0.6], \"size\": [0.8, 0.6, 1.2], \"yaw\": 0.0},"
+    "{\"center\": [6.0, 5.5, 0.75], \"size\": [1.0, 0.6, 1.5], \"yaw\": 0.3}";
+// A person walking back and forth across the room.
+const char* kPerson =
+    "{\"size\": [0.5, 0.5, 1.8], \"speed\": 0.5, \"waypoints\": [[1.5, 2.5, 0.0], [6.5, 2.5, "
+    "0.0]], \"loop\": false}";
+
+TEST_F(SimSystemTest, StaticWorldIsCoveredWithoutCollisions) {
+  const nlohmann::json r = FlyAndCheck("static", "", "");
+  EXPECT_EQ(r["collisions"].get<int>(), 0);
+  EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
+  EXPECT_EQ(r["coverage_excluded_samples"].get<int>(), 0);
+  EXPECT_GE(r["coverage"].get<double>(), 0.98);
+  EXPECT_EQ(r["viewpoints_skipped"].get<int>(), 0);
+}
+
+TEST_F(SimSystemTest, UnforeseenBoxesAreAvoided) {
+  const nlohmann::json r = FlyAndCheck("boxes", kBoxes, "");
+  EXPECT_EQ(r["collisions"].get<int>(), 0);
+  EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
+  EXPECT_GT(r["coverage_excluded_samples"].get<int>(), 0);
+  EXPECT_GE(r["coverage"].get<double>(), 0.95);
+}
+
+TEST_F(SimSystemTest, BoxesAndAWalkingPersonAreAvoided) {
+  const nlohmann::json r = FlyAndCheck("people", kBoxes, kPerson);
+  EXPECT_EQ(r["collisions"].get<int>(), 0);
+  EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
+  EXPECT_GE(r["coverage"].get<double>(), 0.95);
+}
+
+// Measured on this room with seed 7: coverage 1.0000 static, 0.9834 with the boxes and with
+// boxes + person; the floors above leave a margin for numeric differences between machines.
+
+TEST_F(SimSystemTest, AblationFlagsReachTheFlightStack) {
+  const fs::path scenario = Scenario("ablation", "room.ply", kBoxes, kPerson);
+  const fs::path out = *dir_ / "out_ablation";
+  const RunResult r = Sim(scenario, out, "--no-view-adapt --no-dynamic-avoidance --max-time 15");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("time limit"), std::string::npos) << r.output;
+  const std::string log = ReadText(out / "flight_log.jsonl");
+  const std::string header = log.substr(0, log.find('\n'));
+  EXPECT_NE(header.find("\"view_angle_adaptation\":false"), std::string::npos) << header;
+  EXPECT_NE(header.find("\"dynamic_avoidance\":false"), std::string::npos) << header;
+  const nlohmann::json report = nlohmann::json::parse(ReadText(out / "report.json"));
+  EXPECT_EQ(report["seed"].get<int>(), 1);  // The scenario's default seed.
+  EXPECT_LE(report["flight_time_s"].get<double>(), 15.1);
+}
+
+TEST_F(SimSystemTest, MalformedScenarioIsRefusedWithoutOutput) {
+  const fs::path scenario = *dir_ / "malformed.json";
+  WriteText(scenario,
+            "{\"format\": \"vantage.scenario\", \"version\": 1, \"name\": \"bad\", "
+            "\"reference_map\": \"maps/room.ply\", \"static_obstacles\": [], "
+            "\"dynamic_obstacles\": []}");  // No "start".
+  const fs::path out = *dir_ / "out_malformed";
+  const RunResult r = Sim(scenario, out, "");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("vantage: error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("start"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(SimSystemTest, ScenarioOnAnotherMapIsRefusedWithoutOutput) {
+  const fs::path scenario = Scenario("mismatch", "other_room.ply", "", "");
+  const fs::path out = *dir_ / "out_mismatch";
+  const RunResult r = Sim(scenario, out, "");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("vantage: error: " + scenario.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not the map the mission was planned on"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  // Nothing staged is left behind either.
+  for (const auto& entry : fs::directory_iterator(*dir_)) {
+    EXPECT_EQ(entry.path().filename().string().find(".out_mismatch"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace vantage
