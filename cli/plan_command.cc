@@ -147,6 +147,13 @@ int RunPlan(const PlanArgs& args) {
     bt.replace_extension(".reference.bt");
     octomap_path = bt.string();
     OctomapWriteOptions ow;
+    // The floor and the ceiling of the geofence are part of the world the plan assumes (a floor
+    // plan carries only walls), so the onboard map knows them from the start: they are neither
+    // "new" obstacles that block viewpoints nor absent from the MPC's distance field.
+    const Eigen::Vector2d fence_min_xy = mission.bounds_min_W.head<2>();
+    const Eigen::Vector2d fence_max_xy = mission.bounds_max_W.head<2>();
+    ow.planes.push_back({mission.bounds_min_W.z(), fence_min_xy, fence_max_xy});
+    ow.planes.push_back({mission.bounds_max_W.z(), fence_min_xy, fence_max_xy});
     WriteOccupancyOctomap(obstacle_points, octomap_path, ow);
     ReferenceOctomap ref;
     ref.file = bt.filename().string();

@@ -24,6 +24,7 @@
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
 #include "formats/mission_json.h"
+#include "formats/onboard_map.h"
 #include "formats/render.h"
 #include "formats/scenario_json.h"
 #include "formats/sha256.h"
@@ -70,33 +71,6 @@ class StagingDir {
   fs::path path_;
   bool released_ = false;
 };
-
-std::unique_ptr<OccupancyMap> LoadReferenceOctomap(const Mission& mission,
-                                                   const std::string& mission_path) {
-  if (!mission.reference_octomap) {
-    throw InputError(mission_path,
-                     "the mission names no reference_octomap; re-run 'vantage plan' without "
-                     "--no-octomap, which writes the reference OctoMap beside the mission");
-  }
-  const ReferenceOctomap& ref = *mission.reference_octomap;
-  const fs::path bt = fs::path(ref.file).is_absolute()
-                          ? fs::path(ref.file)
-                          : fs::path(mission_path).parent_path() / ref.file;
-  const std::string sha = Sha256OfFile(bt.string());  // Throws InputError when unreadable.
-  if (sha != ref.sha256) {
-    throw InputError(bt.string(), "SHA-256 " + sha + " does not match the mission's " + ref.sha256 +
-                                      "; the OctoMap changed since planning: restore it or re-run "
-                                      "'vantage plan'");
-  }
-  OccupancyMapOptions options;
-  options.resolution_m = ref.resolution_m;
-  options.bounds_min_W = mission.bounds_min_W;
-  options.bounds_max_W = mission.bounds_max_W;
-  std::unique_ptr<OccupancyMap> map;
-  const Status s = OccupancyMap::CreateFromOctomapFile(options, bt.string(), &map);
-  if (!s.ok()) throw InputError(bt.string(), "cannot load the reference OctoMap: " + s.message());
-  return map;
-}
 
 // The output directory must be new, empty, or an earlier `vantage sim` output (which is
 // replaced); anything else is refused so that no user file is deleted.
@@ -155,7 +129,7 @@ int RunSim(const SimArgs& args) {
                          "); plan the mission on this scenario's map or use the matching "
                          "scenario");
   }
-  std::unique_ptr<OccupancyMap> onboard_map = LoadReferenceOctomap(mission, args.mission_path);
+  std::unique_ptr<OccupancyMap> onboard_map = LoadOnboardMap(mission, args.mission_path);
   const SurfaceMap surface = ReadSurfaceMap(scenario.reference_map_path);
   for (const std::string& w : surface.warnings) {
     progress.Warn(scenario.reference_map_path + ": " + w);

@@ -44,6 +44,16 @@ Status OctomapWriteOptions::Validate() const {
     return Status::InvalidArgument("occupancy_threshold must be in (0, clamp_max), got " +
                                    FormatNumber(occupancy_threshold));
   }
+  for (size_t i = 0; i < planes.size(); ++i) {
+    const Plane& plane = planes[i];
+    const std::string name = "planes[" + std::to_string(i) + "]";
+    if (!std::isfinite(plane.z_m) || !plane.min_xy_W.allFinite() || !plane.max_xy_W.allFinite())
+      return Status::InvalidArgument(name + " must be finite");
+    if (!(plane.min_xy_W.array() <= plane.max_xy_W.array()).all())
+      return Status::InvalidArgument(name + ".min_xy_W must not exceed max_xy_W");
+    if (((plane.max_xy_W - plane.min_xy_W) / resolution_m).maxCoeff() > 20000.0)
+      return Status::InvalidArgument(name + " spans more than 20000 voxels on a side");
+  }
   return Status::Ok();
 }
 
@@ -74,6 +84,27 @@ int64_t WriteOccupancyOctomap(const std::vector<Eigen::Vector3d>& occupied_point
                                  " m; use a coarser resolution or recentre the map");
     }
     tree.setNodeValue(key, occupied_log_odds, /*lazy_eval=*/true);
+  }
+  for (const OctomapWriteOptions::Plane& plane : options.planes) {
+    // The voxel layers holding z_m - res/2 and z_m + res/2 (for a plane on a voxel boundary,
+    // the layers just below and just above it); the corners' keys bound the rectangle.
+    const double half = 0.5 * options.resolution_m;
+    octomap::OcTreeKey lo, hi;
+    if (!tree.coordToKeyChecked(plane.min_xy_W.x(), plane.min_xy_W.y(), plane.z_m - half, lo) ||
+        !tree.coordToKeyChecked(plane.max_xy_W.x(), plane.max_xy_W.y(), plane.z_m + half, hi)) {
+      throw InputError(path, "a plane at z = " + FormatNumber(plane.z_m) +
+                                 " m lies outside the OctoMap key range");
+    }
+    for (unsigned x = lo[0]; x <= hi[0]; ++x) {
+      for (unsigned y = lo[1]; y <= hi[1]; ++y) {
+        for (unsigned z : {static_cast<unsigned>(lo[2]), static_cast<unsigned>(hi[2])}) {
+          tree.setNodeValue(octomap::OcTreeKey(static_cast<octomap::key_type>(x),
+                                               static_cast<octomap::key_type>(y),
+                                               static_cast<octomap::key_type>(z)),
+                            occupied_log_odds, /*lazy_eval=*/true);
+        }
+      }
+    }
   }
   tree.updateInnerOccupancy();
 

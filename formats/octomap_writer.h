@@ -25,12 +25,26 @@ struct OctomapWriteOptions {
   /// A node with a larger occupancy probability is occupied; in (0, clamp_max). Default 0.8.
   double occupancy_threshold = 0.80;
 
+  /// A horizontal plane to write as occupied besides the points: the voxel layers holding
+  /// z_m - resolution/2 and z_m + resolution/2 (for a plane on a voxel boundary, the layer
+  /// below it and the layer above it), over the x-y rectangle
+  /// [min_xy_W, max_xy_W] grown to whole voxels. `vantage plan` writes the floor and the
+  /// ceiling of the geofence this way, which floor-plan meshes do not contain.
+  struct Plane {
+    double z_m = 0.0;
+    Eigen::Vector2d min_xy_W = Eigen::Vector2d::Zero();
+    Eigen::Vector2d max_xy_W = Eigen::Vector2d::Zero();
+  };
+  /// Planes to fill. Default none. Each must be finite with min_xy_W <= max_xy_W and span at
+  /// most 20,000 voxels on a side.
+  std::vector<Plane> planes;
+
   /// OK, or InvalidArgument naming the first field out of range.
   Status Validate() const;
 };
 
 /// Writes a binary OctoMap (.bt, an `OcTree`) whose occupied leaves are the voxels containing
-/// the given surface points [m, W]. For meshes the caller passes dense surface samples. Every
+/// the given surface points [m, W], plus the voxels of `options.planes`. For meshes the caller passes dense surface samples. Every
 /// occupied voxel is set to clamp_max (above occupancy_threshold); all other space is unknown.
 /// Eight occupied siblings are pruned into one coarse leaf, as OctoMap always does.
 ///

@@ -222,7 +222,7 @@ Scenario ScenarioFromJson(const std::string& json_text, const std::string& file,
     RejectUnknownKeys(
         l,
         {"horizontal_beams", "vertical_beams", "min_elevation_rad", "max_elevation_rad",
-         "min_range_m", "max_range_m", "rate_hz", "range_noise_m"},
+         "min_range_m", "max_range_m", "rate_hz", "range_noise_m", "threads"},
         "\"lidar\"", file);
     if (l.contains("horizontal_beams"))
       s.lidar.horizontal_beams = PositiveInt(l["horizontal_beams"], "lidar.horizontal_beams", file);
@@ -240,6 +240,7 @@ Scenario ScenarioFromJson(const std::string& json_text, const std::string& file,
       s.lidar.rate_hz = PositiveNumber(l["rate_hz"], "lidar.rate_hz", file);
     if (l.contains("range_noise_m"))
       s.lidar.range_noise_m = NonNegative(l["range_noise_m"], "lidar.range_noise_m", file);
+    if (l.contains("threads")) s.lidar.threads = PositiveInt(l["threads"], "lidar.threads", file);
     const Status st = s.lidar.Validate();
     if (!st.ok()) throw InputError(file, "\"lidar\": " + st.message());
   }

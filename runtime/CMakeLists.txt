@@ -4,6 +4,7 @@ add_executable(vantage-fly
   main.cc
   dry_run_vehicle.cc
 )
-target_link_libraries(vantage-fly PRIVATE vantage_flight vantage_formats_json CLI11::CLI11)
+target_link_libraries(vantage-fly PRIVATE vantage_flight vantage_formats_json vantage_formats_onboard_map
+  CLI11::CLI11)
 target_compile_definitions(vantage-fly PRIVATE VANTAGE_VERSION="${PROJECT_VERSION}")
 vantage_target_defaults(vantage-fly)

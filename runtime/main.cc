@@ -17,7 +17,7 @@
 #include "core/flight/occupancy_map.h"
 #include "formats/atomic_file.h"
 #include "formats/mission_json.h"
-#include "formats/sha256.h"
+#include "formats/onboard_map.h"
 #include "runtime/dry_run_vehicle.h"
 
 namespace vantage {
@@ -33,41 +33,9 @@ struct FlyArgs {
   bool no_return = false;
 };
 
-std::string DirectoryOf(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-}
-
 std::string FileNameOf(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
-std::unique_ptr<OccupancyMap> LoadReferenceMap(const Mission& mission,
-                                               const std::string& mission_file) {
-  if (!mission.reference_octomap) {
-    throw InputError(mission_file,
-                     "the mission names no reference_octomap; re-run 'vantage plan', which writes "
-                     "the reference OctoMap beside the mission");
-  }
-  const ReferenceOctomap& ref = *mission.reference_octomap;
-  const std::string bt = ref.file.empty() || ref.file[0] == '/'
-                             ? ref.file
-                             : DirectoryOf(mission_file) + "/" + ref.file;
-  const std::string sha = Sha256OfFile(bt);  // Throws InputError when unreadable.
-  if (sha != ref.sha256) {
-    throw InputError(bt, "SHA-256 " + sha + " does not match the mission's " + ref.sha256 +
-                             "; the map changed since planning: restore it or re-run "
-                             "'vantage plan'");
-  }
-  OccupancyMapOptions options;
-  options.resolution_m = ref.resolution_m;
-  options.bounds_min_W = mission.bounds_min_W;
-  options.bounds_max_W = mission.bounds_max_W;
-  std::unique_ptr<OccupancyMap> map;
-  const Status s = OccupancyMap::CreateFromOctomapFile(options, bt, &map);
-  if (!s.ok()) throw InputError(bt, "cannot load the reference OctoMap: " + s.message());
-  return map;
 }
 
 int Fly(const FlyArgs& args) {
@@ -81,7 +49,7 @@ int Fly(const FlyArgs& args) {
   }
   const Mission mission =
       MissionFromJson(ReadFileToString(args.mission_file), FileNameOf(args.mission_file));
-  std::unique_ptr<OccupancyMap> map = LoadReferenceMap(mission, args.mission_file);
+  std::unique_ptr<OccupancyMap> map = LoadOnboardMap(mission, args.mission_file);
 
   Mission flown = mission;
   if (args.no_return) flown.return_to_start = false;

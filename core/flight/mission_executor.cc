@@ -162,6 +162,13 @@ Status MissionExecutorOptions::Validate() const {
     return Status::InvalidArgument("limit_tolerance must be >= 1");
   }
   if (!non_negative(land_height_m)) return Status::InvalidArgument("land_height_m must be >= 0");
+  if (!positive(reference_slow_error_m)) {
+    return Status::InvalidArgument("reference_slow_error_m must be > 0");
+  }
+  if (!(std::isfinite(reference_stop_error_m) &&
+        reference_stop_error_m > reference_slow_error_m)) {
+    return Status::InvalidArgument("reference_stop_error_m must be > reference_slow_error_m");
+  }
   Status s = bspline.Validate();
   if (!s.ok()) return Status::InvalidArgument("bspline." + s.message());
   s = replan.Validate();
@@ -489,6 +496,7 @@ bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& 
   consecutive_plan_failures_ = 0;
   trajectory_ = trajectory;
   trajectory_start_s_ = t_s;
+  governor_time_s_ = t_s;
   ++summary_.replans;
   Event(t_s, FlightEventType::kReplan, goal.viewpoint,
         std::string(why) + Fmt(", duration %.3f s", trajectory_.duration_s()));
@@ -703,6 +711,26 @@ void MissionExecutor::LogCamera(double t_s, const VehicleState& state) {
 FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, const char** source) {
   const int n = options_.mpc.horizon_steps;
   const double dt = options_.mpc.step_s;
+  if (!trajectory_.empty()) {
+    // Reference governor: delay the reference by the part of this tick that the vehicle could
+    // not follow (none up to reference_slow_error_m of lag, all of it from
+    // reference_stop_error_m on). Shifting the start keeps every user of the reference time
+    // (replan checks, arrival) consistent.
+    const double tick_s = std::max(0.0, t_s - governor_time_s_);
+    governor_time_s_ = t_s;
+    const double ref_t = t_s - trajectory_start_s_;
+    if (tick_s > 0.0 && ref_t < trajectory_.duration_s()) {
+      const double lag_m = (trajectory_.Position(ref_t) - state.p_W).norm();
+      const double hold = std::clamp((lag_m - options_.reference_slow_error_m) /
+                                         (options_.reference_stop_error_m -
+                                          options_.reference_slow_error_m),
+                                     0.0, 1.0);
+      if (std::isfinite(hold) && hold > 0.0) {
+        trajectory_start_s_ += hold * tick_s;
+        summary_.reference_wait_s += hold * tick_s;
+      }
+    }
+  }
   if (t_s >= next_mpc_s_ || !mpc_->has_plan()) {
     next_mpc_s_ = NextTick(next_mpc_s_, t_s, 1.0 / options_.mpc_rate_hz);
     std::vector<MpcReferencePoint> reference;
@@ -1071,6 +1099,7 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"plan_failures", W::Integer(s.plan_failures)},
                      {"fallbacks", W::Integer(s.fallbacks)},
                      {"mpc_fallbacks", W::Integer(s.mpc_fallbacks)},
+                     {"reference_wait_s", W::Number(s.reference_wait_s, 3)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},

@@ -30,6 +30,13 @@ struct MissionExecutorOptions {
   /// Time held at each viewpoint for the capture, seconds; at least one camera frame is taken.
   /// Default 1 s.
   double capture_hold_s = 1.0;
+  /// Reference governor: when the vehicle lags the reference trajectory by more than
+  /// `reference_slow_error_m` (held back by an obstacle the reference does not know, such as a
+  /// person), the reference slows down, and it waits altogether from
+  /// `reference_stop_error_m` on, so that the MPC is not pulled into the obstacle by a
+  /// reference running away. Defaults 0.3 m and 0.8 m.
+  double reference_slow_error_m = 0.3;
+  double reference_stop_error_m = 0.8;
   /// Rate of the MPC solves (setpoints are sampled from its plan in between), Hz. Default 10.
   double mpc_rate_hz = 10.0;
   /// Rate of the replan / blocked-viewpoint checks, Hz. Default 5.
@@ -133,6 +140,8 @@ struct MissionExecutorSummary {
   int replans = 0;
   int plan_failures = 0;
   int fallbacks = 0;      ///< Setpoints replaced by braking or hover.
+  /// Seconds by which the reference governor delayed the reference trajectories in total.
+  double reference_wait_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
   int scans_inserted = 0;
@@ -240,6 +249,8 @@ class MissionExecutor {
   Goal goal_;
   UniformBSpline trajectory_;
   double trajectory_start_s_ = 0.0;
+  // Time of the last reference-governor update (see reference_slow_error_m).
+  double governor_time_s_ = 0.0;
   double leg_start_s_ = 0.0;
   double leg_deadline_s_ = 0.0;
   int consecutive_plan_failures_ = 0;

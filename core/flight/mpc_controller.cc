@@ -23,6 +23,72 @@ Eigen::Vector3d EllipsoidAxes(const DynamicObstacleTrack& track, double inflatio
   return track.half_size_m.cwiseAbs() * std::sqrt(3.0) + Eigen::Vector3d::Constant(inflation_m);
 }
 
+// Signed distance from p to the axis-aligned box with centre c and half sizes `half` (negative
+// inside), and its gradient: unit, away from the box; inside, along the axis of the nearest face
+// (+ on a tie at the centre, deterministically).
+double BoxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& c, const Eigen::Vector3d& half,
+                   Eigen::Vector3d* grad) {
+  const Eigen::Vector3d d = p - c;
+  const Eigen::Vector3d q = d.cwiseAbs() - half;
+  const Eigen::Vector3d outside = q.cwiseMax(0.0);
+  const double outside_norm = outside.norm();
+  if (outside_norm > 0.0) {
+    if (grad != nullptr) {
+      for (int a = 0; a < 3; ++a) (*grad)[a] = (d[a] >= 0.0 ? 1.0 : -1.0) * outside[a] / outside_norm;
+    }
+    return outside_norm;
+  }
+  int axis = 0;
+  const double inside = q.maxCoeff(&axis);
+  if (grad != nullptr) {
+    grad->setZero();
+    (*grad)[axis] = d[axis] >= 0.0 ? 1.0 : -1.0;
+  }
+  return inside;
+}
+
+// Centres of a track at steps k = 0..N: constant velocity up to dynamic_prediction_s, then
+// held; held from the first step at which the box's footprint would reach an obstacle of the
+// field (its horizontal half size, at least one step beyond the current position).
+std::vector<Eigen::Vector3d> PredictCenters(const MpcControllerOptions& options,
+                                            const DynamicObstacleTrack& track,
+                                            const DistanceField* field) {
+  const int n = options.horizon_steps;
+  std::vector<Eigen::Vector3d> centers(n + 1, track.center_W);
+  const double footprint_m = std::min(std::abs(track.half_size_m.x()), std::abs(track.half_size_m.y()));
+  bool held = false;
+  for (int k = 1; k <= n; ++k) {
+    const double t = std::min(k * options.step_s, options.dynamic_prediction_s);
+    const Eigen::Vector3d c = track.PredictCenter(t);
+    if (!held && field != nullptr) {
+      const double d = field->Distance(c, nullptr);
+      held = std::isfinite(d) && d < footprint_m;
+    }
+    centers[k] = held ? centers[k - 1] : c;
+  }
+  return centers;
+}
+
+// Margin of p against a track at centre c: >= 1 outside the safety zone (see MpcSummary).
+double DynamicMargin(const MpcControllerOptions& options, const DynamicObstacleTrack& track,
+                     const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
+  if (options.dynamic_shape == DynamicObstacleShape::kBox) {
+    const double d = BoxDistance(p, c, track.half_size_m.cwiseAbs(), nullptr);
+    return options.dynamic_safety_distance_m > 0.0 ? d / options.dynamic_safety_distance_m : d;
+  }
+  return (p - c).cwiseQuotient(EllipsoidAxes(track, options.dynamic_safety_distance_m)).norm();
+}
+
+// True when p is within collision_distance_m of the track's box (inside its ellipsoid grown by
+// it, for kEllipsoid).
+bool DynamicCollision(const MpcControllerOptions& options, const DynamicObstacleTrack& track,
+                      const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
+  if (options.dynamic_shape == DynamicObstacleShape::kBox) {
+    return BoxDistance(p, c, track.half_size_m.cwiseAbs(), nullptr) < options.collision_distance_m;
+  }
+  return (p - c).cwiseQuotient(EllipsoidAxes(track, options.collision_distance_m)).norm() < 1.0;
+}
+
 double WrapAngle(double a) {
   a = std::fmod(a + kPi, 2.0 * kPi);
   if (a < 0.0) a += 2.0 * kPi;
@@ -103,8 +169,9 @@ Eigen::VectorXd LinearOffset(const MpcControllerOptions& options, const Kinemati
 //   condensed linear rows  3N  U u + c (see MpcLinearPart)
 //   speed limit            N   sqrt(w_s) max(0, |v_k| - v_max), k = 1..N
 //   static obstacles       N   sqrt(w_st) max(0, d_safe - d(p_k))        (only with a field)
-//   dynamic obstacles      N   |(h_1k, ..., h_Ok)|, h_ok = sqrt(w_dyn) a_min,o
-//                              max(0, 1 - |E_o^-1 (p_k - c_ok)|)       (only with obstacles)
+//   dynamic obstacles      N   |(h_1k, ..., h_Ok)|                     (only with obstacles)
+//                              kBox:       h_ok = sqrt(w_dyn) max(0, d_safe - d_box,o(p_k))
+//                              kEllipsoid: h_ok = sqrt(w_dyn) a_min,o max(0, 1 - |E_o^-1 (p_k - c_ok)|)
 // Merging the obstacles of one step into the norm of their hinges keeps the squared cost
 // identical while the row count stays at N. A row that depends on p_k (or v_k) through a
 // gradient g has g^T dt^2 (k - j - 1/2) (or g^T dt) in the columns of a_j, j < k.
@@ -126,11 +193,11 @@ class MpcProblem {
     constant_ = r0.squaredNorm() - offset_.squaredNorm();
     for (const DynamicObstacleTrack& track : obstacles) {
       Obstacle o;
+      o.half = track.half_size_m.cwiseAbs();
       o.axes = EllipsoidAxes(track, options.dynamic_safety_distance_m);
       o.inv_axes = o.axes.cwiseInverse();
       o.min_axis = o.axes.minCoeff();
-      o.centers.resize(n_ + 1);
-      for (int k = 0; k <= n_; ++k) o.centers[k] = track.PredictCenter(k * dt_);
+      o.centers = PredictCenters(options, track, field);
       obstacles_.push_back(std::move(o));
     }
   }
@@ -199,6 +266,16 @@ class MpcProblem {
         double sum_sq = 0.0;
         Eigen::Vector3d weighted_grad = Eigen::Vector3d::Zero();  // sum_o h_o dh_o/dp.
         for (const Obstacle& o : obstacles_) {
+          if (options_.dynamic_shape == DynamicObstacleShape::kBox) {
+            Eigen::Vector3d grad;
+            const double d = BoxDistance(p[k], o.centers[k], o.half, &grad);
+            const double safety = options_.dynamic_safety_distance_m;
+            if (d >= safety) continue;
+            const double h = sdyn * (safety - d);
+            sum_sq += h * h;
+            weighted_grad += h * (-sdyn) * grad;
+            continue;
+          }
           const Eigen::Vector3d e = (p[k] - o.centers[k]).cwiseProduct(o.inv_axes);
           const double s = e.norm();
           if (s >= 1.0) continue;
@@ -221,6 +298,7 @@ class MpcProblem {
 
  private:
   struct Obstacle {
+    Eigen::Vector3d half;
     Eigen::Vector3d axes;
     Eigen::Vector3d inv_axes;
     double min_axis = 0.0;
@@ -301,12 +379,10 @@ PlanViolations CheckPlan(const MpcControllerOptions& options, double plan_start_
       if (d < options.collision_distance_m) out.collision_free = false;
     }
     for (const DynamicObstacleTrack& track : obstacles) {
-      const Eigen::Vector3d c = track.PredictCenter(std::max(0.0, t - obstacles_time_s));
-      const Eigen::Vector3d margin_axes = EllipsoidAxes(track, options.dynamic_safety_distance_m);
-      const Eigen::Vector3d hit_axes = EllipsoidAxes(track, options.collision_distance_m);
-      out.min_dynamic_margin =
-          std::min(out.min_dynamic_margin, (p - c).cwiseQuotient(margin_axes).norm());
-      if ((p - c).cwiseQuotient(hit_axes).norm() < 1.0) out.collision_free = false;
+      const Eigen::Vector3d c = track.PredictCenter(
+          std::min(std::max(0.0, t - obstacles_time_s), options.dynamic_prediction_s));
+      out.min_dynamic_margin = std::min(out.min_dynamic_margin, DynamicMargin(options, track, p, c));
+      if (DynamicCollision(options, track, p, c)) out.collision_free = false;
     }
   }
   out.max_speed_excess_mps = std::max(0.0, out.max_speed_excess_mps);
@@ -334,6 +410,16 @@ const char* MpcOutcomeName(MpcOutcome outcome) {
   return "unknown";
 }
 
+const char* DynamicObstacleShapeName(DynamicObstacleShape shape) {
+  switch (shape) {
+    case DynamicObstacleShape::kBox:
+      return "box";
+    case DynamicObstacleShape::kEllipsoid:
+      return "ellipsoid";
+  }
+  return "unknown";
+}
+
 Status MpcControllerOptions::Validate() const {
   if (horizon_steps < 2 || horizon_steps > 200) {
     return Status::InvalidArgument("horizon_steps must be in [2, 200]");
@@ -356,8 +442,15 @@ Status MpcControllerOptions::Validate() const {
   if (!(static_safety_distance_m >= 0.0)) {
     return Status::InvalidArgument("static_safety_distance_m must be >= 0");
   }
+  if (dynamic_shape != DynamicObstacleShape::kBox &&
+      dynamic_shape != DynamicObstacleShape::kEllipsoid) {
+    return Status::InvalidArgument("dynamic_shape must be kBox or kEllipsoid");
+  }
   if (!(dynamic_safety_distance_m >= 0.0)) {
     return Status::InvalidArgument("dynamic_safety_distance_m must be >= 0");
+  }
+  if (!(dynamic_prediction_s >= 0.0) || !std::isfinite(dynamic_prediction_s)) {
+    return Status::InvalidArgument("dynamic_prediction_s must be finite and >= 0");
   }
   if (!(collision_distance_m >= 0.0)) {
     return Status::InvalidArgument("collision_distance_m must be >= 0");

@@ -13,6 +13,19 @@
 
 namespace vantage {
 
+/// How the MPC models a tracked moving obstacle (docs/flight-control.md).
+enum class DynamicObstacleShape {
+  /// The tracked box itself: the hinge is on the Euclidean distance to the box,
+  /// max(0, dynamic_safety_distance_m - d). A person standing on the floor is a tall box, so
+  /// beside it the push is horizontal and never towards the floor or over the head.
+  kBox,
+  /// The paper's model: the box's enclosing ellipsoid (semi-axes sqrt(3) * half size) inflated
+  /// by dynamic_safety_distance_m. Below the centre its gradient points down, above it up.
+  kEllipsoid,
+};
+
+const char* DynamicObstacleShapeName(DynamicObstacleShape shape);
+
 /// Settings of the tracking MPC (paper Eq. 3). State x = [p, v], control u = a, double
 /// integrator p+ = p + v dt + a dt^2 / 2, v+ = v + a dt. Only the controls are optimized; the
 /// states come from a forward rollout inside one dense cost function with analytic Jacobian.
@@ -37,18 +50,29 @@ struct MpcControllerOptions {
   double weight_accel_change = 0.1;
   /// Weight of the speed-limit hinge. Default 1000.
   double weight_speed_limit = 1000.0;
-  /// Weight of the static-obstacle hinge (safety_distance - distance). Default 300.
-  double weight_static = 300.0;
-  /// Weight of the dynamic-obstacle hinge (ellipsoid penetration, metres). Default 300.
-  double weight_dynamic = 300.0;
+  /// Weight of the static-obstacle hinge (safety_distance - distance). Default 10000: walls
+  /// must win over the dynamic hinge when the drone is squeezed between a wall and a person
+  /// (at equal pull a static penetration is a tenth of the dynamic one).
+  double weight_static = 10000.0;
+  /// Weight of the dynamic-obstacle hinge (metres inside the safety zone). Default 1000.
+  double weight_dynamic = 1000.0;
   /// The static hinge is active below this distance-field value, metres. Default 0.5 m
   /// (drone radius 0.3 m + safety margin 0.2 m).
   double static_safety_distance_m = 0.5;
-  /// Dynamic obstacles are the box's enclosing ellipsoid (semi-axes sqrt(3) * half size),
-  /// inflated by this, metres. Default 0.5 m.
-  double dynamic_safety_distance_m = 0.5;
-  /// Clearance that counts as a collision when checking a plan (static distance, or the
-  /// ellipsoid inflated only by this), metres. Default 0.3 m (the drone radius).
+  /// Shape of a moving obstacle in the dynamic hinge. Default kBox.
+  DynamicObstacleShape dynamic_shape = DynamicObstacleShape::kBox;
+  /// The dynamic hinge is active closer than this to the obstacle (kBox), or inside the
+  /// enclosing ellipsoid inflated by this (kEllipsoid), metres. Default 0.8 m: the drone
+  /// radius 0.3 m plus 0.5 m, one second of a walking person, because people turn and the
+  /// detector's velocity is noisy.
+  double dynamic_safety_distance_m = 0.8;
+  /// Moving obstacles are predicted at constant velocity for at most this long and then held
+  /// where they are (people turn; a 3 s straight-line prediction sends the drone fleeing into
+  /// walls), seconds. Default 1.5 s.
+  double dynamic_prediction_s = 1.5;
+  /// Clearance that counts as a collision when checking a plan (static distance, distance to a
+  /// dynamic box, or the ellipsoid inflated only by this), metres. Default 0.3 m (the drone
+  /// radius).
   double collision_distance_m = 0.3;
   /// Ceres iteration cap. Default 15.
   int max_iterations = 15;
@@ -105,11 +129,13 @@ struct MpcSummary {
   double max_speed_excess_mps = 0.0;
   /// smallest distance-field value along the plan, metres (infinity without a field);
   double min_static_clearance_m = 0.0;
-  /// smallest normalized ellipsoid radius |diag(1/axes) (p - c)| over obstacles and steps,
-  /// with axes inflated by dynamic_safety_distance_m (>= 1 means outside; infinity if none);
+  /// smallest dynamic margin over obstacles and steps, >= 1 outside the safety zone (infinity
+  /// if none): for kBox the distance to the box over dynamic_safety_distance_m (the distance
+  /// itself when that is 0; negative inside); for kEllipsoid the normalized radius
+  /// |diag(1/axes) (p - c)| with axes inflated by dynamic_safety_distance_m;
   double min_dynamic_margin = 0.0;
   /// No step is closer than collision_distance_m to a static obstacle or inside a dynamic
-  /// obstacle's ellipsoid inflated by collision_distance_m.
+  /// obstacle's box (ellipsoid) grown by collision_distance_m.
   bool collision_free = false;
 };
 
@@ -125,7 +151,9 @@ class MpcController {
 
   /// Solves from the current state (p, v; its acceleration is ignored) at time `t_s` towards
   /// `reference` (N + 1 points at t_s + k dt). `field` may be null (no static obstacles).
-  /// Obstacle tracks are given at time t_s and predicted with constant velocity. Warm-starts
+  /// Obstacle tracks are given at time t_s and predicted with constant velocity for
+  /// dynamic_prediction_s; a prediction also stops where the track's box would run into the
+  /// field's obstacles (people do not walk through walls). Warm-starts
   /// from the previous solution shifted to t_s. Never leaves a non-finite plan. With invalid
   /// options it reports kInvalidArgument, switches to the default options and brakes.
   MpcSummary Solve(double t_s, const KinematicState& state,

@@ -1,6 +1,9 @@
 #include "core/sim/lidar.h"
 
+#include <algorithm>
 #include <cmath>
+#include <system_error>
+#include <thread>
 
 namespace vantage {
 
@@ -25,6 +28,7 @@ Status LidarOptions::Validate() const {
   if (!(range_noise_m >= 0.0) || !std::isfinite(range_noise_m)) {
     return Status::InvalidArgument("range_noise_m must be finite and >= 0");
   }
+  if (threads < 1 || threads > 64) return Status::InvalidArgument("threads must be in 1 .. 64");
   return Status::Ok();
 }
 
@@ -56,14 +60,49 @@ LidarScan LidarModel::Scan(const World& world, const Eigen::Vector3d& p_W, doubl
   std::mt19937_64 rng(seq);
   std::normal_distribution<double> noise(0.0, 1.0);
   ++scan_count_;
-  scan.points_S.reserve(directions_S_.size());
-  for (const Eigen::Vector3d& d_S : directions_S_) {
-    const auto hit = world.CastRay(p_W, R_W_S * d_S, options_.max_range_m, t_s, options_.layers);
-    // Draw for every beam so that the noise of one beam does not depend on other beams' hits.
-    const double n = options_.range_noise_m > 0.0 ? noise(rng) * options_.range_noise_m : 0.0;
+  const int n = static_cast<int>(directions_S_.size());
+  // Noise first, one draw per beam in beam order, so that the noise of one beam does not depend
+  // on other beams' hits nor on the thread count.
+  noise_m_.assign(n, 0.0);
+  if (options_.range_noise_m > 0.0) {
+    for (int i = 0; i < n; ++i) noise_m_[i] = noise(rng) * options_.range_noise_m;
+  }
+  directions_W_.resize(n);
+  for (int i = 0; i < n; ++i) directions_W_[i] = R_W_S * directions_S_[i];
+  hits_.resize(n);
+  // The beams in chunks dealt round-robin to the threads (the rows differ in cost: the low ones
+  // mostly end on the floor), every hit written by beam index.
+  const int threads = std::max(1, std::min(options_.threads, n));
+  const int chunk = std::max(1, (n + 8 * threads - 1) / (8 * threads));
+  auto cast = [&](int part) {
+    for (int begin = part * chunk; begin < n; begin += threads * chunk) {
+      const int count = std::min(chunk, n - begin);
+      world.CastRays(p_W, directions_W_.data() + begin, count, options_.max_range_m, t_s,
+                     options_.layers, hits_.data() + begin);
+    }
+  };
+  if (threads == 1) {
+    cast(0);
+  } else {
+    std::vector<std::thread> workers;
+    workers.reserve(threads - 1);
+    std::vector<int> own_parts = {0};
+    for (int part = 1; part < threads; ++part) {
+      try {
+        workers.emplace_back(cast, part);
+      } catch (const std::system_error&) {
+        own_parts.push_back(part);  // No thread available: cast this part here.
+      }
+    }
+    for (int part : own_parts) cast(part);
+    for (std::thread& w : workers) w.join();
+  }
+  scan.points_S.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    const std::optional<WorldRayHit>& hit = hits_[i];
     if (!hit || hit->distance_m < options_.min_range_m) continue;
-    const double range = std::max(0.0, hit->distance_m + n);
-    scan.points_S.push_back(range * d_S);
+    const double range = std::max(0.0, hit->distance_m + noise_m_[i]);
+    scan.points_S.push_back(range * directions_S_[i]);
   }
   return scan;
 }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -12,13 +13,16 @@
 
 namespace vantage {
 
-/// A spinning 360 degree LiDAR. Defaults are close to a Livox Mid-360: vertical field of view
-/// -7 deg .. +52 deg, 40 m range, 10 Hz, about 20k points per scan (32 x 625 beams).
+/// A spinning 360 degree LiDAR. Field of view, range and rate are those of a Livox Mid-360:
+/// vertical field of view -7 deg .. +52 deg, 40 m range, 10 Hz. The default density is lower
+/// than the Mid-360's 20k points per scan: 16 x 360 = 5,760 beams (1 deg in azimuth, 3.9 deg
+/// in elevation), which keeps `vantage sim` near 20x real time on two cores; 32 x 625 gives the
+/// full density at about half that speed (docs/simulator.md, "LiDAR density").
 struct LidarOptions {
-  /// Beams around the vertical axis per scan. Default 625.
-  int horizontal_beams = 625;
-  /// Beams spread evenly over the vertical field of view. Default 32.
-  int vertical_beams = 32;
+  /// Beams around the vertical axis per scan. Default 360.
+  int horizontal_beams = 360;
+  /// Beams spread evenly over the vertical field of view. Default 16.
+  int vertical_beams = 16;
   /// Lowest and highest beam elevation above the sensor's horizontal plane [rad].
   /// Defaults -7 deg and +52 deg.
   double min_elevation_rad = -0.12217304763960307;
@@ -34,6 +38,9 @@ struct LidarOptions {
   uint64_t seed = 1;
   /// Layers the beams hit. Default everything.
   unsigned layers = kLayerAll;
+  /// Threads that cast the beams of one scan (1 = in the calling thread); the scan is the same
+  /// for every value. Must be in 1 .. 64. Default 2.
+  int threads = 2;
 
   /// OK, or names the first field out of range.
   Status Validate() const;
@@ -67,6 +74,10 @@ class LidarModel {
   LidarOptions options_;
   std::vector<Eigen::Vector3d> directions_S_;
   uint64_t scan_count_ = 0;
+  // Per-scan buffers, kept to avoid reallocating: beam directions [W], noise [m], hits.
+  std::vector<Eigen::Vector3d> directions_W_;
+  std::vector<double> noise_m_;
+  std::vector<std::optional<WorldRayHit>> hits_;
 };
 
 }  // namespace vantage

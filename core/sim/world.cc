@@ -11,57 +11,80 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kLeafSize = 4;
+// BVH build: centroid bins of the surface area heuristic, and the depth below which it is used
+// (deeper nodes are split at the median, which bounds the traversal stacks).
+constexpr int kSahBins = 16;
+constexpr int kMaxSahDepth = 48;
 
-// Length of each leg of the path (w_i -> w_i+1, and w_n -> w_0 when looping).
-std::vector<double> LegLengths(const MovingBox& box) {
-  std::vector<double> lengths;
+inline int SahBin(double c, double lo, double extent) {
+  const int b = static_cast<int>((c - lo) / extent * kSahBins);
+  return std::clamp(b, 0, kSahBins - 1);
+}
+
+inline double HalfArea(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d e = (hi - lo).cwiseMax(0.0);
+  return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+}
+
+// Number of legs of the path: w_i -> w_i+1, and w_n -> w_0 when looping.
+int LegCount(const MovingBox& box) {
+  const int n = static_cast<int>(box.waypoints_W.size());
+  int legs = n >= 1 ? n - 1 : 0;
+  if (box.loop && n >= 2) ++legs;
+  return legs;
+}
+
+// Length of leg i (see LegCount).
+double LegLength(const MovingBox& box, int i) {
   const size_t n = box.waypoints_W.size();
-  for (size_t i = 0; i + 1 < n; ++i) {
-    lengths.push_back((box.waypoints_W[i + 1] - box.waypoints_W[i]).norm());
-  }
-  if (box.loop && n >= 2) lengths.push_back((box.waypoints_W[0] - box.waypoints_W[n - 1]).norm());
-  return lengths;
+  const size_t j = static_cast<size_t>(i);
+  return (box.waypoints_W[(j + 1) % n] - box.waypoints_W[j]).norm();
 }
 
 // Position along the path and the leg direction (unit, or zero) at arc length s from w0, where
-// the path is traversed forward only (the ping-pong is folded in by the caller).
-void PointAlong(const MovingBox& box, const std::vector<double>& lengths, double s,
+// the path is traversed forward only (the ping-pong is folded in by the caller). length_of(i)
+// gives the length of leg i of `legs`.
+template <typename LengthOf>
+void PointAlong(const MovingBox& box, int legs, const LengthOf& length_of, double s,
                 Eigen::Vector3d* p, Eigen::Vector3d* dir) {
   const size_t n = box.waypoints_W.size();
-  for (size_t i = 0; i < lengths.size(); ++i) {
-    const Eigen::Vector3d& a = box.waypoints_W[i];
-    const Eigen::Vector3d& b = box.waypoints_W[(i + 1) % n];
-    if (s <= lengths[i] || i + 1 == lengths.size()) {
-      if (lengths[i] <= 0.0) {
+  for (int i = 0; i < legs; ++i) {
+    const size_t j = static_cast<size_t>(i);
+    const Eigen::Vector3d& a = box.waypoints_W[j];
+    const Eigen::Vector3d& b = box.waypoints_W[(j + 1) % n];
+    const double length = length_of(i);
+    if (s <= length || i + 1 == legs) {
+      if (length <= 0.0) {
         *p = a;
         *dir = Eigen::Vector3d::Zero();
       } else {
-        const double f = std::clamp(s / lengths[i], 0.0, 1.0);
+        const double f = std::clamp(s / length, 0.0, 1.0);
         *p = a + f * (b - a);
-        *dir = (b - a) / lengths[i];
+        *dir = (b - a) / length;
       }
       return;
     }
-    s -= lengths[i];
+    s -= length;
   }
   *p = box.waypoints_W.empty() ? Eigen::Vector3d::Zero() : box.waypoints_W[0];
   *dir = Eigen::Vector3d::Zero();
 }
 
-void MovingState(const MovingBox& box, double t_s, Eigen::Vector3d* p, Eigen::Vector3d* v) {
+// Base centre and velocity of `box` at t_s; `total` is the sum of the leg lengths in leg order.
+// Allocates nothing.
+template <typename LengthOf>
+void MovingState(const MovingBox& box, int legs, const LengthOf& length_of, double total,
+                 double t_s, Eigen::Vector3d* p, Eigen::Vector3d* v) {
   *v = Eigen::Vector3d::Zero();
   if (box.waypoints_W.empty()) {
     *p = Eigen::Vector3d::Zero();
     return;
   }
-  const std::vector<double> lengths = LegLengths(box);
-  double total = 0.0;
-  for (double l : lengths) total += l;
   if (total <= 0.0 || box.speed_mps <= 0.0 || t_s <= 0.0) {
     *p = box.waypoints_W[0];
     if (total > 0.0 && box.speed_mps > 0.0) {
       Eigen::Vector3d dir;
-      PointAlong(box, lengths, 0.0, p, &dir);
+      PointAlong(box, legs, length_of, 0.0, p, &dir);
       *v = dir * box.speed_mps;
     }
     return;
@@ -69,19 +92,28 @@ void MovingState(const MovingBox& box, double t_s, Eigen::Vector3d* p, Eigen::Ve
   const double s = box.speed_mps * t_s;
   Eigen::Vector3d dir;
   if (box.loop) {
-    PointAlong(box, lengths, std::fmod(s, total), p, &dir);
+    PointAlong(box, legs, length_of, std::fmod(s, total), p, &dir);
     *v = dir * box.speed_mps;
     return;
   }
   // Ping-pong: a period of 2 * total, forward then backward.
   const double phase = std::fmod(s, 2.0 * total);
   if (phase <= total) {
-    PointAlong(box, lengths, phase, p, &dir);
+    PointAlong(box, legs, length_of, phase, p, &dir);
     *v = dir * box.speed_mps;
   } else {
-    PointAlong(box, lengths, 2.0 * total - phase, p, &dir);
+    PointAlong(box, legs, length_of, 2.0 * total - phase, p, &dir);
     *v = -dir * box.speed_mps;
   }
+}
+
+// MovingState computing the leg lengths on the fly.
+void MovingState(const MovingBox& box, double t_s, Eigen::Vector3d* p, Eigen::Vector3d* v) {
+  const int legs = LegCount(box);
+  auto length_of = [&box](int i) { return LegLength(box, i); };
+  double total = 0.0;
+  for (int i = 0; i < legs; ++i) total += length_of(i);
+  MovingState(box, legs, length_of, total, t_s, p, v);
 }
 
 // Slab test of a ray against an axis-aligned box; returns the entry distance or +inf.
@@ -148,37 +180,77 @@ inline double AabbDistanceSq(const Eigen::Vector3d& p, const Eigen::Vector3d& lo
   return (p - q).squaredNorm();
 }
 
-// Box frame helpers: world point/direction into the box frame (origin at the centre).
-inline Eigen::Vector3d ToBox(const OrientedBox& box, const Eigen::Vector3d& p_W) {
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  const Eigen::Vector3d d = p_W - box.center_W;
+// Box frame helpers: world point/direction into the box frame (origin at the centre), with the
+// cos/sin of the yaw given.
+inline Eigen::Vector3d ToBoxFrame(const Eigen::Vector3d& center_W, double c, double s,
+                                  const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d d = p_W - center_W;
   return Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
 }
-inline Eigen::Vector3d DirToBox(const OrientedBox& box, const Eigen::Vector3d& d_W) {
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+inline Eigen::Vector3d DirToBoxFrame(double c, double s, const Eigen::Vector3d& d_W) {
   return Eigen::Vector3d(c * d_W.x() + s * d_W.y(), -s * d_W.x() + c * d_W.y(), d_W.z());
 }
 
-double RayBox(const OrientedBox& box, const Eigen::Vector3d& o_W, const Eigen::Vector3d& d_W,
-              double s_max) {
-  const Eigen::Vector3d o = ToBox(box, o_W);
-  const Eigen::Vector3d d = DirToBox(box, d_W);
-  const Eigen::Vector3d half = 0.5 * box.size_m;
-  const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
+}  // namespace
+
+World::BoxFrame World::FrameOf(const OrientedBox& box) {
+  BoxFrame f;
+  f.center_W = box.center_W;
+  f.half_m = 0.5 * box.size_m;
+  f.cos_yaw = std::cos(box.yaw_rad);
+  f.sin_yaw = std::sin(box.yaw_rad);
+  return f;
+}
+
+World::BoxOrigin World::OriginInBox(const BoxFrame& box, const Eigen::Vector3d& p_W) {
+  BoxOrigin origin;
+  origin.o = ToBoxFrame(box.center_W, box.cos_yaw, box.sin_yaw, p_W);
+  origin.inside = (origin.o.array().abs() <= box.half_m.array()).all();
+  origin.to_center_W = box.center_W - p_W;
+  origin.to_center_sq = origin.to_center_W.squaredNorm();
+  // The half diagonal, widened far beyond any rounding of the slab test below.
+  const double r = box.half_m.norm() * (1.0 + 1e-6) + 1e-6;
+  origin.radius_sq = r * r;
+  return origin;
+}
+
+double World::RayBox(const BoxFrame& box, const BoxOrigin& origin, const Eigen::Vector3d& d_W,
+                     double s_max) {
   // A ray starting inside the box hits it at once.
-  if ((o.array().abs() <= half.array()).all()) return 0.0;
-  const double s = RayAabb(o, inv, -half, half, s_max);
+  if (origin.inside) return 0.0;
+  // A ray that misses the sphere around the box (from outside it: pointing away, or passing
+  // farther than the radius from the centre) misses the box.
+  if (origin.to_center_sq > origin.radius_sq) {
+    const double along = origin.to_center_W.dot(d_W);
+    if (along <= 0.0 || origin.to_center_sq - along * along > origin.radius_sq) return kInf;
+  }
+  const Eigen::Vector3d d = DirToBoxFrame(box.cos_yaw, box.sin_yaw, d_W);
+  const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
+  const double s = RayAabb(origin.o, inv, -box.half_m, box.half_m, s_max);
   return s > 0.0 ? s : kInf;
 }
 
-OrientedBox MovingAsBox(const MovingBox& m, double t_s) {
-  OrientedBox b;
-  b.center_W = MovingBoxCenterAt(m, t_s);
-  b.size_m = m.size_m;
-  return b;
+double World::DistanceToFrame(const BoxFrame& box, const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d q =
+      ToBoxFrame(box.center_W, box.cos_yaw, box.sin_yaw, p_W).cwiseAbs() - box.half_m;
+  return q.cwiseMax(0.0).norm();
 }
 
-}  // namespace
+World::BoxFrame World::MovingFrameAt(int i, double t_s) const {
+  const MovingBox& m = moving_boxes_[i];
+  const std::vector<double>& lengths = moving_leg_lengths_m_[i];
+  Eigen::Vector3d p, v;
+  MovingState(
+      m, static_cast<int>(lengths.size()), [&lengths](int k) { return lengths[k]; },
+      moving_path_length_m_[i], t_s, &p, &v);
+  // As MovingBoxCenterAt; the moving boxes stay axis-aligned (yaw 0: cos 1, sin 0 exactly).
+  BoxFrame f;
+  f.center_W = p + Eigen::Vector3d(0.0, 0.0, 0.5 * m.size_m.z());
+  f.half_m = 0.5 * m.size_m;
+  f.cos_yaw = 1.0;
+  f.sin_yaw = 0.0;
+  return f;
+}
 
 Eigen::Vector3d MovingBoxBaseAt(const MovingBox& box, double t_s) {
   Eigen::Vector3d p, v;
@@ -197,7 +269,9 @@ Eigen::Vector3d MovingBoxCenterAt(const MovingBox& box, double t_s) {
 }
 
 double DistanceToBox(const OrientedBox& box, const Eigen::Vector3d& p_W) {
-  const Eigen::Vector3d q = ToBox(box, p_W).cwiseAbs() - 0.5 * box.size_m;
+  const Eigen::Vector3d q =
+      ToBoxFrame(box.center_W, std::cos(box.yaw_rad), std::sin(box.yaw_rad), p_W).cwiseAbs() -
+      0.5 * box.size_m;
   return q.cwiseMax(0.0).norm();
 }
 
@@ -312,7 +386,18 @@ Status World::Build(const WorldDescription& d, World* world) {
     }
   }
   w.static_boxes_ = d.static_boxes;
+  for (const OrientedBox& b : w.static_boxes_) w.static_frames_.push_back(FrameOf(b));
   w.moving_boxes_ = d.moving_boxes;
+  for (const MovingBox& m : w.moving_boxes_) {
+    std::vector<double> lengths;
+    double total = 0.0;
+    for (int i = 0; i < LegCount(m); ++i) {
+      lengths.push_back(LegLength(m, i));
+      total += lengths.back();
+    }
+    w.moving_leg_lengths_m_.push_back(std::move(lengths));
+    w.moving_path_length_m_.push_back(total);
+  }
   w.floor_ = d.floor;
   if (!w.vertices_W_.empty()) {
     w.map_min_W_ = w.vertices_W_[0];
@@ -335,7 +420,7 @@ Status World::Build(const WorldDescription& d, World* world) {
   }
   if (n > 0) {
     w.nodes_.reserve(2 * n / kLeafSize + 2);
-    w.BuildNode(0, n, centroids);
+    w.BuildNode(0, n, centroids, 0);
   }
   w.packed_.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -347,7 +432,7 @@ Status World::Build(const WorldDescription& d, World* world) {
   return Status::Ok();
 }
 
-int World::BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids) {
+int World::BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids, int depth) {
   const int index = static_cast<int>(nodes_.size());
   nodes_.push_back(Node());
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = Eigen::Vector3d::Constant(-kInf);
@@ -368,29 +453,95 @@ int World::BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids
     nodes_[index].count = end - begin;
     return index;
   }
-  int axis = 0;
-  (chi - clo).maxCoeff(&axis);
-  const int mid = begin + (end - begin) / 2;
-  // Median split; ties broken by triangle index so that the tree is deterministic.
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) {
-                     const double ca = centroids[a][axis], cb = centroids[b][axis];
-                     return ca < cb || (ca == cb && a < b);
-                   });
-  BuildNode(begin, mid, centroids);
-  const int right = BuildNode(mid, end, centroids);
+  // Binned surface area heuristic: the split plane between centroid bins that minimises
+  // area(left) * count(left) + area(right) * count(right); ties go to the lower axis and plane.
+  const Eigen::Vector3d extent = chi - clo;
+  int best_axis = -1, best_plane = 0;
+  double best_cost = kInf;
+  if (depth < kMaxSahDepth) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(extent[axis] > 0.0)) continue;
+      Eigen::Vector3d bin_lo[kSahBins], bin_hi[kSahBins];
+      int bin_count[kSahBins] = {};
+      for (int b = 0; b < kSahBins; ++b) {
+        bin_lo[b] = Eigen::Vector3d::Constant(kInf);
+        bin_hi[b] = Eigen::Vector3d::Constant(-kInf);
+      }
+      for (int i = begin; i < end; ++i) {
+        const int b = SahBin(centroids[order_[i]][axis], clo[axis], extent[axis]);
+        ++bin_count[b];
+        const Eigen::Vector3i& t = triangles_[order_[i]];
+        for (int k = 0; k < 3; ++k) {
+          bin_lo[b] = bin_lo[b].cwiseMin(vertices_W_[t[k]]);
+          bin_hi[b] = bin_hi[b].cwiseMax(vertices_W_[t[k]]);
+        }
+      }
+      // Right-hand sweep, then the left-hand one evaluating each plane (after bin p).
+      double right_area[kSahBins];
+      int right_count[kSahBins];
+      Eigen::Vector3d rlo = Eigen::Vector3d::Constant(kInf), rhi = -rlo;
+      int rc = 0;
+      for (int b = kSahBins - 1; b > 0; --b) {
+        rlo = rlo.cwiseMin(bin_lo[b]);
+        rhi = rhi.cwiseMax(bin_hi[b]);
+        rc += bin_count[b];
+        right_area[b] = rc > 0 ? HalfArea(rlo, rhi) : 0.0;
+        right_count[b] = rc;
+      }
+      Eigen::Vector3d llo = Eigen::Vector3d::Constant(kInf), lhi = -llo;
+      int lc = 0;
+      for (int p = 0; p + 1 < kSahBins; ++p) {
+        llo = llo.cwiseMin(bin_lo[p]);
+        lhi = lhi.cwiseMax(bin_hi[p]);
+        lc += bin_count[p];
+        if (lc == 0 || right_count[p + 1] == 0) continue;
+        const double cost = HalfArea(llo, lhi) * lc + right_area[p + 1] * right_count[p + 1];
+        if (cost < best_cost) {
+          best_cost = cost;
+          best_axis = axis;
+          best_plane = p;
+        }
+      }
+    }
+  }
+  int mid = begin;
+  if (best_axis >= 0) {
+    // Stable, so that the triangle order within the leaves is deterministic.
+    mid = static_cast<int>(std::stable_partition(order_.begin() + begin, order_.begin() + end,
+                                                 [&](int tri) {
+                                                   return SahBin(centroids[tri][best_axis],
+                                                                 clo[best_axis],
+                                                                 extent[best_axis]) <= best_plane;
+                                                 }) -
+                           order_.begin());
+  }
+  if (mid == begin || mid == end) {
+    mid = begin + (end - begin) / 2;
+    int axis = 0;
+    extent.maxCoeff(&axis);
+    // Median split; ties broken by triangle index so that the tree is deterministic.
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](int a, int b) {
+                       const double ca = centroids[a][axis], cb = centroids[b][axis];
+                       return ca < cb || (ca == cb && a < b);
+                     });
+  }
+  BuildNode(begin, mid, centroids, depth + 1);
+  const int right = BuildNode(mid, end, centroids, depth + 1);
   nodes_[index].first = right;
   nodes_[index].count = 0;
   return index;
 }
 
-void World::RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* best_s,
-                   int* best_tri) const {
+void World::RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double prune_s,
+                   double* best_s, int* best_tri) const {
   if (nodes_.empty()) return;
   const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
   int stack[128];
   int top = 0;
-  if (RayAabb(o, inv, nodes_[0].lo, nodes_[0].hi, *best_s) == kInf) return;
+  // Bound of the node tests: prune_s until a triangle is accepted, then its distance.
+  double bound = prune_s;
+  if (RayAabb(o, inv, nodes_[0].lo, nodes_[0].hi, bound) == kInf) return;
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
@@ -400,6 +551,7 @@ void World::RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* b
         const double s = RayTriangle(o, d, t.a, t.e1, t.e2);
         if (s < *best_s) {
           *best_s = s;
+          bound = s;
           *best_tri = order_[i];
         }
       }
@@ -407,8 +559,8 @@ void World::RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* b
     }
     const int left = static_cast<int>(&node - nodes_.data()) + 1;
     const int right = node.first;
-    const double sl = RayAabb(o, inv, nodes_[left].lo, nodes_[left].hi, *best_s);
-    const double sr = RayAabb(o, inv, nodes_[right].lo, nodes_[right].hi, *best_s);
+    const double sl = RayAabb(o, inv, nodes_[left].lo, nodes_[left].hi, bound);
+    const double sr = RayAabb(o, inv, nodes_[right].lo, nodes_[right].hi, bound);
     // Push the farther child first so that the nearer one is visited first.
     if (sl <= sr) {
       if (sr != kInf) stack[top++] = right;
@@ -455,28 +607,20 @@ void World::NearestMap(const Eigen::Vector3d& p, double* best_sq, int* best_tri)
   }
 }
 
-std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
-                                          const Eigen::Vector3d& direction_W, double max_range_m,
-                                          double t_s, unsigned layers) const {
-  const double norm = direction_W.norm();
-  if (!(norm > 0.0) || !(max_range_m > 0.0)) return std::nullopt;
-  const Eigen::Vector3d d = direction_W / norm;
+bool World::CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                        unsigned layers, const RaySetup& setup, WorldRayHit* hit) const {
   WorldRayHit best;
   double best_s = max_range_m;
   bool found = false;
-  if (layers & kLayerReferenceMap) {
-    int tri = -1;
-    double s = best_s;
-    RayMap(origin_W, d, &s, &tri);
-    if (tri >= 0) {
-      best_s = s;
-      best = {s, WorldObject::kReferenceMap, tri};
-      found = true;
-    }
-  }
+  // Boxes, floor and ceiling first, in this order, each taking over on a tie (`<=`); the map
+  // last, taking over only when strictly nearer. This is the same result as testing the map
+  // first (bound max_range_m, `<`) and then the rest with `<=`, but the map traversal starts with
+  // the tight bound.
   if (layers & kLayerStaticBoxes) {
-    for (size_t i = 0; i < static_boxes_.size(); ++i) {
-      const double s = RayBox(static_boxes_[i], origin_W, d, best_s);
+    for (size_t i = 0; i < static_frames_.size(); ++i) {
+      const BoxFrame& f = static_frames_[i];
+      const double s =
+          RayBox(f, setup.static_origins ? setup.static_origins[i] : OriginInBox(f, o), d, best_s);
       if (s <= best_s && s != kInf) {
         best_s = s;
         best = {s, WorldObject::kStaticBox, static_cast<int>(i)};
@@ -486,7 +630,13 @@ std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
   }
   if (layers & kLayerMovingBoxes) {
     for (size_t i = 0; i < moving_boxes_.size(); ++i) {
-      const double s = RayBox(MovingAsBox(moving_boxes_[i], t_s), origin_W, d, best_s);
+      double s;
+      if (setup.moving_frames) {
+        s = RayBox(setup.moving_frames[i], setup.moving_origins[i], d, best_s);
+      } else {
+        const BoxFrame f = MovingFrameAt(static_cast<int>(i), setup.t_s);
+        s = RayBox(f, OriginInBox(f, o), d, best_s);
+      }
       if (s <= best_s && s != kInf) {
         best_s = s;
         best = {s, WorldObject::kMovingBox, static_cast<int>(i)};
@@ -496,7 +646,7 @@ std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
   }
   if (layers & kLayerFloorCeiling) {
     if (floor_ && d.z() < 0.0) {
-      const double s = -origin_W.z() / d.z();
+      const double s = -o.z() / d.z();
       if (s > 0.0 && s <= best_s) {
         best_s = s;
         best = {s, WorldObject::kFloor, -1};
@@ -504,7 +654,7 @@ std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
       }
     }
     if (ceiling_z_m_ && d.z() > 0.0) {
-      const double s = (*ceiling_z_m_ - origin_W.z()) / d.z();
+      const double s = (*ceiling_z_m_ - o.z()) / d.z();
       if (s > 0.0 && s <= best_s) {
         best_s = s;
         best = {s, WorldObject::kCeiling, -1};
@@ -512,8 +662,75 @@ std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
       }
     }
   }
-  if (!found) return std::nullopt;
-  return best;
+  if ((layers & kLayerReferenceMap) && best_s > 0.0) {
+    // Node tests use a slightly wider bound than the acceptance bound while nothing of the map is
+    // accepted, so that a triangle on the floor plane (or a box face) is not lost to a rounding
+    // difference between its box's entry distance and its own distance.
+    const double prune_s = found ? best_s + 1e-9 * (1.0 + best_s) : best_s;
+    int tri = -1;
+    double s = best_s;
+    RayMap(o, d, prune_s, &s, &tri);
+    if (tri >= 0) {
+      best = {s, WorldObject::kReferenceMap, tri};
+      found = true;
+    }
+  }
+  if (found) *hit = best;
+  return found;
+}
+
+std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
+                                          const Eigen::Vector3d& direction_W, double max_range_m,
+                                          double t_s, unsigned layers) const {
+  const double norm = direction_W.norm();
+  if (!(norm > 0.0) || !(max_range_m > 0.0)) return std::nullopt;
+  RaySetup setup;
+  setup.t_s = t_s;
+  WorldRayHit hit;
+  if (!CastUnitRay(origin_W, direction_W / norm, max_range_m, layers, setup, &hit)) {
+    return std::nullopt;
+  }
+  return hit;
+}
+
+void World::CastRays(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W,
+                     int count, double max_range_m, double t_s, unsigned layers,
+                     std::optional<WorldRayHit>* hits) const {
+  RaySetup setup;
+  setup.t_s = t_s;
+  std::vector<BoxOrigin> static_origins;
+  std::vector<BoxFrame> moving_frames;
+  std::vector<BoxOrigin> moving_origins;
+  if ((layers & kLayerStaticBoxes) && !static_frames_.empty()) {
+    for (const BoxFrame& f : static_frames_) static_origins.push_back(OriginInBox(f, origin_W));
+    setup.static_origins = static_origins.data();
+  }
+  if ((layers & kLayerMovingBoxes) && !moving_boxes_.empty()) {
+    for (size_t i = 0; i < moving_boxes_.size(); ++i) {
+      moving_frames.push_back(MovingFrameAt(static_cast<int>(i), t_s));
+      moving_origins.push_back(OriginInBox(moving_frames.back(), origin_W));
+    }
+    setup.moving_frames = moving_frames.data();
+    setup.moving_origins = moving_origins.data();
+  }
+  for (int k = 0; k < count; ++k) {
+    hits[k].reset();
+    const double norm = directions_W[k].norm();
+    if (!(norm > 0.0) || !(max_range_m > 0.0)) continue;
+    WorldRayHit hit;
+    if (CastUnitRay(origin_W, directions_W[k] / norm, max_range_m, layers, setup, &hit)) {
+      hits[k] = hit;
+    }
+  }
+}
+
+void World::CastRays(const Eigen::Vector3d& origin_W,
+                     const std::vector<Eigen::Vector3d>& directions_W, double max_range_m,
+                     double t_s, unsigned layers,
+                     std::vector<std::optional<WorldRayHit>>* hits) const {
+  hits->resize(directions_W.size());
+  CastRays(origin_W, directions_W.data(), static_cast<int>(directions_W.size()), max_range_m, t_s,
+           layers, hits->data());
 }
 
 bool World::SegmentIsFree(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, double t_s,
@@ -534,14 +751,14 @@ WorldDistance World::Distance(const Eigen::Vector3d& p_W, double t_s, unsigned l
     if (tri >= 0) best = {std::sqrt(sq), WorldObject::kReferenceMap, tri};
   }
   if (layers & kLayerStaticBoxes) {
-    for (size_t i = 0; i < static_boxes_.size(); ++i) {
-      const double dist = DistanceToBox(static_boxes_[i], p_W);
+    for (size_t i = 0; i < static_frames_.size(); ++i) {
+      const double dist = DistanceToFrame(static_frames_[i], p_W);
       if (dist < best.distance_m) best = {dist, WorldObject::kStaticBox, static_cast<int>(i)};
     }
   }
   if (layers & kLayerMovingBoxes) {
     for (size_t i = 0; i < moving_boxes_.size(); ++i) {
-      const double dist = DistanceToBox(MovingAsBox(moving_boxes_[i], t_s), p_W);
+      const double dist = DistanceToFrame(MovingFrameAt(static_cast<int>(i), t_s), p_W);
       if (dist < best.distance_m) best = {dist, WorldObject::kMovingBox, static_cast<int>(i)};
     }
   }

@@ -123,6 +123,18 @@ class World {
                                      const Eigen::Vector3d& direction_W, double max_range_m,
                                      double t_s, unsigned layers = kLayerAll) const;
 
+  /// CastRay for `count` rays from one origin at one time: hits[i] is exactly
+  /// CastRay(origin_W, directions_W[i], max_range_m, t_s, layers). Faster than single calls: the
+  /// moving boxes are placed once and the origin is moved into every box frame once per call.
+  /// Both arrays hold `count` entries.
+  void CastRays(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W, int count,
+                double max_range_m, double t_s, unsigned layers,
+                std::optional<WorldRayHit>* hits) const;
+  /// The same for a whole vector; `hits` is resized to directions_W.size().
+  void CastRays(const Eigen::Vector3d& origin_W, const std::vector<Eigen::Vector3d>& directions_W,
+                double max_range_m, double t_s, unsigned layers,
+                std::vector<std::optional<WorldRayHit>>* hits) const;
+
   /// True when nothing on the selected layers lies strictly between a_W and b_W, leaving out
   /// `end_tolerance_m` at both ends (so that a surface point itself does not block its ray).
   bool SegmentIsFree(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, double t_s,
@@ -151,9 +163,46 @@ class World {
     int first = 0;  ///< Leaf: first index into order_; inner: index of the right child.
     int count = 0;  ///< Leaf: number of triangles; 0 for an inner node (left child is next).
   };
-  int BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids);
-  void RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* best_s,
+  /// A box with its rotation evaluated: centre [m, W], half sizes [m], cos and sin of the yaw.
+  struct BoxFrame {
+    Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
+    Eigen::Vector3d half_m = Eigen::Vector3d::Zero();
+    double cos_yaw = 1.0;
+    double sin_yaw = 0.0;
+  };
+  /// A ray origin in a box frame, and whether it lies inside the box; and, for a quick miss
+  /// test, the vector from the origin to the box centre [m, W], its squared length and the
+  /// squared radius of a sphere safely around the box.
+  struct BoxOrigin {
+    Eigen::Vector3d o = Eigen::Vector3d::Zero();
+    bool inside = false;
+    Eigen::Vector3d to_center_W = Eigen::Vector3d::Zero();
+    double to_center_sq = 0.0;
+    double radius_sq = 0.0;
+  };
+  /// Where the moving boxes are at one time, and a ray origin in every box frame. Arrays may be
+  /// null: the ray caster then evaluates them per ray.
+  struct RaySetup {
+    double t_s = 0.0;
+    const BoxOrigin* static_origins = nullptr;
+    const BoxFrame* moving_frames = nullptr;
+    const BoxOrigin* moving_origins = nullptr;
+  };
+  int BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids, int depth);
+  /// Map triangles nearer than *best_s; `prune_s` (>= *best_s) bounds the box tests until the
+  /// first triangle is accepted.
+  void RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double prune_s, double* best_s,
               int* best_tri) const;
+  /// CastRay after the normalisation, for a unit direction d.
+  bool CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                   unsigned layers, const RaySetup& setup, WorldRayHit* hit) const;
+  BoxFrame MovingFrameAt(int i, double t_s) const;
+  static BoxFrame FrameOf(const OrientedBox& box);
+  static BoxOrigin OriginInBox(const BoxFrame& box, const Eigen::Vector3d& p_W);
+  /// Entry distance of the unit ray into the box, 0 from inside, +inf for a miss or beyond s_max.
+  static double RayBox(const BoxFrame& box, const BoxOrigin& origin, const Eigen::Vector3d& d_W,
+                       double s_max);
+  static double DistanceToFrame(const BoxFrame& box, const Eigen::Vector3d& p_W);
   void NearestMap(const Eigen::Vector3d& p, double* best_sq, int* best_tri) const;
 
   std::vector<Eigen::Vector3d> vertices_W_;
@@ -166,7 +215,11 @@ class World {
   std::vector<PackedTriangle> packed_;
   std::vector<Node> nodes_;
   std::vector<OrientedBox> static_boxes_;
+  std::vector<BoxFrame> static_frames_;
   std::vector<MovingBox> moving_boxes_;
+  /// Per moving box: its leg lengths (see MovingBoxBaseAt) and their sum [m].
+  std::vector<std::vector<double>> moving_leg_lengths_m_;
+  std::vector<double> moving_path_length_m_;
   Eigen::Vector3d map_min_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d map_max_W_ = Eigen::Vector3d::Zero();
   bool floor_ = true;

@@ -167,11 +167,19 @@ TEST(MpcControllerTest, RespectsAccelerationBoundsAndSpeedLimit) {
   for (const MpcSummary& s : trace.summaries) EXPECT_LE(s.max_speed_excess_mps, 0.1);
 }
 
-TEST(MpcControllerTest, KeepsClearOfACrossingObstacleAtConstantVelocity) {
+// Distance from p to the axis-aligned box (c, half), 0 inside.
+double DistanceToBox(const Eigen::Vector3d& p, const Eigen::Vector3d& c,
+                     const Eigen::Vector3d& half) {
+  return ((p - c).cwiseAbs() - half).cwiseMax(0.0).norm();
+}
+
+// A walking person crosses the line at x = 5 around t = 5 s, when the drone gets there; the
+// drone must keep out of the collision zone of the given shape.
+void ExpectClearOfACrossingPerson(DynamicObstacleShape shape) {
   MpcControllerOptions options = TestOptions();
+  options.dynamic_shape = shape;
   MpcController mpc(options);
   const Eigen::Vector3d origin(0.0, 0.0, 1.0);
-  // A walking person crosses the line at x = 5 around t = 5 s, when the drone gets there.
   DynamicObstacleTrack person;
   person.track_id = 7;
   person.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
@@ -192,14 +200,60 @@ TEST(MpcControllerTest, KeepsClearOfACrossingObstacleAtConstantVelocity) {
   const Eigen::Vector3d hit_axes =
       person.half_size_m * std::sqrt(3.0) + Eigen::Vector3d::Constant(0.3);
   double min_margin = std::numeric_limits<double>::infinity();
+  double min_box_distance = std::numeric_limits<double>::infinity();
   for (const MpcSetpoint& s : trace.setpoints) {
     ASSERT_TRUE(AllFinite(s));
-    const Eigen::Vector3d rel = s.p_W - person_at(s.t_s)[0].center_W;
-    min_margin = std::min(min_margin, rel.cwiseQuotient(hit_axes).norm());
+    const Eigen::Vector3d c = person_at(s.t_s)[0].center_W;
+    min_margin = std::min(min_margin, (s.p_W - c).cwiseQuotient(hit_axes).norm());
+    min_box_distance = std::min(min_box_distance, DistanceToBox(s.p_W, c, person.half_size_m));
   }
-  EXPECT_GE(min_margin, 1.0);
+  if (shape == DynamicObstacleShape::kEllipsoid) {
+    EXPECT_GE(min_margin, 1.0);
+  } else {
+    EXPECT_GE(min_box_distance, options.collision_distance_m);
+  }
   // And it still gets on with the job afterwards.
   EXPECT_GT(trace.setpoints.back().p_W.x(), 7.0);
+}
+
+TEST(MpcControllerTest, KeepsClearOfACrossingObstacleAtConstantVelocity) {
+  ExpectClearOfACrossingPerson(DynamicObstacleShape::kBox);
+}
+
+TEST(MpcControllerTest, KeepsClearOfACrossingObstacleWithThePapersEllipsoid) {
+  ExpectClearOfACrossingPerson(DynamicObstacleShape::kEllipsoid);
+}
+
+// A drone holding 0.5 m above the floor while a person walks straight at it: with the box model
+// it steps aside at its own height instead of diving towards the floor (the floor is not in the
+// field here, so only the obstacle model decides the height).
+TEST(MpcControllerTest, BoxModelDodgesAPersonSidewaysNotDownwards) {
+  MpcControllerOptions options = TestOptions();
+  options.dynamic_shape = DynamicObstacleShape::kBox;
+  MpcController mpc(options);
+  const Eigen::Vector3d hold(0.0, 0.0, 0.5);
+  DynamicObstacleTrack person;
+  person.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
+  person.velocity_W = Eigen::Vector3d(0.5, 0.0, 0.0);
+  const Eigen::Vector3d person_start(-3.0, 0.05, 0.9);
+  auto person_at = [&](double t) {
+    DynamicObstacleTrack track = person;
+    track.center_W = person_start + person.velocity_W * t;
+    return std::vector<DynamicObstacleTrack>{track};
+  };
+  const Trace trace = RunLoop(
+      &mpc, KinematicState{hold, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 12.0,
+      [&](double t) { return LineReference(t, options, hold, 0.0); }, nullptr, person_at);
+  double min_z = std::numeric_limits<double>::infinity();
+  double min_box_distance = std::numeric_limits<double>::infinity();
+  for (const MpcSetpoint& s : trace.setpoints) {
+    ASSERT_TRUE(AllFinite(s));
+    min_z = std::min(min_z, s.p_W.z());
+    min_box_distance = std::min(
+        min_box_distance, DistanceToBox(s.p_W, person_at(s.t_s)[0].center_W, person.half_size_m));
+  }
+  EXPECT_GE(min_box_distance, options.collision_distance_m);
+  EXPECT_GT(min_z, 0.45);
 }
 
 TEST(MpcControllerTest, KeepsClearOfAStaticPillarOnTheReference) {
@@ -221,14 +275,16 @@ TEST(MpcControllerTest, KeepsClearOfAStaticPillarOnTheReference) {
   EXPECT_GT(trace.setpoints.back().p_W.x(), 6.0);
 }
 
-TEST(MpcControllerTest, JacobianMatchesNumericalDerivatives) {
+void ExpectJacobianMatchesNumericalDerivatives(DynamicObstacleShape shape) {
   MpcControllerOptions options = TestOptions();
+  options.dynamic_shape = shape;
   options.horizon_steps = 12;
   options.max_speed_mps = 0.6;  // Make the speed hinge active.
   AnalyticField field;
   field.AddSphere(Eigen::Vector3d(0.6, 0.45, 1.0), 0.1);
   DynamicObstacleTrack track;
-  track.center_W = Eigen::Vector3d(0.9, 0.4, 1.0);
+  // Clear of the sphere, so that the prediction is not held at it (see PredictCenters).
+  track.center_W = Eigen::Vector3d(1.0, 0.3, 1.0);
   track.velocity_W = Eigen::Vector3d(0.0, -0.5, 0.0);
   const std::vector<DynamicObstacleTrack> obstacles = {track};
   KinematicState state;
@@ -265,10 +321,17 @@ TEST(MpcControllerTest, JacobianMatchesNumericalDerivatives) {
     direct +=
         options.weight_static *
         std::pow(std::max(0.0, options.static_safety_distance_m - field.Distance(p, nullptr)), 2);
-    const Eigen::Vector3d axes = track.half_size_m * std::sqrt(3.0) +
-                                 Eigen::Vector3d::Constant(options.dynamic_safety_distance_m);
-    const double s = (p - track.PredictCenter((k + 1) * dt)).cwiseQuotient(axes).norm();
-    direct += options.weight_dynamic * std::pow(axes.minCoeff() * std::max(0.0, 1.0 - s), 2);
+    const Eigen::Vector3d c = track.PredictCenter((k + 1) * dt);
+    if (shape == DynamicObstacleShape::kEllipsoid) {
+      const Eigen::Vector3d axes = track.half_size_m * std::sqrt(3.0) +
+                                   Eigen::Vector3d::Constant(options.dynamic_safety_distance_m);
+      const double s = (p - c).cwiseQuotient(axes).norm();
+      direct += options.weight_dynamic * std::pow(axes.minCoeff() * std::max(0.0, 1.0 - s), 2);
+    } else {
+      const double d = DistanceToBox(p, c, track.half_size_m);
+      direct += options.weight_dynamic *
+                std::pow(std::max(0.0, options.dynamic_safety_distance_m - d), 2);
+    }
   }
   EXPECT_NEAR(cost, direct, 1e-8 * std::max(1.0, direct));
 
@@ -290,6 +353,14 @@ TEST(MpcControllerTest, JacobianMatchesNumericalDerivatives) {
     const Eigen::VectorXd numeric = (rp - rm) / (2.0 * h);
     EXPECT_LT((jac.col(c) - numeric).cwiseAbs().maxCoeff(), 1e-5) << "column " << c;
   }
+}
+
+TEST(MpcControllerTest, JacobianMatchesNumericalDerivatives) {
+  ExpectJacobianMatchesNumericalDerivatives(DynamicObstacleShape::kBox);
+}
+
+TEST(MpcControllerTest, JacobianMatchesNumericalDerivativesWithThePapersEllipsoid) {
+  ExpectJacobianMatchesNumericalDerivatives(DynamicObstacleShape::kEllipsoid);
 }
 
 TEST(MpcControllerTest, TimeoutBrakesWithoutAPreviousPlanAndKeepsAClearOne) {

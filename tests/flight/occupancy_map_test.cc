@@ -115,6 +115,48 @@ TEST(OccupancyMapTest, ScanBeyondDistanceFieldVolumeStillUpdatesTheOctree) {
   EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(7.8, 0.0, 1.0), nullptr), 2.0);
 }
 
+TEST(OccupancyMapTest, RescanOfClampedSpaceCountsUpdatesButChangesNothing) {
+  // One wall inside the volume (x = 3) and one beyond it (x = 8, seen through a gap in the
+  // first), so both the cached volume and the octree-only path are exercised. After enough
+  // scans every traced voxel sits at a clamping bound; a further scan must still count its
+  // updates but change no state, no distance and no new-voxel count.
+  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  std::vector<Eigen::Vector3d> targets;
+  for (const Eigen::Vector3d& p : WallPoints(3.0)) {
+    if (std::abs(p.y()) > 0.5) targets.push_back(p);
+  }
+  for (const Eigen::Vector3d& p : WallPoints(8.0)) {
+    if (std::abs(p.y()) < 0.8) targets.push_back(p);
+  }
+  const std::vector<Eigen::Vector3d> scan = ToSensor(targets, T_WS);
+  ScanInsertSummary before;
+  for (int i = 0; i < 8; ++i) before = map->InsertScan(scan, T_WS, {});
+  const std::vector<Eigen::Vector3d> probes = {
+      Eigen::Vector3d(3.0, 1.0, 1.0), Eigen::Vector3d(8.0, 0.0, 1.0),
+      Eigen::Vector3d(2.0, 1.0, 1.0), Eigen::Vector3d(5.0, 0.0, 1.0),
+      Eigen::Vector3d(7.0, 0.2, 1.5), Eigen::Vector3d(2.7, -1.2, 0.4)};
+  std::vector<VoxelState> states;
+  std::vector<double> distances;
+  for (const Eigen::Vector3d& p : probes) {
+    states.push_back(map->State(p));
+    distances.push_back(map->Distance(p, nullptr));
+  }
+  EXPECT_EQ(states[0], VoxelState::kOccupied);
+  EXPECT_EQ(states[1], VoxelState::kOccupied);
+  EXPECT_EQ(states[3], VoxelState::kFree);
+  const ScanInsertSummary after = map->InsertScan(scan, T_WS, {});
+  EXPECT_EQ(after.state_changes, 0);
+  EXPECT_GT(after.free_updates, 1000);
+  EXPECT_EQ(after.free_updates, before.free_updates);
+  EXPECT_EQ(after.occupied_updates, before.occupied_updates);
+  EXPECT_EQ(after.new_occupied_voxels, before.new_occupied_voxels);
+  for (size_t k = 0; k < probes.size(); ++k) {
+    EXPECT_EQ(map->State(probes[k]), states[k]) << k;
+    EXPECT_EQ(map->Distance(probes[k], nullptr), distances[k]) << k;
+  }
+}
+
 TEST(OccupancyMapTest, ReferencePointsAreOccupiedFromTakeOff) {
   auto map = MapWithReference(WallPoints(3.0));
   ASSERT_NE(map, nullptr);

@@ -112,6 +112,35 @@ TEST_F(OctomapWriterTest, ReadsBackAsTheSameVoxelSet) {
   }
 }
 
+TEST_F(OctomapWriterTest, PlanesFillTheLayersBelowAndAboveOverTheRectangle) {
+  // A floor at z = 0 and a ceiling at z = 2.6 over [-1, 2] x [0.5, 1.5], with one wall point.
+  OctomapWriteOptions options;
+  options.planes.push_back({0.0, Eigen::Vector2d(-1.0, 0.5), Eigen::Vector2d(2.0, 1.5)});
+  options.planes.push_back({2.6, Eigen::Vector2d(-1.0, 0.5), Eigen::Vector2d(2.0, 1.5)});
+  const std::vector<Eigen::Vector3d> points = {Eigen::Vector3d(0.55, 1.05, 1.25)};
+  const std::string path = PathOf("planes.bt");
+  const int64_t written = WriteOccupancyOctomap(points, path, options);
+
+  std::set<VoxelKey> expected = ExpectedVoxels(points, 0.1);
+  for (int64_t x = -10; x <= 20; ++x) {
+    for (int64_t y = 5; y <= 15; ++y) {
+      for (int64_t z : {-1, 0, 25, 26}) expected.emplace(x, y, z);
+    }
+  }
+  EXPECT_EQ(written, static_cast<int64_t>(expected.size()));
+  EXPECT_EQ(VoxelsOf(ReadSurfaceMap(path), 0.1), expected);
+}
+
+TEST_F(OctomapWriterTest, InvalidPlanesAreRefusedNamingThem) {
+  OctomapWriteOptions options;
+  options.planes.push_back({0.0, Eigen::Vector2d(2.0, 0.0), Eigen::Vector2d(1.0, 1.0)});
+  EXPECT_NE(options.Validate().message().find("planes[0]"), std::string::npos);
+  options.planes[0] = {std::nan(""), Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 1.0)};
+  EXPECT_NE(options.Validate().message().find("finite"), std::string::npos);
+  EXPECT_THROW(WriteOccupancyOctomap({}, PathOf("bad.bt"), options), InputError);
+  EXPECT_FALSE(fs::exists(PathOf("bad.bt")));
+}
+
 TEST_F(OctomapWriterTest, SolidBlocksArePrunedIntoCoarseLeaves) {
   const std::vector<Eigen::Vector3d> points = SurfaceSamples();
   const std::string path = PathOf("pruned.bt");

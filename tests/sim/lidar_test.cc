@@ -116,6 +116,55 @@ TEST(LidarTest, NoiseIsSeededAndOfTheRightSize) {
             LidarModel(FlatRing()).Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0).points_S[0]);
 }
 
+TEST(LidarTest, ThreadedScanEqualsSequentialScanBitForBit) {
+  // A room with map walls, a rotated static box, two walking persons, floor and ceiling.
+  WorldDescription d;
+  const Eigen::Vector3d corners[4] = {{0, 0, 0}, {12, 0, 0}, {12, 8, 0}, {0, 8, 0}};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d& a = corners[k];
+    const Eigen::Vector3d& b = corners[(k + 1) % 4];
+    const int v = static_cast<int>(d.vertices_W.size());
+    d.vertices_W.insert(d.vertices_W.end(),
+                        {a, b, b + Eigen::Vector3d(0, 0, 3), a + Eigen::Vector3d(0, 0, 3)});
+    d.triangles.emplace_back(v, v + 1, v + 2);
+    d.triangles.emplace_back(v, v + 2, v + 3);
+  }
+  OrientedBox box;
+  box.center_W = {7.0, 2.0, 0.6};
+  box.size_m = {1.2, 1.2, 1.2};
+  box.yaw_rad = 0.3;
+  d.static_boxes.push_back(box);
+  MovingBox person;
+  person.waypoints_W = {{3, 4, 0}, {10, 4, 0}};
+  d.moving_boxes.push_back(person);
+  person.loop = true;
+  person.waypoints_W = {{2, 6, 0}, {6, 6, 0}, {6, 5, 0}};
+  d.moving_boxes.push_back(person);
+  World world;
+  ASSERT_TRUE(World::Build(d, &world).ok());
+  LidarOptions o;  // Defaults: 5,760 beams, noise on.
+  o.threads = 1;
+  LidarModel sequential(o);
+  o.threads = 2;
+  LidarModel two(o);
+  o.threads = 3;
+  LidarModel three(o);
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Vector3d p(2.0 + 1.5 * k, 4.2, 1.0 + 0.1 * k);
+    const double yaw = 0.7 * k, t_s = 0.1 * k;
+    const LidarScan a = sequential.Scan(world, p, yaw, t_s);
+    const LidarScan b = two.Scan(world, p, yaw, t_s);
+    const LidarScan c = three.Scan(world, p, yaw, t_s);
+    ASSERT_GT(a.points_S.size(), 4000u);
+    ASSERT_EQ(a.points_S.size(), b.points_S.size());
+    ASSERT_EQ(a.points_S.size(), c.points_S.size());
+    for (size_t i = 0; i < a.points_S.size(); ++i) {
+      ASSERT_EQ(a.points_S[i], b.points_S[i]) << "scan " << k << " point " << i;
+      ASSERT_EQ(a.points_S[i], c.points_S[i]) << "scan " << k << " point " << i;
+    }
+  }
+}
+
 TEST(LidarTest, ValidateNamesBrokenField) {
   LidarOptions o;
   EXPECT_TRUE(o.Validate().ok());
@@ -124,8 +173,16 @@ TEST(LidarTest, ValidateNamesBrokenField) {
   o = LidarOptions();
   o.max_range_m = -1.0;
   EXPECT_NE(o.Validate().message().find("max_range_m"), std::string::npos);
-  // Defaults: about 20k beams per scan at 10 Hz, 40 m.
-  EXPECT_EQ(LidarModel(LidarOptions()).directions_S().size(), 20000u);
+  o = LidarOptions();
+  EXPECT_EQ(o.threads, 2);
+  o.threads = 0;
+  EXPECT_NE(o.Validate().message().find("threads"), std::string::npos);
+  o.threads = 65;
+  EXPECT_NE(o.Validate().message().find("threads"), std::string::npos);
+  // Defaults: 16 x 360 beams per scan at 10 Hz, 40 m.
+  EXPECT_EQ(LidarModel(LidarOptions()).directions_S().size(), 5760u);
+  EXPECT_EQ(LidarOptions().rate_hz, 10.0);
+  EXPECT_EQ(LidarOptions().max_range_m, 40.0);
 }
 
 }  // namespace

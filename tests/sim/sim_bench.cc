@@ -24,12 +24,25 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+// Mean time of one default LiDAR scan [s] with `threads` threads over `scans` scans from p
+// (turning 0.1 rad and 0.1 s per scan); *points gets the mean number of returns.
+double ScanSeconds(const World& world, const Eigen::Vector3d& p, int threads, int scans,
+                   double* points) {
+  LidarOptions options;
+  options.threads = threads;
+  LidarModel lidar(options);
+  size_t total = 0;
+  const auto t0 = Clock::now();
+  for (int k = 0; k < scans; ++k) total += lidar.Scan(world, p, 0.1 * k, 0.1 * k).points_S.size();
+  *points = static_cast<double>(total) / scans;
+  return Seconds(t0, Clock::now()) / scans;
+}
+
 void BenchWorld(const std::string& label, const World& world, const Eigen::Vector3d& p) {
   LidarModel lidar{LidarOptions()};
   const int scans = 20;
-  size_t points = 0;
-  const auto t0 = Clock::now();
-  for (int k = 0; k < scans; ++k) points += lidar.Scan(world, p, 0.1 * k, 0.1 * k).points_S.size();
+  double points_1 = 0.0;
+  const double scan_1_s = ScanSeconds(world, p, 1, scans, &points_1);
   const auto t1 = Clock::now();
   const int queries = 20000;
   double sum = 0.0;
@@ -39,13 +52,16 @@ void BenchWorld(const std::string& label, const World& world, const Eigen::Vecto
     sum += world.Distance(q, 0.0).distance_m;
   }
   const auto t2 = Clock::now();
-  const double scan_s = Seconds(t0, t1) / scans;
+  double points_2 = 0.0;
+  const double scan_2_s = ScanSeconds(world, p, 2, scans, &points_2);
   std::printf(
-      "%-28s tris %8zu nodes %8d | lidar %zu rays: %.2f ms/scan (%.1fx the 10 Hz budget), "
-      "%.0f pts/scan, %.2f Mrays/s | distance %.2f us/query (checksum %.1f)\n",
+      "%-28s tris %8zu nodes %8d | lidar %zu rays: 1 thread %.2f ms/scan (%.1fx the 10 Hz "
+      "budget, %.2f Mrays/s), 2 threads %.2f ms/scan, %.0f pts/scan | distance %.2f us/query "
+      "(checksum %.1f)\n",
       label.c_str(), world.triangles().size(), world.bvh_node_count(), lidar.directions_S().size(),
-      1e3 * scan_s, 0.1 / scan_s, static_cast<double>(points) / scans,
-      lidar.directions_S().size() / scan_s / 1e6, 1e6 * Seconds(t1, t2) / queries, sum);
+      1e3 * scan_1_s, 0.1 / scan_1_s, lidar.directions_S().size() / scan_1_s / 1e6, 1e3 * scan_2_s,
+      points_2, 1e6 * Seconds(t1, t2) / queries, sum);
+  if (points_1 != points_2) std::printf("  MISMATCH: %.1f vs %.1f points\n", points_1, points_2);
 }
 
 }  // namespace
@@ -82,6 +98,15 @@ int main(int argc, char** argv) {
     const WorldDescription d = WorldFromMap(map, s, 0.1);
     World world;
     if (!World::Build(d, &world).ok()) return 1;
+    // LiDAR scans of the scenario world (map, static and moving boxes) from the start.
+    double points_1 = 0.0, points_2 = 0.0;
+    const double scan_1_s = ScanSeconds(world, s.start_W, 1, 20, &points_1);
+    const double scan_2_s = ScanSeconds(world, s.start_W, 2, 20, &points_2);
+    std::printf(
+        "%-28s lidar from the start: 1 thread %.2f ms/scan, 2 threads %.2f ms/scan, "
+        "%.0f pts/scan%s\n",
+        s.name.c_str(), 1e3 * scan_1_s, 1e3 * scan_2_s, points_1,
+        points_1 == points_2 ? "" : " MISMATCH between 1 and 2 threads");
     const CameraModel camera;
     const CoverageOptions options;
     const auto t0 = Clock::now();

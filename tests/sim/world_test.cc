@@ -1,5 +1,9 @@
 #include "core/sim/world.h"
 
+#include <cmath>
+#include <limits>
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "tests/sim/test_worlds.h"
@@ -112,6 +116,193 @@ TEST(WorldTest, MovingBoxBlocksRaysOnlyWhereItIs) {
   ASSERT_TRUE(hit.has_value());
   EXPECT_EQ(hit->object, WorldObject::kReferenceMap);
   EXPECT_NEAR(world.Distance({5.0, 3.0, 2.3}, 2.0).distance_m, 0.5, 1e-9);
+}
+
+// A room with random map triangles (some lying on the floor plane), rotated static boxes and
+// moving boxes, floor and ceiling.
+WorldDescription ClutteredRoom() {
+  WorldDescription d = testing::Room();
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> x(0.5, 9.5), y(0.5, 5.5), z(0.2, 2.8), u(-0.8, 0.8);
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector3d c(x(rng), y(rng), z(rng));
+    const int b = static_cast<int>(d.vertices_W.size());
+    for (int k = 0; k < 3; ++k) d.vertices_W.push_back(c + Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    d.triangles.emplace_back(b, b + 1, b + 2);
+  }
+  // Floor tiles in the plane z = 0, where the map and the floor meet (ties).
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d c(x(rng), y(rng), 0.0);
+    const int b = static_cast<int>(d.vertices_W.size());
+    d.vertices_W.push_back(c);
+    d.vertices_W.push_back(c + Eigen::Vector3d(0.7, 0.1, 0.0));
+    d.vertices_W.push_back(c + Eigen::Vector3d(0.2, 0.6, 0.0));
+    d.triangles.emplace_back(b, b + 1, b + 2);
+  }
+  for (int i = 0; i < 6; ++i) {
+    OrientedBox box;
+    box.center_W = {x(rng), y(rng), z(rng)};
+    box.size_m = {0.3 + std::abs(u(rng)), 0.3 + std::abs(u(rng)), 0.3 + std::abs(u(rng))};
+    box.yaw_rad = 3.0 * u(rng);
+    d.static_boxes.push_back(box);
+  }
+  for (int i = 0; i < 4; ++i) {
+    MovingBox m;
+    m.speed_mps = 0.3 + 0.2 * i;
+    m.loop = i % 2 == 1;
+    for (int k = 0; k < 2 + i; ++k) m.waypoints_W.emplace_back(x(rng), y(rng), 0.0);
+    d.moving_boxes.push_back(m);
+  }
+  d.ceiling_z_m = 2.9;  // Below the wall tops.
+  return d;
+}
+
+// Reference slab test (as world.cc): entry distance into lo..hi or +inf.
+double SlabEntry(const Eigen::Vector3d& o, const Eigen::Vector3d& inv, const Eigen::Vector3d& lo,
+                 const Eigen::Vector3d& hi, double s_max) {
+  double t0 = 0.0, t1 = s_max;
+  for (int k = 0; k < 3; ++k) {
+    const double a = (lo[k] - o[k]) * inv[k];
+    const double b = (hi[k] - o[k]) * inv[k];
+    const double near = a < b ? a : b;
+    const double far = a < b ? b : a;
+    if (near > t0) t0 = near;
+    if (far < t1) t1 = far;
+  }
+  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
+}
+
+// Reference box test: yaw evaluated per call, 0 from inside, +inf for a miss.
+double BruteForceBox(const OrientedBox& box, const Eigen::Vector3d& o_W, const Eigen::Vector3d& d_W,
+                     double s_max) {
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const Eigen::Vector3d r = o_W - box.center_W;
+  const Eigen::Vector3d o(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
+  const Eigen::Vector3d d(c * d_W.x() + s * d_W.y(), -s * d_W.x() + c * d_W.y(), d_W.z());
+  const Eigen::Vector3d half = 0.5 * box.size_m;
+  if ((o.array().abs() <= half.array()).all()) return 0.0;
+  const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
+  const double entry = SlabEntry(o, inv, -half, half, s_max);
+  return entry > 0.0 ? entry : std::numeric_limits<double>::infinity();
+}
+
+// The semantics of World::CastRay by brute force: every triangle (nearest, `<`, bound
+// max_range), then every static and moving box, then floor and ceiling (each `<=`).
+std::optional<WorldRayHit> BruteForceRay(const World& world, const Eigen::Vector3d& o,
+                                         const Eigen::Vector3d& direction, double max_range,
+                                         double t_s, unsigned layers) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d d = direction / direction.norm();
+  std::optional<WorldRayHit> best;
+  double best_s = max_range;
+  if (layers & kLayerReferenceMap) {
+    for (size_t i = 0; i < world.triangles().size(); ++i) {
+      const Eigen::Vector3i& t = world.triangles()[i];
+      const Eigen::Vector3d& a = world.vertices_W()[t[0]];
+      const Eigen::Vector3d e1 = world.vertices_W()[t[1]] - a;
+      const Eigen::Vector3d e2 = world.vertices_W()[t[2]] - a;
+      const Eigen::Vector3d p = d.cross(e2);
+      const double det = e1.dot(p);
+      if (std::abs(det) < 1e-14) continue;
+      const double inv = 1.0 / det;
+      const Eigen::Vector3d r = o - a;
+      const double u = r.dot(p) * inv;
+      if (u < 0.0 || u > 1.0) continue;
+      const Eigen::Vector3d q = r.cross(e1);
+      const double v = d.dot(q) * inv;
+      if (v < 0.0 || u + v > 1.0) continue;
+      const double s = e2.dot(q) * inv;
+      if (s > 0.0 && s < best_s) {
+        best_s = s;
+        best = WorldRayHit{s, WorldObject::kReferenceMap, static_cast<int>(i)};
+      }
+    }
+  }
+  auto boxes = [&](const std::vector<OrientedBox>& list, WorldObject object) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      const double s = BruteForceBox(list[i], o, d, best_s);
+      if (s <= best_s && s != kInf) {
+        best_s = s;
+        best = WorldRayHit{s, object, static_cast<int>(i)};
+      }
+    }
+  };
+  if (layers & kLayerStaticBoxes) boxes(world.static_boxes(), WorldObject::kStaticBox);
+  if (layers & kLayerMovingBoxes) {
+    std::vector<OrientedBox> placed;
+    for (const MovingBox& m : world.moving_boxes()) {
+      OrientedBox b;
+      b.center_W = MovingBoxCenterAt(m, t_s);
+      b.size_m = m.size_m;
+      placed.push_back(b);
+    }
+    boxes(placed, WorldObject::kMovingBox);
+  }
+  if (layers & kLayerFloorCeiling) {
+    if (world.has_floor() && d.z() < 0.0) {
+      const double s = -o.z() / d.z();
+      if (s > 0.0 && s <= best_s) {
+        best_s = s;
+        best = WorldRayHit{s, WorldObject::kFloor, -1};
+      }
+    }
+    if (world.ceiling_z_m() && d.z() > 0.0) {
+      const double s = (*world.ceiling_z_m() - o.z()) / d.z();
+      if (s > 0.0 && s <= best_s) {
+        best_s = s;
+        best = WorldRayHit{s, WorldObject::kCeiling, -1};
+      }
+    }
+  }
+  return best;
+}
+
+void ExpectSameHit(const std::optional<WorldRayHit>& want, const std::optional<WorldRayHit>& got,
+                   int ray) {
+  ASSERT_EQ(want.has_value(), got.has_value()) << "ray " << ray;
+  if (!want) return;
+  EXPECT_EQ(want->distance_m, got->distance_m) << "ray " << ray;  // Bit for bit.
+  EXPECT_EQ(want->object, got->object) << "ray " << ray;
+  EXPECT_EQ(want->index, got->index) << "ray " << ray;
+}
+
+TEST(WorldTest, FastRayPathsMatchBruteForceExactly) {
+  World world;
+  ASSERT_TRUE(World::Build(ClutteredRoom(), &world).ok());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> x(0.1, 9.9), y(0.1, 5.9), z(0.05, 2.85), u(-1.0, 1.0);
+  std::uniform_real_distribution<double> range(0.3, 15.0), time(0.0, 30.0);
+  const unsigned layer_sets[] = {kLayerAll, kLayerReference, kLayerReferenceMap,
+                                 kLayerStaticBoxes | kLayerMovingBoxes, kLayerFloorCeiling};
+  int ray = 0;
+  int objects_seen[6] = {0, 0, 0, 0, 0, 0};
+  for (int batch = 0; batch < 60; ++batch) {
+    // Some origins inside a static or moving box, the rest anywhere in the room.
+    Eigen::Vector3d origin(x(rng), y(rng), z(rng));
+    const double t_s = time(rng);
+    if (batch % 10 == 1) origin = world.static_boxes()[batch % 6].center_W;
+    if (batch % 10 == 2) origin = MovingBoxCenterAt(world.moving_boxes()[batch % 4], t_s);
+    const double max_range = batch % 3 == 0 ? 40.0 : range(rng);
+    const unsigned layers = layer_sets[batch % 5];
+    std::vector<Eigen::Vector3d> directions;
+    for (int k = 0; k < 300; ++k) {
+      Eigen::Vector3d dir(u(rng), u(rng), u(rng));
+      if (k % 50 == 0) dir = Eigen::Vector3d(u(rng), u(rng), 0.0);  // Level: no floor, no ceiling.
+      if (k % 50 == 1) dir = -Eigen::Vector3d::UnitZ();             // Straight down.
+      directions.push_back(k % 7 == 0 ? 3.0 * dir : dir);           // Not all unit length.
+    }
+    std::vector<std::optional<WorldRayHit>> hits;
+    world.CastRays(origin, directions, max_range, t_s, layers, &hits);
+    ASSERT_EQ(hits.size(), directions.size());
+    for (size_t k = 0; k < directions.size(); ++k, ++ray) {
+      const auto want = BruteForceRay(world, origin, directions[k], max_range, t_s, layers);
+      ExpectSameHit(want, world.CastRay(origin, directions[k], max_range, t_s, layers), ray);
+      ExpectSameHit(want, hits[k], ray);
+      ++objects_seen[want ? static_cast<int>(want->object) : 0];
+    }
+  }
+  // Every kind of result occurred.
+  for (int object = 0; object < 6; ++object) EXPECT_GT(objects_seen[object], 20) << object;
 }
 
 TEST(WorldTest, VoxelsBecomeExposedFacesOnly) {
