@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 #include <limits>
 #include <utility>
 
@@ -210,8 +212,17 @@ Status OccupancyMap::CreateFromOctomapFile(const OccupancyMapOptions& options,
   }
   auto impl = std::make_unique<Impl>();
   impl->tree = MakeTree(options);
-  // readBinary() gives occupied voxels the tree's clamping_max and free ones clamping_min.
-  if (!impl->tree->readBinary(bt_path)) {
+  // readBinary() gives occupied voxels the tree's clamping_max and free ones clamping_min. It
+  // also announces every file on std::cerr; that line is kept off the console (a failure is
+  // reported through the Status below).
+  bool read_ok = false;
+  {
+    std::ostringstream octomap_chatter;
+    std::streambuf* const cerr_buffer = std::cerr.rdbuf(octomap_chatter.rdbuf());
+    read_ok = impl->tree->readBinary(bt_path);
+    std::cerr.rdbuf(cerr_buffer);
+  }
+  if (!read_ok) {
     return Status::InvalidArgument(bt_path +
                                    " is not an OctoMap binary (.bt) OcTree file; write it with "
                                    "`vantage plan` or octomap's writeBinary()");

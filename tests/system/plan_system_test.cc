@@ -9,15 +9,13 @@
 #include <sstream>
 #include <string>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include "core/planning/reference_surface.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
 #include "formats/mission_json.h"
+#include "tests/system/run_binary.h"
 
 namespace vantage {
 namespace {
@@ -28,25 +26,9 @@ const std::string kVantage = std::string(VANTAGE_BINARY_DIR) + "/cli/vantage";
 const std::string kSource = VANTAGE_SOURCE_DIR;
 const std::string kShared = VANTAGE_SHARED_DIR;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using system_test::RunResult;
 
-RunResult RunVantage(const std::string& args) {
-  const fs::path log =
-      fs::temp_directory_path() / ("vantage_system_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = kVantage + " " + args + " > " + log.string() + " 2>&1";
-  RunResult r;
-  const int status = std::system(cmd.c_str());
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  fs::remove(log);
-  return r;
-}
+RunResult RunVantage(const std::string& args) { return system_test::RunBinary(kVantage, args); }
 
 fs::path TempDir(const std::string& name) {
   const fs::path d =

@@ -10,11 +10,10 @@
 #include <string>
 #include <vector>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "tests/system/run_binary.h"
 
 namespace vantage {
 namespace {
@@ -23,32 +22,10 @@ namespace fs = std::filesystem;
 
 const std::string kVantage = std::string(VANTAGE_BINARY_DIR) + "/cli/vantage";
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using system_test::ReadText;
+using system_test::RunResult;
 
-RunResult RunVantage(const std::string& args) {
-  const fs::path log =
-      fs::temp_directory_path() / ("vantage_sim_system_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = kVantage + " " + args + " > " + log.string() + " 2>&1";
-  RunResult r;
-  const int status = std::system(cmd.c_str());
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  fs::remove(log);
-  return r;
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+RunResult RunVantage(const std::string& args) { return system_test::RunBinary(kVantage, args); }
 
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
