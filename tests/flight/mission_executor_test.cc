@@ -410,6 +410,28 @@ TEST(MissionExecutorTest, AvoidsAPersonCrossingTheLeg) {
   EXPECT_EQ(r.summary.viewpoints_blocked, 0);
 }
 
+TEST(MissionExecutorTest, WaitsBehindAPersonBlockingTheCorridorThenGoesOn) {
+  World world;
+  world.reference = CorridorWalls();
+  // A person with a trolley stands across the corridor at x = 4 for 15 s, then leaves: there is
+  // no way past, so the reference governor must hold the reference while the MPC holds back.
+  Person person;
+  person.start_W = Eigen::Vector3d(4.0, 0.0, 0.9);
+  person.velocity_W = Eigen::Vector3d::Zero();
+  person.half_size_m = Eigen::Vector3d(0.3, 0.9, 0.9);
+  person.t_begin_s = 0.0;
+  person.t_end_s = 15.0;
+  world.people = {person};
+  const Mission mission = CorridorMission({{8.0, 0.0, 1.2}}, {kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 90.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_GT(r.min_person_distance_m, mission.limits.drone_radius_m);
+  EXPECT_GT(r.summary.reference_wait_s, 3.0);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+  EXPECT_NE(r.log.find("\"reference_wait_s\""), std::string::npos);
+}
+
 TEST(MissionExecutorTest, SolverTimeOutsNeverGiveANaNOrACollision) {
   World world;
   world.reference = CorridorWalls();
