@@ -69,11 +69,30 @@ std::vector<Eigen::Vector3d> PredictCenters(const MpcControllerOptions& options,
   return centers;
 }
 
+// Half height of the column that stands for a track's box with dynamic_column_to_sky: the box's
+// bottom face stays, its top is this far above (far beyond any flight volume).
+constexpr double kColumnHalfHeightM = 1e4;
+
+// The box the dynamic hinge sees for a track at centre c: the track's box, or with
+// dynamic_column_to_sky the column from the box's bottom face upwards.
+void DynamicBox(const MpcControllerOptions& options, const DynamicObstacleTrack& track,
+                const Eigen::Vector3d& c, Eigen::Vector3d* center, Eigen::Vector3d* half) {
+  *half = track.half_size_m.cwiseAbs();
+  *center = c;
+  if (options.dynamic_column_to_sky) {
+    const double bottom = c.z() - half->z();
+    half->z() = kColumnHalfHeightM;
+    center->z() = bottom + kColumnHalfHeightM;
+  }
+}
+
 // Margin of p against a track at centre c: >= 1 outside the safety zone (see MpcSummary).
 double DynamicMargin(const MpcControllerOptions& options, const DynamicObstacleTrack& track,
                      const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
   if (options.dynamic_shape == DynamicObstacleShape::kBox) {
-    const double d = BoxDistance(p, c, track.half_size_m.cwiseAbs(), nullptr);
+    Eigen::Vector3d center, half;
+    DynamicBox(options, track, c, &center, &half);
+    const double d = BoxDistance(p, center, half, nullptr);
     return options.dynamic_safety_distance_m > 0.0 ? d / options.dynamic_safety_distance_m : d;
   }
   return (p - c).cwiseQuotient(EllipsoidAxes(track, options.dynamic_safety_distance_m)).norm();
@@ -84,7 +103,9 @@ double DynamicMargin(const MpcControllerOptions& options, const DynamicObstacleT
 bool DynamicCollision(const MpcControllerOptions& options, const DynamicObstacleTrack& track,
                       const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
   if (options.dynamic_shape == DynamicObstacleShape::kBox) {
-    return BoxDistance(p, c, track.half_size_m.cwiseAbs(), nullptr) < options.collision_distance_m;
+    Eigen::Vector3d center, half;
+    DynamicBox(options, track, c, &center, &half);
+    return BoxDistance(p, center, half, nullptr) < options.collision_distance_m;
   }
   return (p - c).cwiseQuotient(EllipsoidAxes(track, options.collision_distance_m)).norm() < 1.0;
 }
@@ -198,6 +219,9 @@ class MpcProblem {
       o.inv_axes = o.axes.cwiseInverse();
       o.min_axis = o.axes.minCoeff();
       o.centers = PredictCenters(options, track, field);
+      if (options.dynamic_shape == DynamicObstacleShape::kBox) {
+        for (Eigen::Vector3d& c : o.centers) DynamicBox(options, track, c, &c, &o.half);
+      }
       obstacles_.push_back(std::move(o));
     }
   }

@@ -256,6 +256,36 @@ TEST(MpcControllerTest, BoxModelDodgesAPersonSidewaysNotDownwards) {
   EXPECT_GT(min_z, 0.45);
 }
 
+// A drone holding 2.1 m above the floor, 0.3 m above a walking person's head: the column model
+// never lets the person pass beneath it; the drone steps aside horizontally.
+TEST(MpcControllerTest, NeverHoversOverAPersonWalkingBeneath) {
+  MpcControllerOptions options = TestOptions();
+  ASSERT_TRUE(options.dynamic_column_to_sky);
+  MpcController mpc(options);
+  const Eigen::Vector3d hold(0.0, 0.0, 2.1);
+  DynamicObstacleTrack person;
+  person.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
+  person.velocity_W = Eigen::Vector3d(0.5, 0.0, 0.0);
+  const Eigen::Vector3d person_start(-3.0, 0.05, 0.9);
+  auto person_at = [&](double t) {
+    DynamicObstacleTrack track = person;
+    track.center_W = person_start + person.velocity_W * t;
+    return std::vector<DynamicObstacleTrack>{track};
+  };
+  const Trace trace = RunLoop(
+      &mpc, KinematicState{hold, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 12.0,
+      [&](double t) { return LineReference(t, options, hold, 0.0); }, nullptr, person_at);
+  double min_footprint_distance = std::numeric_limits<double>::infinity();
+  for (const MpcSetpoint& s : trace.setpoints) {
+    ASSERT_TRUE(AllFinite(s));
+    const Eigen::Vector3d c = person_at(s.t_s)[0].center_W;
+    const Eigen::Vector2d q = ((s.p_W - c).head<2>().cwiseAbs() - person.half_size_m.head<2>())
+                                  .cwiseMax(0.0);
+    min_footprint_distance = std::min(min_footprint_distance, q.norm());
+  }
+  EXPECT_GE(min_footprint_distance, options.collision_distance_m);
+}
+
 TEST(MpcControllerTest, KeepsClearOfAStaticPillarOnTheReference) {
   MpcControllerOptions options = TestOptions();
   MpcController mpc(options);
