@@ -89,6 +89,11 @@ for name in $scenarios; do
   world people '.'
   for setting in $settings; do
     for variant in $variants; do
+      if [ "$variant" = no-dynamic-avoidance ] && [ "$setting" != people ]; then
+        # Without moving obstacles there is no track to withhold: the run equals "vantage".
+        rows+=("| $name | $setting | $variant | $seed | same as vantage (no moving obstacles, so no tracks to withhold; not flown) | | | | | | | | | | | |")
+        continue
+      fi
       mission="$dir/default.mission.json"
       flags=""
       case "$variant" in
