@@ -52,8 +52,10 @@ struct OccupancyMapOptions {
   /// Faster; differs from per-return tracing only at voxel scale. Default true.
   bool discretize_scan = true;
   /// Largest distance-field volume accepted, in voxels, to bound memory (about 33 bytes a
-  /// voxel: 25 for dynamicEDT3D, 8 for the scan caches). Default 4e6 (about 132 MB).
-  double max_distance_field_voxels = 4e6;
+  /// voxel: 25 for dynamicEDT3D, 8 for the scan caches). Default 8e6 (about 264 MB, a small
+  /// share of a companion computer's memory): the shared straight tunnel's geofence, 50 x 9.2 x
+  /// 8.5 m grown by two voxels on every side for the floor and ceiling layers, is 4.4 M voxels.
+  double max_distance_field_voxels = 8e6;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
