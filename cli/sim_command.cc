@@ -25,6 +25,7 @@
 #include "formats/map_reader.h"
 #include "formats/mission_json.h"
 #include "formats/onboard_map.h"
+#include "formats/options_json.h"
 #include "formats/render.h"
 #include "formats/scenario_json.h"
 #include "formats/sha256.h"
@@ -206,6 +207,15 @@ int RunSim(const SimArgs& args) {
 
   CoverageOptions coverage_options;
   coverage_options.body_radius_m = mission.limits.drone_radius_m;
+  // Only the surface type the mission was planned for counts (issue 5: "on the surfaces the
+  // mission targets"); the options echo says which.
+  if (!mission.planner_options_json.empty()) {
+    PlannerOptions planned;
+    ApplyPlannerOptionsJson(mission.planner_options_json, args.mission_path, &planned);
+    if (planned.targets == TargetSurfaces::kVertical) {
+      coverage_options.max_abs_normal_z = std::sin(planned.vertical_tolerance_rad);
+    }
+  }
   progress.BeginStage("coverage", 0);
   const std::vector<CoverageSample> samples =
       SampleReferenceSurface(world, coverage_options.sample_spacing_m);

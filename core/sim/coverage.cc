@@ -162,6 +162,9 @@ Status CoverageOptions::Validate() const {
     return Status::InvalidArgument("body_radius_m must be finite and >= 0");
   }
   if (target_rays < 1) return Status::InvalidArgument("target_rays must be >= 1");
+  if (max_abs_normal_z && !(*max_abs_normal_z >= 0.0 && *max_abs_normal_z <= 1.0)) {
+    return Status::InvalidArgument("max_abs_normal_z must be in [0, 1]");
+  }
   if (!(flush_tolerance_m >= 0.0) || !std::isfinite(flush_tolerance_m)) {
     return Status::InvalidArgument("flush_tolerance_m must be finite and >= 0");
   }
@@ -233,6 +236,10 @@ CoverageTargets FindCoverageTargets(const World& world, const std::vector<Covera
       CapDirections(options.target_rays, camera.max_incidence_rad);
   const double step = 0.5 * options.free_voxel_m;
   for (size_t i = 0; i < samples.size(); ++i) {
+    if (options.max_abs_normal_z && std::abs(samples[i].n_W.z()) > *options.max_abs_normal_z) {
+      ++targets.other_surface_samples;
+      continue;
+    }
     for (int side = 0; side < 2 && !targets.is_target[i]; ++side) {
       const Eigen::Vector3d n = side == 0 ? samples[i].n_W : Eigen::Vector3d(-samples[i].n_W);
       const Eigen::Matrix3d frame = FrameAround(n);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,6 +42,11 @@ struct CoverageOptions {
   double body_radius_m = 0.3;
   /// Directions tried per sample and side when looking for reachable free space. Default 96.
   int target_rays = 96;
+  /// The surface type the mission targets: when set, only samples whose triangle normal has
+  /// |n_z| <= this can be targets (a mission planned for walls, `targets: vertical`, gives
+  /// sin(vertical_tolerance_rad)); floors, ceilings and tunnel crowns are then not counted.
+  /// Unset (default): every surface.
+  std::optional<double> max_abs_normal_z;
   /// A sample within this distance of an unforeseen static box (or inside it) is excluded:
   /// buried inside or flush behind the obstacle [m]. Default 0.1 m.
   double flush_tolerance_m = 0.1;
@@ -61,6 +67,8 @@ struct CoverageTargets {
   std::vector<uint8_t> is_target;
   std::vector<Eigen::Vector3d> side_n_W;
   int target_count = 0;
+  /// Samples left out because their surface is not of the type the mission targets.
+  int other_surface_samples = 0;
   int reachable_voxels = 0;
   /// False when the start voxel itself is not free (then no sample is a target).
   bool start_free = false;

@@ -196,6 +196,46 @@ TEST(CoverageTest, TargetsAreTheFacesSeenFromReachableSpace) {
   }
 }
 
+// A mission planned for walls only: a table top and its legs' faces in the room; the top is
+// seen from the reachable space but is not of the mission's surface type.
+TEST(CoverageTest, OnlyTheMissionsSurfaceTypeCountsWhenGiven) {
+  WorldDescription d = testing::Room();
+  testing::AddBoxMesh({4.0, 2.0, 0.0}, {6.0, 4.0, 0.8}, &d);  // A low block: sides and a top.
+  World world;
+  ASSERT_TRUE(World::Build(d, &world).ok());
+  const auto samples = SampleReferenceSurface(world, 0.1);
+  CoverageOptions all;
+  CoverageOptions walls = all;
+  walls.max_abs_normal_z = std::sin(0.5235987755982988);
+  const Eigen::Vector3d start(2.0, 1.0, 1.5);
+  const CoverageTargets t_all = FindCoverageTargets(world, samples, start, CameraModel(), all);
+  const CoverageTargets t_walls = FindCoverageTargets(world, samples, start, CameraModel(), walls);
+  int top_all = 0, top_walls = 0, side_all = 0, side_walls = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Eigen::Vector3d& p = samples[i].p_W;
+    const bool on_block = p.x() >= 3.99 && p.x() <= 6.01 && p.y() >= 1.99 && p.y() <= 4.01;
+    if (!on_block) {
+      EXPECT_EQ(t_all.is_target[i], t_walls.is_target[i]) << "walls of the room are unchanged";
+      continue;
+    }
+    if (std::abs(p.z() - 0.8) < 1e-9) {
+      top_all += t_all.is_target[i];
+      top_walls += t_walls.is_target[i];
+    } else {
+      side_all += t_all.is_target[i];
+      side_walls += t_walls.is_target[i];
+    }
+  }
+  EXPECT_GT(top_all, 300);  // 4 m^2 of top, seen from above.
+  EXPECT_EQ(top_walls, 0);
+  EXPECT_GT(side_walls, 500);
+  EXPECT_EQ(side_walls, side_all);
+  EXPECT_GT(t_walls.other_surface_samples, top_all);
+  CoverageOptions bad;
+  bad.max_abs_normal_z = 1.5;
+  EXPECT_NE(bad.Validate().message().find("max_abs_normal_z"), std::string::npos);
+}
+
 TEST(CoverageTest, ZBufferMetricHidesSamplesBehindNearerSamples) {
   // A near panel at x = 2 (|y| <= 0.5) in front of the wall at x = 3.
   WorldDescription d = Wall();
