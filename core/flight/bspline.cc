@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -235,6 +236,7 @@ TimeReparametrizationSummary ReparametrizeTime(const KinematicState& start,
   double speed = 0.0;
   double accel = 0.0;
   bool within = false;
+  double previous_ratio = std::numeric_limits<double>::infinity();
   for (int it = 0; it < options.max_iterations; ++it) {
     summary.iterations = it + 1;
     speed = spline->SampledDerivativeMax(1, samples);
@@ -246,6 +248,10 @@ TimeReparametrizationSummary ReparametrizeTime(const KinematicState& start,
     const bool tight_enough = !options.allow_speed_up || ratio >= 1.0 - options.tolerance;
     if (within && tight_enough) break;
     if (!(ratio > 1e-9)) break;  // A spline that does not move: nothing to scale.
+    // Slowing down that no longer helps: the refit boundary states themselves break the limits
+    // (scaling on would only stretch the duration without end).
+    if (ratio > 1.0 && ratio > 0.99 * previous_ratio) break;
+    previous_ratio = ratio;
     // Aim slightly inside the limits so that the refit boundaries do not push us over.
     const double factor = ratio * (1.0 + 0.25 * options.tolerance);
     spline->set_knot_span_s(spline->knot_span_s() * factor);

@@ -445,8 +445,13 @@ bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& 
   const double speed = start.v_W.norm();
   if (speed > mission_.limits.max_speed_mps) start.v_W *= mission_.limits.max_speed_mps / speed;
   if (have_setpoint_ && last_setpoint_.a_W.allFinite()) {
-    start.a_W = last_setpoint_.a_W.cwiseMax(-mission_.limits.max_accel_mps2)
-                    .cwiseMin(mission_.limits.max_accel_mps2);
+    // The MPC bounds each axis; the spline's limit is on the norm, so scale the norm down (a
+    // start above the limit made the time scaling run away: durations of 1e26 s).
+    start.a_W = last_setpoint_.a_W;
+    const double accel = start.a_W.norm();
+    if (accel > mission_.limits.max_accel_mps2) {
+      start.a_W *= mission_.limits.max_accel_mps2 / accel;
+    }
   }
   KinematicState end;
   end.p_W = goal.p_W;

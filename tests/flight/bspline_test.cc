@@ -154,6 +154,21 @@ TEST(ReparametrizeTimeTest, ReportsAStartStateBeyondTheLimits) {
   EXPECT_NE(summary.status.message().find("start or goal"), std::string::npos);
 }
 
+// A start acceleration above the limit cannot be scaled away (the refit keeps it): the scaling
+// must stop instead of stretching the duration without end (it once reached 1e26 s).
+TEST(ReparametrizeTimeTest, StopsWhenTheBoundaryStateKeepsBreakingTheLimits) {
+  KinematicState start, goal;
+  UniformBSpline spline = RestToRest(0.5, &start, &goal);
+  start.a_W = Eigen::Vector3d(1.0, 1.0, 1.0);  // Each axis at the 1 m/s^2 limit; the norm 1.73.
+  TimeReparametrizationOptions options;
+  options.max_iterations = 200;
+  const TimeReparametrizationSummary summary = ReparametrizeTime(start, goal, options, &spline);
+  EXPECT_EQ(summary.status.code(), StatusCode::kInfeasible);
+  EXPECT_LT(summary.iterations, 20);
+  EXPECT_LT(spline.duration_s(), 1e3);
+  EXPECT_TRUE(std::isfinite(spline.duration_s()));
+}
+
 TEST(ReparametrizeTimeTest, ValidateNamesTheBrokenField) {
   TimeReparametrizationOptions options;
   options.max_accel_mps2 = -1.0;
