@@ -125,6 +125,8 @@ done
   echo "scenarios \`${scenarios}\` x settings \`${settings}\` x variants \`${variants}\`;"
   echo "cells marked *missing* were not run (out of time) or failed. Machine: $(nproc) cores,"
   echo "$(uname -m), shared with other builds, so the real-time factors are load-dependent."
+  echo "Which builds made the cells, and the cells re-run after later fixes: docs/simulator.md,"
+  echo "section \"Experiments\"."
   echo
   echo "| scenario | setting | variant | seed | coverage | collisions | min clearance [m] | flight time [s] | path [m] | mean abs dyaw [rad] | visited | blocked | skipped | excluded samples | z-buffer coverage | real-time factor |"
   echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
