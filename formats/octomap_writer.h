@@ -44,9 +44,10 @@ struct OctomapWriteOptions {
 };
 
 /// Writes a binary OctoMap (.bt, an `OcTree`) whose occupied leaves are the voxels containing
-/// the given surface points [m, W], plus the voxels of `options.planes`. For meshes the caller passes dense surface samples. Every
-/// occupied voxel is set to clamp_max (above occupancy_threshold); all other space is unknown.
-/// Eight occupied siblings are pruned into one coarse leaf, as OctoMap always does.
+/// the given surface points [m, W], plus the voxels of `options.planes`. For meshes the caller
+/// passes dense surface samples. Every occupied voxel is set to clamp_max (above
+/// occupancy_threshold); all other space is unknown. Eight occupied siblings are pruned into one
+/// coarse leaf, as OctoMap always does.
 ///
 /// The file is written to "<path>.tmp" in the same directory and renamed onto `path`, so a
 /// failure never leaves partial output. The bytes depend only on the set of voxels and the

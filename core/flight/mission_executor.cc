@@ -165,8 +165,7 @@ Status MissionExecutorOptions::Validate() const {
   if (!positive(reference_slow_error_m)) {
     return Status::InvalidArgument("reference_slow_error_m must be > 0");
   }
-  if (!(std::isfinite(reference_stop_error_m) &&
-        reference_stop_error_m > reference_slow_error_m)) {
+  if (!(std::isfinite(reference_stop_error_m) && reference_stop_error_m > reference_slow_error_m)) {
     return Status::InvalidArgument("reference_stop_error_m must be > reference_slow_error_m");
   }
   Status s = bspline.Validate();
@@ -726,10 +725,10 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
     const double ref_t = t_s - trajectory_start_s_;
     if (tick_s > 0.0 && ref_t < trajectory_.duration_s()) {
       const double lag_m = (trajectory_.Position(ref_t) - state.p_W).norm();
-      const double hold = std::clamp((lag_m - options_.reference_slow_error_m) /
-                                         (options_.reference_stop_error_m -
-                                          options_.reference_slow_error_m),
-                                     0.0, 1.0);
+      const double hold =
+          std::clamp((lag_m - options_.reference_slow_error_m) /
+                         (options_.reference_stop_error_m - options_.reference_slow_error_m),
+                     0.0, 1.0);
       if (std::isfinite(hold) && hold > 0.0) {
         trajectory_start_s_ += hold * tick_s;
         summary_.reference_wait_s += hold * tick_s;

@@ -139,7 +139,7 @@ struct MissionExecutorSummary {
   int viewpoints_skipped = 0;
   int replans = 0;
   int plan_failures = 0;
-  int fallbacks = 0;      ///< Setpoints replaced by braking or hover.
+  int fallbacks = 0;  ///< Setpoints replaced by braking or hover.
   /// Seconds by which the reference governor delayed the reference trajectories in total.
   double reference_wait_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.

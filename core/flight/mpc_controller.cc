@@ -34,7 +34,8 @@ double BoxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& c, const Eig
   const double outside_norm = outside.norm();
   if (outside_norm > 0.0) {
     if (grad != nullptr) {
-      for (int a = 0; a < 3; ++a) (*grad)[a] = (d[a] >= 0.0 ? 1.0 : -1.0) * outside[a] / outside_norm;
+      for (int a = 0; a < 3; ++a)
+        (*grad)[a] = (d[a] >= 0.0 ? 1.0 : -1.0) * outside[a] / outside_norm;
     }
     return outside_norm;
   }
@@ -55,7 +56,8 @@ std::vector<Eigen::Vector3d> PredictCenters(const MpcControllerOptions& options,
                                             const DistanceField* field) {
   const int n = options.horizon_steps;
   std::vector<Eigen::Vector3d> centers(n + 1, track.center_W);
-  const double footprint_m = std::min(std::abs(track.half_size_m.x()), std::abs(track.half_size_m.y()));
+  const double footprint_m =
+      std::min(std::abs(track.half_size_m.x()), std::abs(track.half_size_m.y()));
   bool held = false;
   for (int k = 1; k <= n; ++k) {
     const double t = std::min(k * options.step_s, options.dynamic_prediction_s);
@@ -192,7 +194,8 @@ Eigen::VectorXd LinearOffset(const MpcControllerOptions& options, const Kinemati
 //   static obstacles       N   sqrt(w_st) max(0, d_safe - d(p_k))        (only with a field)
 //   dynamic obstacles      N   |(h_1k, ..., h_Ok)|                     (only with obstacles)
 //                              kBox:       h_ok = sqrt(w_dyn) max(0, d_safe - d_box,o(p_k))
-//                              kEllipsoid: h_ok = sqrt(w_dyn) a_min,o max(0, 1 - |E_o^-1 (p_k - c_ok)|)
+//                              kEllipsoid: h_ok = sqrt(w_dyn) a_min,o max(0, 1 - |E_o^-1 (p_k -
+//                              c_ok)|)
 // Merging the obstacles of one step into the norm of their hinges keeps the squared cost
 // identical while the row count stays at N. A row that depends on p_k (or v_k) through a
 // gradient g has g^T dt^2 (k - j - 1/2) (or g^T dt) in the columns of a_j, j < k.
@@ -405,7 +408,8 @@ PlanViolations CheckPlan(const MpcControllerOptions& options, double plan_start_
     for (const DynamicObstacleTrack& track : obstacles) {
       const Eigen::Vector3d c = track.PredictCenter(
           std::min(std::max(0.0, t - obstacles_time_s), options.dynamic_prediction_s));
-      out.min_dynamic_margin = std::min(out.min_dynamic_margin, DynamicMargin(options, track, p, c));
+      out.min_dynamic_margin =
+          std::min(out.min_dynamic_margin, DynamicMargin(options, track, p, c));
       if (DynamicCollision(options, track, p, c)) out.collision_free = false;
     }
   }

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <limits>
+#include <sstream>
 #include <utility>
 
 #include <dynamicEDT3D/dynamicEDT3D.h>

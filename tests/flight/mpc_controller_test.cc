@@ -224,33 +224,52 @@ TEST(MpcControllerTest, KeepsClearOfACrossingObstacleWithThePapersEllipsoid) {
   ExpectClearOfACrossingPerson(DynamicObstacleShape::kEllipsoid);
 }
 
+// A person (0.5 x 0.5 x 1.8 m) standing on the floor walks along +x at 0.5 m/s straight
+// through a drone that holds `hold` for 12 s. Returns the setpoints and, per setpoint, the
+// person's centre at that time.
+struct PersonPassage {
+  Trace trace;
+  std::vector<Eigen::Vector3d> person_centers;
+  Eigen::Vector3d person_half_size = Eigen::Vector3d(0.25, 0.25, 0.9);
+};
+
+PersonPassage HoldWhileAPersonWalksThrough(const MpcControllerOptions& options,
+                                           const Eigen::Vector3d& hold) {
+  MpcController mpc(options);
+  PersonPassage out;
+  DynamicObstacleTrack person;
+  person.half_size_m = out.person_half_size;
+  person.velocity_W = Eigen::Vector3d(0.5, 0.0, 0.0);
+  const Eigen::Vector3d person_start(hold.x() - 3.0, hold.y() + 0.05, 0.9);
+  auto person_at = [&](double t) {
+    DynamicObstacleTrack track = person;
+    track.center_W = person_start + person.velocity_W * t;
+    return std::vector<DynamicObstacleTrack>{track};
+  };
+  out.trace = RunLoop(
+      &mpc, KinematicState{hold, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 12.0,
+      [&](double t) { return LineReference(t, options, hold, 0.0); }, nullptr, person_at);
+  for (const MpcSetpoint& s : out.trace.setpoints) {
+    out.person_centers.push_back(person_at(s.t_s)[0].center_W);
+  }
+  return out;
+}
+
 // A drone holding 0.5 m above the floor while a person walks straight at it: with the box model
 // it steps aside at its own height instead of diving towards the floor (the floor is not in the
 // field here, so only the obstacle model decides the height).
 TEST(MpcControllerTest, BoxModelDodgesAPersonSidewaysNotDownwards) {
   MpcControllerOptions options = TestOptions();
   options.dynamic_shape = DynamicObstacleShape::kBox;
-  MpcController mpc(options);
-  const Eigen::Vector3d hold(0.0, 0.0, 0.5);
-  DynamicObstacleTrack person;
-  person.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
-  person.velocity_W = Eigen::Vector3d(0.5, 0.0, 0.0);
-  const Eigen::Vector3d person_start(-3.0, 0.05, 0.9);
-  auto person_at = [&](double t) {
-    DynamicObstacleTrack track = person;
-    track.center_W = person_start + person.velocity_W * t;
-    return std::vector<DynamicObstacleTrack>{track};
-  };
-  const Trace trace = RunLoop(
-      &mpc, KinematicState{hold, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 12.0,
-      [&](double t) { return LineReference(t, options, hold, 0.0); }, nullptr, person_at);
+  const PersonPassage p = HoldWhileAPersonWalksThrough(options, Eigen::Vector3d(0.0, 0.0, 0.5));
   double min_z = std::numeric_limits<double>::infinity();
   double min_box_distance = std::numeric_limits<double>::infinity();
-  for (const MpcSetpoint& s : trace.setpoints) {
+  for (size_t i = 0; i < p.trace.setpoints.size(); ++i) {
+    const MpcSetpoint& s = p.trace.setpoints[i];
     ASSERT_TRUE(AllFinite(s));
     min_z = std::min(min_z, s.p_W.z());
-    min_box_distance = std::min(
-        min_box_distance, DistanceToBox(s.p_W, person_at(s.t_s)[0].center_W, person.half_size_m));
+    min_box_distance =
+        std::min(min_box_distance, DistanceToBox(s.p_W, p.person_centers[i], p.person_half_size));
   }
   EXPECT_GE(min_box_distance, options.collision_distance_m);
   EXPECT_GT(min_z, 0.45);
@@ -261,26 +280,14 @@ TEST(MpcControllerTest, BoxModelDodgesAPersonSidewaysNotDownwards) {
 TEST(MpcControllerTest, NeverHoversOverAPersonWalkingBeneath) {
   MpcControllerOptions options = TestOptions();
   ASSERT_TRUE(options.dynamic_column_to_sky);
-  MpcController mpc(options);
-  const Eigen::Vector3d hold(0.0, 0.0, 2.1);
-  DynamicObstacleTrack person;
-  person.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
-  person.velocity_W = Eigen::Vector3d(0.5, 0.0, 0.0);
-  const Eigen::Vector3d person_start(-3.0, 0.05, 0.9);
-  auto person_at = [&](double t) {
-    DynamicObstacleTrack track = person;
-    track.center_W = person_start + person.velocity_W * t;
-    return std::vector<DynamicObstacleTrack>{track};
-  };
-  const Trace trace = RunLoop(
-      &mpc, KinematicState{hold, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 12.0,
-      [&](double t) { return LineReference(t, options, hold, 0.0); }, nullptr, person_at);
+  const PersonPassage p = HoldWhileAPersonWalksThrough(options, Eigen::Vector3d(0.0, 0.0, 2.1));
   double min_footprint_distance = std::numeric_limits<double>::infinity();
-  for (const MpcSetpoint& s : trace.setpoints) {
+  for (size_t i = 0; i < p.trace.setpoints.size(); ++i) {
+    const MpcSetpoint& s = p.trace.setpoints[i];
     ASSERT_TRUE(AllFinite(s));
-    const Eigen::Vector3d c = person_at(s.t_s)[0].center_W;
-    const Eigen::Vector2d q = ((s.p_W - c).head<2>().cwiseAbs() - person.half_size_m.head<2>())
-                                  .cwiseMax(0.0);
+    const Eigen::Vector2d q =
+        ((s.p_W - p.person_centers[i]).head<2>().cwiseAbs() - p.person_half_size.head<2>())
+            .cwiseMax(0.0);
     min_footprint_distance = std::min(min_footprint_distance, q.norm());
   }
   EXPECT_GE(min_footprint_distance, options.collision_distance_m);

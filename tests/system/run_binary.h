@@ -16,7 +16,7 @@ namespace vantage {
 namespace system_test {
 
 struct RunResult {
-  int exit_code = -1;   ///< The process's exit code, or -1 when it did not exit normally.
+  int exit_code = -1;  ///< The process's exit code, or -1 when it did not exit normally.
   std::string output;  ///< stdout and stderr, interleaved as written.
 };
 
@@ -30,9 +30,8 @@ inline std::string ReadText(const std::filesystem::path& path) {
 
 /// Runs `binary args` with stdout and stderr captured into a per-process log file.
 inline RunResult RunBinary(const std::string& binary, const std::string& args) {
-  const std::filesystem::path log =
-      std::filesystem::temp_directory_path() /
-      ("vantage_system_test_" + std::to_string(::getpid()) + ".log");
+  const std::filesystem::path log = std::filesystem::temp_directory_path() /
+                                    ("vantage_system_test_" + std::to_string(::getpid()) + ".log");
   const std::string cmd = binary + " " + args + " > " + log.string() + " 2>&1";
   RunResult r;
   const int status = std::system(cmd.c_str());
