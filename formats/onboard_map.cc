@@ -6,7 +6,9 @@
 #include "formats/sha256.h"
 
 namespace vantage {
+namespace {
 
+// `reference_octomap.file` as written, or relative to the folder of `mission_path`.
 std::string ReferenceOctomapPath(const Mission& mission, const std::string& mission_path) {
   if (!mission.reference_octomap) {
     throw InputError(mission_path,
@@ -17,6 +19,8 @@ std::string ReferenceOctomapPath(const Mission& mission, const std::string& miss
   if (file.empty() || file.is_absolute()) return file.string();
   return (std::filesystem::path(mission_path).parent_path() / file).string();
 }
+
+}  // namespace
 
 std::unique_ptr<OccupancyMap> LoadOnboardMap(const Mission& mission,
                                              const std::string& mission_path) {

@@ -8,11 +8,6 @@
 
 namespace vantage {
 
-/// Path of the mission's reference OctoMap: `reference_octomap.file` as written, or relative to
-/// the folder of `mission_path`. Throws InputError(mission_path, ...) when the mission names no
-/// reference OctoMap.
-std::string ReferenceOctomapPath(const Mission& mission, const std::string& mission_path);
-
 /// The onboard map of a mission, as `vantage-fly` and `vantage sim` start it: the reference
 /// OctoMap beside the mission, checked against the SHA-256 the mission records, with the
 /// distance-field volume set to the geofence grown by two voxels on every side (so that the

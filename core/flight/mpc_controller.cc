@@ -223,7 +223,10 @@ class MpcProblem {
       o.min_axis = o.axes.minCoeff();
       o.centers = PredictCenters(options, track, field);
       if (options.dynamic_shape == DynamicObstacleShape::kBox) {
-        for (Eigen::Vector3d& c : o.centers) DynamicBox(options, track, c, &c, &o.half);
+        for (Eigen::Vector3d& c : o.centers) {
+          const Eigen::Vector3d predicted = c;  // DynamicBox must not read what it writes.
+          DynamicBox(options, track, predicted, &c, &o.half);
+        }
       }
       obstacles_.push_back(std::move(o));
     }
