@@ -348,6 +348,8 @@ std::string SimReportToJson(const SimReport& r, const SimRunInfo& info) {
   j["viewpoints_visited"] = r.viewpoints_visited;
   j["viewpoints_blocked"] = r.viewpoints_blocked;
   j["viewpoints_skipped"] = r.viewpoints_skipped;
+  j["give_ways"] = r.give_ways;
+  j["give_way_s"] = num(r.give_way_s, 3);
   Json t;
   t["cycles"] = r.planner_timing.count;
   t["p50_ms"] = num(r.planner_timing.p50_ms, 3);

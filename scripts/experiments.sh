@@ -39,14 +39,14 @@ row() {
   local name="$1" setting="$2" variant="$3" out="$4"
   if [ -f "$out/report.json" ]; then
     jq -r --arg n "$name" --arg s "$setting" --arg v "$variant" \
-      '"| \($n) | \($s) | \($v) | \(.seed) | \(.coverage) | \(.collisions) | \(.min_clearance_m) | \(.flight_time_s) | \(.path_length_m) | \(.mean_abs_yaw_change_rad) | \(.viewpoints_visited) | \(.viewpoints_blocked) | \(.viewpoints_skipped) | \(.coverage_excluded_samples) | \(.zbuffer_coverage) | \(.real_time_factor) |"' \
+      '"| \($n) | \($s) | \($v) | \(.seed) | \(.coverage) | \(.collisions) | \(.min_clearance_m) | \(.flight_time_s) | \(.path_length_m) | \(.mean_abs_yaw_change_rad) | \(.viewpoints_visited) | \(.viewpoints_blocked) | \(.viewpoints_skipped) | \(.coverage_excluded_samples) | \(.zbuffer_coverage) | \(.give_ways // 0) | \(.real_time_factor) |"' \
       "$out/report.json"
   elif [ -f "$out.txt" ] && grep -q "error" "$out.txt"; then
-    echo "| $name | $setting | $variant | $seed | missing: run failed ($(grep -m1 error "$out.txt" | tr '|' '/')) | | | | | | | | | | | |"
+    echo "| $name | $setting | $variant | $seed | missing: run failed ($(grep -m1 error "$out.txt" | tr '|' '/')) | | | | | | | | | | | | |"
   elif [ -f "$out.txt" ]; then
-    echo "| $name | $setting | $variant | $seed | missing: not finished (stopped at the deadline) | | | | | | | | | | | |"
+    echo "| $name | $setting | $variant | $seed | missing: not finished (stopped at the deadline) | | | | | | | | | | | | |"
   else
-    echo "| $name | $setting | $variant | $seed | missing: not run | | | | | | | | | | | |"
+    echo "| $name | $setting | $variant | $seed | missing: not run | | | | | | | | | | | | |"
   fi
 }
 
@@ -91,7 +91,7 @@ for name in $scenarios; do
     for variant in $variants; do
       if [ "$variant" = no-dynamic-avoidance ] && [ "$setting" != people ]; then
         # Without moving obstacles there is no track to withhold: the run equals "vantage".
-        rows+=("| $name | $setting | $variant | $seed | same as vantage (no moving obstacles, so no tracks to withhold; not flown) | | | | | | | | | | | |")
+        rows+=("| $name | $setting | $variant | $seed | same as vantage (no moving obstacles, so no tracks to withhold; not flown) | | | | | | | | | | | | |")
         continue
       fi
       mission="$dir/default.mission.json"
@@ -128,8 +128,8 @@ done
   echo "Which builds made the cells, and the cells re-run after later fixes: docs/simulator.md,"
   echo "section \"Experiments\"."
   echo
-  echo "| scenario | setting | variant | seed | coverage | collisions | min clearance [m] | flight time [s] | path [m] | mean abs dyaw [rad] | visited | blocked | skipped | excluded samples | z-buffer coverage | real-time factor |"
-  echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| scenario | setting | variant | seed | coverage | collisions | min clearance [m] | flight time [s] | path [m] | mean abs dyaw [rad] | visited | blocked | skipped | excluded samples | z-buffer coverage | give ways | real-time factor |"
+  echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for r in "${rows[@]}"; do echo "$r"; done
 } > "$results.tmp"
 mv "$results.tmp" "$results"

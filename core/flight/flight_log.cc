@@ -42,6 +42,8 @@ const char* FlightEventTypeName(FlightEventType type) {
       return "geofence";
     case FlightEventType::kMissionDone:
       return "mission_done";
+    case FlightEventType::kGiveWay:
+      return "give_way";
   }
   return "unknown";
 }

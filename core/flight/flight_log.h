@@ -31,6 +31,7 @@ enum class FlightEventType {
   kSensorRecovered,   ///< It came back.
   kGeofence,          ///< A goal or setpoint was outside the geofence.
   kMissionDone,       ///< The mission finished (detail: how).
+  kGiveWay,           ///< Giving way to a person, or resuming after it (detail: which, where).
 };
 
 /// The snake_case name used in the log, e.g. "view_angle_adapted".

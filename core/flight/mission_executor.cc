@@ -23,6 +23,8 @@ constexpr double kPositionBlockedExtraM = 0.1;
 constexpr double kSurfaceSampleSpacingM = 0.25;
 // Largest A* grid accepted, cells (about 17 bytes a cell).
 constexpr int64_t kMaxAstarCells = 8000000;
+// While giving way, a clear way on is looked for at most this often, seconds.
+constexpr double kGiveWayReleaseRetryS = 1.0;
 
 // The next time of a periodic task due at `next_s` and run at `t_s`: one period later, or one
 // period after now when the task fell behind (a paused phase), so it never runs every tick.
@@ -176,6 +178,8 @@ Status MissionExecutorOptions::Validate() const {
   if (!s.ok()) return Status::InvalidArgument("mpc." + s.message());
   s = view_angle.Validate();
   if (!s.ok()) return Status::InvalidArgument("view_angle." + s.message());
+  s = give_way.Validate();
+  if (!s.ok()) return Status::InvalidArgument("give_way." + s.message());
   return Status::Ok();
 }
 
@@ -221,6 +225,10 @@ MissionExecutor::MissionExecutor(const MissionExecutorOptions& options, const Mi
   options_.mpc.collision_distance_m = lim.drone_radius_m;
   options_.mpc.static_safety_distance_m = lim.clearance_m();
   options_.replan.collision_distance_m = lim.drone_radius_m + 0.1;
+  if (std::isfinite(lim.max_speed_mps) && lim.max_speed_mps > 0.0) {
+    options_.give_way.refuge_speed_mps =
+        std::min(options_.give_way.refuge_speed_mps, lim.max_speed_mps);
+  }
   if (options_.deterministic) {
     options_.bspline.max_solver_time_s = 1e3;
     options_.mpc.max_solver_time_s = 1e3;
@@ -436,8 +444,7 @@ bool MissionExecutor::FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vect
   return false;
 }
 
-bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& goal,
-                             const char* why) {
+KinematicState MissionExecutor::PlanStart(const VehicleState& state) const {
   KinematicState start;
   start.p_W = state.p_W;
   start.v_W = state.v_W;
@@ -452,6 +459,12 @@ bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& 
       start.a_W *= mission_.limits.max_accel_mps2 / accel;
     }
   }
+  return start;
+}
+
+bool MissionExecutor::PlanTrajectory(double t_s, const VehicleState& state, const Goal& goal,
+                                     UniformBSpline* out, std::string* failure_out) {
+  const KinematicState start = PlanStart(state);
   KinematicState end;
   end.p_W = goal.p_W;
   const bool straight = phase_ == ExecutorPhase::kTakeoff || phase_ == ExecutorPhase::kLand;
@@ -487,6 +500,16 @@ bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& 
     bspline_ms_.push_back(ms);
     if (log_ != nullptr) log_->WriteTiming(t_s, "bspline", ms);
   }
+  *out = failure.empty() ? trajectory : UniformBSpline();
+  *failure_out = failure;
+  return failure.empty();
+}
+
+bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& goal,
+                             const char* why) {
+  UniformBSpline trajectory;
+  std::string failure;
+  PlanTrajectory(t_s, state, goal, &trajectory, &failure);
   if (!failure.empty()) {
     ++summary_.plan_failures;
     ++consecutive_plan_failures_;
@@ -712,6 +735,143 @@ void MissionExecutor::LogCamera(double t_s, const VehicleState& state) {
     view_angle_->MarkScanned(*map_, state.p_W, state.yaw_rad);
 }
 
+std::vector<DynamicObstacleTrack> MissionExecutor::TracksAt(double t_s) const {
+  std::vector<DynamicObstacleTrack> tracks;
+  for (const DynamicObstacleTrack& track : tracks_) {
+    DynamicObstacleTrack p = track;
+    p.center_W = track.PredictCenter(t_s - tracks_time_s_);
+    tracks.push_back(p);
+  }
+  return tracks;
+}
+
+bool MissionExecutor::PlanRefuge(double t_s, const VehicleState& state, const RefugeSearch& refuge,
+                                 std::string* failure) {
+  KinematicState end;
+  end.p_W = refuge.p_W;
+  UniformBSpline trajectory;
+  const double t0 = NowMs();
+  const BsplinePlanSummary s =
+      bspline_->Plan(PlanStart(state), end, refuge.path_W, *map_, &trajectory);
+  const double ms = NowMs() - t0;
+  bspline_ms_.push_back(ms);
+  if (log_ != nullptr) log_->WriteTiming(t_s, "bspline", ms);
+  if (!s.collision_free || trajectory.empty() || s.status.code() == StatusCode::kInvalidArgument) {
+    if (failure != nullptr) *failure = "static planner: " + s.status.ToString();
+    return false;
+  }
+  trajectory_ = trajectory;
+  trajectory_start_s_ = t_s;
+  governor_time_s_ = t_s;
+  ++summary_.replans;
+  Event(t_s, FlightEventType::kReplan, goal_.viewpoint,
+        Fmt("give way, duration %.3f s", trajectory_.duration_s()));
+  return true;
+}
+
+// Giving way (docs/flight-control.md): a person whose predicted path meets the drone's gets
+// the drone out of the way, to the nearest refuge off that path; the leg resumes once they
+// have gone by.
+void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
+  const GiveWayOptions& o = options_.give_way;
+  const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
+  const bool holding = phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
+  auto vehicle_at = [&](double tau) -> Eigen::Vector3d {
+    if (holding || trajectory_.empty()) return state.p_W;
+    const double rt = std::clamp(t_s - trajectory_start_s_ + tau, 0.0, trajectory_.duration_s());
+    return trajectory_.Position(rt);
+  };
+  if (giving_way_) {
+    const DynamicObstacleTrack* track = nullptr;
+    for (const DynamicObstacleTrack& t : tracks) {
+      if (t.track_id == give_way_track_id_) track = &t;
+    }
+    std::string why;
+    if (t_s - give_way_start_s_ > o.max_wait_s) {
+      why = Fmt("waited %.0f s (give_way.max_wait_s)", o.max_wait_s);
+    } else if (track == nullptr) {
+      why = "the track is gone";
+    } else {
+      Eigen::Vector3d rel = state.p_W - track->center_W;
+      rel.z() = 0.0;
+      const bool away = rel.dot(track->velocity_W) < 0.0 ||
+                        track->velocity_W.head<2>().norm() < o.min_track_speed_mps;
+      if (away && DistanceToTrackColumn(*track, track->center_W, state.p_W) > o.trigger_distance_m)
+        why = "the person has gone by";
+    }
+    if (!why.empty() && why == std::string("the person has gone by")) {
+      // Only if the way on is clear of them: the leg is planned and checked before it is taken.
+      UniformBSpline resume;
+      std::string failure;
+      if (t_s < next_give_way_release_s_) {
+        why.clear();
+      } else if (PlanTrajectory(t_s, state, goal_, &resume, &failure)) {
+        const GiveWayConflict c = FindGiveWayConflict(
+            o,
+            [&](double tau) { return resume.Position(std::clamp(tau, 0.0, resume.duration_s())); },
+            tracks, map_.get());
+        if (c.conflict) why.clear();
+      }
+      if (why.empty()) next_give_way_release_s_ = t_s + kGiveWayReleaseRetryS;
+    }
+    if (why.empty()) {
+      // Still waiting; a refuge that has turned unsafe (the person turned, or another one
+      // comes) is left for a new one. The way there is the MPC's to keep clear.
+      const Eigen::Vector3d refuge_W = give_way_refuge_W_;
+      const GiveWayConflict c = FindGiveWayConflict(
+          o, [&](double) { return refuge_W; }, tracks, map_.get());
+      if (!c.conflict || c.track_index < 0) return;
+      const RefugeSearch refuge =
+          FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
+                     mission_.bounds_min_W, mission_.bounds_max_W);
+      if (refuge.status.ok() && !refuge.already_safe && PlanRefuge(t_s, state, refuge, nullptr)) {
+        give_way_track_id_ = tracks[c.track_index].track_id;
+        give_way_refuge_W_ = refuge.p_W;
+        Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+              Fmt("to a new refuge (%.2f, %.2f)", refuge.p_W.x(), refuge.p_W.y()));
+      }
+      return;
+    }
+    giving_way_ = false;
+    const double waited = t_s - give_way_start_s_;
+    summary_.give_way_s += waited;
+    leg_deadline_s_ += waited;
+    Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+          Fmt("resume after %.1f s: ", waited) + why);
+    PlanTo(t_s, state, goal_, "resume after giving way");
+    return;
+  }
+  const GiveWayConflict c = FindGiveWayConflict(o, vehicle_at, tracks, map_.get());
+  if (!c.conflict) return;
+  const RefugeSearch refuge = FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
+                                         mission_.bounds_min_W, mission_.bounds_max_W);
+  if (refuge.status.ok() && refuge.already_safe) return;  // The MPC and governor hold back.
+  std::string failure = refuge.status.ok() ? "" : refuge.status.message();
+  if (failure.empty() && !PlanRefuge(t_s, state, refuge, &failure) && failure.empty()) {
+    failure = "static planner failed";
+  }
+  if (!failure.empty()) {
+    // Logged once per distinct reason; the MPC keeps avoiding as best it can.
+    if (failure != last_give_way_failure_) {
+      Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint, "cannot give way: " + failure);
+    }
+    last_give_way_failure_ = failure;
+    return;
+  }
+  last_give_way_failure_.clear();
+  giving_way_ = true;
+  give_way_track_id_ = tracks[c.track_index].track_id;
+  give_way_start_s_ = t_s;
+  give_way_refuge_W_ = refuge.p_W;
+  ++summary_.give_ways;
+  if (holding) SetPhase(t_s, ExecutorPhase::kTransit);
+  Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+        Fmt("track %.0f within %.2f m", give_way_track_id_, c.min_distance_m) +
+            Fmt(" in %.1f s: to the refuge at (%.2f, ", c.time_s, refuge.p_W.x()) +
+            Fmt("%.2f, %.2f)", refuge.p_W.y(), refuge.p_W.z()) +
+            (refuge.retreat ? " (a retreat: no place off the person's way within reach)" : ""));
+}
+
 FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, const char** source) {
   const int n = options_.mpc.horizon_steps;
   const double dt = options_.mpc.step_s;
@@ -746,12 +906,7 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
     } else {
       reference = SampleReference(trajectory_, t_s - trajectory_start_s_, n, dt, yaw_cmd_rad_);
     }
-    std::vector<DynamicObstacleTrack> tracks;
-    for (const DynamicObstacleTrack& track : tracks_) {
-      DynamicObstacleTrack p = track;
-      p.center_W = track.PredictCenter(t_s - tracks_time_s_);
-      tracks.push_back(p);
-    }
+    const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
     KinematicState ks;
     ks.p_W = state.p_W;
     ks.v_W = state.v_W;
@@ -859,6 +1014,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     next_frame_s_ = t_s;
     next_log_s_ = t_s;
     next_check_s_ = t_s;
+    next_give_way_s_ = t_s;
     next_mpc_s_ = t_s;
     if (log_ != nullptr) {
       log_->WriteRecord("home", t_s,
@@ -905,12 +1061,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
 
   // LiDAR scans.
   if (inputs.cloud != nullptr && inputs.cloud->T_WS.matrix().allFinite()) {
-    std::vector<DynamicObstacleTrack> tracks;
-    for (const DynamicObstacleTrack& track : tracks_) {
-      DynamicObstacleTrack p = track;
-      p.center_W = track.PredictCenter(t_s - tracks_time_s_);
-      tracks.push_back(p);
-    }
+    const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
     const double t0 = NowMs();
     map_->InsertScan(inputs.cloud->points_S, inputs.cloud->T_WS, tracks);
     const double ms = NowMs() - t0;
@@ -955,11 +1106,23 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     return Finish(t_s, state, sp, "brake");
   }
 
+  // Giving way to people, in every phase but take-off and landing.
+  const bool give_way_phase =
+      phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome ||
+      phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
+  if (!give_way_phase) {
+    giving_way_ = false;
+  } else if (options_.give_way.enabled && t_s >= next_give_way_s_) {
+    next_give_way_s_ = NextTick(next_give_way_s_, t_s, 1.0 / options_.check_rate_hz);
+    CheckGiveWay(t_s, state);
+  }
+
   const bool moving_phase = phase_ == ExecutorPhase::kTakeoff ||
                             phase_ == ExecutorPhase::kTransit ||
                             phase_ == ExecutorPhase::kReturnHome || phase_ == ExecutorPhase::kLand;
   // Periodic checks: blocked goal, leg time-out, replan trigger.
-  if (moving_phase && t_s >= next_check_s_) {
+  // (None while giving way: the refuge leg is neither re-planned to the goal nor timed out.)
+  if (moving_phase && !giving_way_ && t_s >= next_check_s_) {
     next_check_s_ = NextTick(next_check_s_, t_s, 1.0 / options_.check_rate_hz);
     if (phase_ == ExecutorPhase::kTransit && map_->NewOccupiedCount() != new_voxels_seen_) {
       new_voxels_seen_ = map_->NewOccupiedCount();
@@ -1030,7 +1193,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     case ExecutorPhase::kTransit:
     case ExecutorPhase::kReturnHome:
     case ExecutorPhase::kLand:
-      if (at_goal && !trajectory_.empty() &&
+      if (at_goal && !giving_way_ && !trajectory_.empty() &&
           t_s - trajectory_start_s_ >= 0.5 * trajectory_.duration_s()) {
         AfterGoalReached(t_s, state);
       }
@@ -1104,6 +1267,8 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"fallbacks", W::Integer(s.fallbacks)},
                      {"mpc_fallbacks", W::Integer(s.mpc_fallbacks)},
                      {"reference_wait_s", W::Number(s.reference_wait_s, 3)},
+                     {"give_ways", W::Integer(s.give_ways)},
+                     {"give_way_s", W::Number(s.give_way_s, 3)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},

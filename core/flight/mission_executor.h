@@ -12,6 +12,7 @@
 #include "core/flight/bspline.h"
 #include "core/flight/bspline_planner.h"
 #include "core/flight/flight_log.h"
+#include "core/flight/give_way.h"
 #include "core/flight/mpc_controller.h"
 #include "core/flight/occupancy_map.h"
 #include "core/flight/vehicle_interface.h"
@@ -83,6 +84,8 @@ struct MissionExecutorOptions {
   ReplanOptions replan;
   MpcControllerOptions mpc;
   ViewAnglePlannerOptions view_angle;
+  /// Giving way to people in narrow places (core/flight/give_way.h).
+  GiveWayOptions give_way;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -142,6 +145,9 @@ struct MissionExecutorSummary {
   int fallbacks = 0;  ///< Setpoints replaced by braking or hover.
   /// Seconds by which the reference governor delayed the reference trajectories in total.
   double reference_wait_s = 0.0;
+  /// Times the executor gave way to a person (flew to a refuge), and the seconds it spent so.
+  int give_ways = 0;
+  double give_way_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
   int scans_inserted = 0;
@@ -221,6 +227,8 @@ class MissionExecutor {
   void SkipViewpoint(double t_s, const std::string& reason);
   bool ResolveBlocked(double t_s, const VehicleState& state, Goal* goal, std::string* reason);
   bool PlanTo(double t_s, const VehicleState& state, const Goal& goal, const char* why);
+  bool PlanTrajectory(double t_s, const VehicleState& state, const Goal& goal, UniformBSpline* out,
+                      std::string* failure);
   bool FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
                  std::vector<Eigen::Vector3d>* guide) const;
   bool InFence(const Eigen::Vector3d& p_W, double margin_m) const;
@@ -233,6 +241,11 @@ class MissionExecutor {
   void AfterGoalReached(double t_s, const VehicleState& state);
   void StartLanding(double t_s, const VehicleState& state);
   void LogCamera(double t_s, const VehicleState& state);
+  std::vector<DynamicObstacleTrack> TracksAt(double t_s) const;
+  KinematicState PlanStart(const VehicleState& state) const;
+  void CheckGiveWay(double t_s, const VehicleState& state);
+  bool PlanRefuge(double t_s, const VehicleState& state, const RefugeSearch& refuge,
+                  std::string* failure);
   double LimitYaw(double target_yaw_rad, double dt_s);
 
   MissionExecutorOptions options_;
@@ -282,6 +295,14 @@ class MissionExecutor {
   int new_voxels_seen_ = 0;
   int capture_frames_ = 0;
   double start_time_s_ = 0.0;
+  // Giving way: the track given way to, since when, and the next check.
+  bool giving_way_ = false;
+  int give_way_track_id_ = -1;
+  double give_way_start_s_ = 0.0;
+  Eigen::Vector3d give_way_refuge_W_ = Eigen::Vector3d::Zero();
+  double next_give_way_s_ = 0.0;
+  double next_give_way_release_s_ = 0.0;
+  std::string last_give_way_failure_;
 
   MissionExecutorSummary summary_;
   std::vector<double> mpc_ms_, bspline_ms_, view_angle_ms_, map_insert_ms_;

@@ -2,5 +2,6 @@
 list(APPEND VANTAGE_FLIGHT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/bspline.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/bspline_planner.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/give_way.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/mpc_controller.cc
 )

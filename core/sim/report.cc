@@ -62,6 +62,8 @@ SimReport MakeSimReport(const SimRecord& record, const CoverageResult& coverage)
   r.viewpoints_visited = static_cast<int>(record.viewpoints_visited.size());
   r.viewpoints_blocked = static_cast<int>(record.viewpoints_blocked.size());
   r.viewpoints_skipped = static_cast<int>(record.viewpoints_skipped.size());
+  r.give_ways = record.give_ways;
+  r.give_way_s = record.give_way_s;
   r.planner_timing = ComputePercentiles(record.planner_cycle_ms);
   r.real_time_factor = record.wall_time_s > 0.0 ? r.flight_time_s / record.wall_time_s : 0.0;
   return r;

@@ -61,6 +61,9 @@ struct SimRecord {
   std::vector<ViewpointId> viewpoints_visited;
   std::vector<ViewpointId> viewpoints_blocked;
   std::vector<ViewpointId> viewpoints_skipped;
+  /// Times the executor gave way to a person, and the seconds spent so (MissionExecutorSummary).
+  int give_ways = 0;
+  double give_way_s = 0.0;
   /// Wall-clock durations of the onboard planner's cycles [ms].
   std::vector<double> planner_cycle_ms;
   /// Wall-clock time the simulation took [s].
@@ -93,6 +96,8 @@ struct SimReport {
   int viewpoints_visited = 0;
   int viewpoints_blocked = 0;
   int viewpoints_skipped = 0;
+  int give_ways = 0;
+  double give_way_s = 0.0;
   TimingPercentiles planner_timing;
   /// flight_time_s / wall_time_s; 0 when the wall time is 0.
   double real_time_factor = 0.0;

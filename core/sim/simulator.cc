@@ -173,6 +173,8 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
 
   record->collisions = monitor.events();
   record->min_clearance_m = monitor.min_clearance_m();
+  record->give_ways = summary.executor.give_ways;
+  record->give_way_s = summary.executor.give_way_s;
   for (const ViewpointRecord& r : summary.executor.viewpoints) {
     switch (r.outcome) {
       case ViewpointOutcome::kVisited:

@@ -432,6 +432,61 @@ TEST(MissionExecutorTest, WaitsBehindAPersonBlockingTheCorridorThenGoesOn) {
   EXPECT_NE(r.log.find("\"reference_wait_s\""), std::string::npos);
 }
 
+// A corridor 1.4 m wide along x (walls at |y| = 0.7), with an alcove 1.5 m wide and 1.8 m deep
+// on the north side at x = 6 .. 7.5: a person (0.5 m wide) and the drone (0.3 m radius) can
+// just pass each other in the corridor, with no room for the MPC's safety distance.
+std::vector<Box> NarrowCorridorWithAlcove() {
+  return {
+      {{-1.0, -0.8, -0.1}, {12.0, -0.7, 3.0}},  // South wall.
+      {{-1.0, 0.7, -0.1}, {6.0, 0.8, 3.0}},     // North wall, west of the alcove.
+      {{7.5, 0.7, -0.1}, {12.0, 0.8, 3.0}},     // North wall, east of it.
+      {{5.9, 0.7, -0.1}, {6.0, 2.6, 3.0}},      // The alcove's walls.
+      {{7.5, 0.7, -0.1}, {7.6, 2.6, 3.0}},     {{5.9, 2.5, -0.1}, {7.6, 2.6, 3.0}},
+      {{-1.1, -0.8, -0.1}, {-1.0, 0.8, 3.0}},  // The corridor's ends.
+      {{12.0, -0.8, -0.1}, {12.1, 0.8, 3.0}},  {{-1.0, -0.8, -0.1}, {12.0, 2.6, 0.0}}};  // Floor.
+}
+
+Mission NarrowCorridorMission() {
+  Mission m = CorridorMission({{10.5, 0.0, 1.2}}, {kPi / 2});
+  m.bounds_min_W = Eigen::Vector3d(-1.0, -0.8, 0.0);
+  m.bounds_max_W = Eigen::Vector3d(12.0, 2.6, 3.0);
+  m.segments = {WallSegment(0, 0.7, -1.0), WallSegment(1, -0.7, 1.0)};
+  return m;
+}
+
+TEST(MissionExecutorTest, GivesWayInAnAlcoveToAPersonComingDownANarrowCorridor) {
+  World world;
+  world.reference = NarrowCorridorWithAlcove();
+  // Comes in at the corridor's east end when the drone is a quarter of the way along, walks
+  // its centre line towards the drone, and leaves through a door at the west end.
+  Person person;
+  person.start_W = Eigen::Vector3d(11.5, 0.0, 0.9);
+  person.velocity_W = Eigen::Vector3d(-0.5, 0.0, 0.0);
+  person.t_begin_s = 6.0;
+  person.t_end_s = 28.0;
+  world.people = {person};
+  const Mission mission = NarrowCorridorMission();
+  // Without giving way the executor never leaves the corridor for the person.
+  MissionExecutorOptions off = TestOptions();
+  off.give_way.enabled = false;
+  const RunResult r_off = Fly(world, mission, off, 120.0);
+  EXPECT_EQ(r_off.summary.give_ways, 0);
+
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_GT(r.min_person_distance_m, mission.limits.drone_radius_m);
+  EXPECT_GE(r.summary.give_ways, 1);
+  EXPECT_GT(r.summary.give_way_s, 0.0);
+  EXPECT_NE(r.log.find("\"event\":\"give_way\""), std::string::npos);
+  EXPECT_NE(r.log.find("resume after"), std::string::npos);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+  EXPECT_GT(r.min_person_distance_m, r_off.min_person_distance_m);
+  // It waited in the alcove, not ahead of the person.
+  EXPECT_NE(r.log.find("to the refuge at (6."), std::string::npos);
+  EXPECT_EQ(r.log.find("a retreat"), std::string::npos);
+}
+
 TEST(MissionExecutorTest, SolverTimeOutsNeverGiveANaNOrACollision) {
   World world;
   world.reference = CorridorWalls();

@@ -1,0 +1,310 @@
+#include "core/flight/give_way.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <deque>
+#include <limits>
+
+namespace vantage {
+namespace {
+
+bool Moving(const GiveWayOptions& options, const DynamicObstacleTrack& track) {
+  return track.velocity_W.head<2>().norm() >= options.min_track_speed_mps;
+}
+
+// Smallest distance from p_W to the track's column along a predicted path.
+double DistanceToPath(const DynamicObstacleTrack& track, const std::vector<Eigen::Vector3d>& path,
+                      const Eigen::Vector3d& p_W) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& c : path) d = std::min(d, DistanceToTrackColumn(track, c, p_W));
+  return d;
+}
+
+}  // namespace
+
+Status GiveWayOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto bad = [](const char* field, const char* what) {
+    return Status::InvalidArgument(std::string(field) + " " + what);
+  };
+  if (!positive(trigger_distance_m)) return bad("trigger_distance_m", "must be > 0");
+  if (!positive(conflict_horizon_s)) return bad("conflict_horizon_s", "must be > 0");
+  if (!(std::isfinite(narrow_clearance_m) && narrow_clearance_m >= 0.0)) {
+    return bad("narrow_clearance_m", "must be >= 0");
+  }
+  if (!(std::isfinite(min_track_speed_mps) && min_track_speed_mps >= 0.0)) {
+    return bad("min_track_speed_mps", "must be >= 0");
+  }
+  if (!(std::isfinite(refuge_distance_m) && refuge_distance_m >= trigger_distance_m)) {
+    return bad("refuge_distance_m", "must be >= trigger_distance_m");
+  }
+  if (!positive(retreat_sweep_s)) return bad("retreat_sweep_s", "must be > 0");
+  if (!(std::isfinite(sweep_s) && sweep_s >= retreat_sweep_s)) {
+    return bad("sweep_s", "must be >= retreat_sweep_s");
+  }
+  if (!positive(pass_distance_m)) return bad("pass_distance_m", "must be > 0");
+  if (!positive(pass_margin_s)) return bad("pass_margin_s", "must be > 0");
+  if (!positive(refuge_speed_mps)) return bad("refuge_speed_mps", "must be > 0");
+  if (!positive(resolution_m)) return bad("resolution_m", "must be > 0");
+  if (!(std::isfinite(search_radius_m) && search_radius_m >= resolution_m)) {
+    return bad("search_radius_m", "must be >= resolution_m");
+  }
+  if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
+  if (!positive(max_wait_s)) return bad("max_wait_s", "must be > 0");
+  return Status::Ok();
+}
+
+std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
+                                              const DistanceField* field, double horizon_s,
+                                              double step_s) {
+  std::vector<Eigen::Vector3d> path{track.center_W};
+  if (!(step_s > 0.0) || !(horizon_s > 0.0)) return path;
+  const double footprint_m =
+      std::min(std::abs(track.half_size_m.x()), std::abs(track.half_size_m.y()));
+  const int steps = static_cast<int>(std::ceil(horizon_s / step_s - 1e-9));
+  for (int k = 1; k <= steps; ++k) {
+    const Eigen::Vector3d c = track.PredictCenter(std::min(k * step_s, horizon_s));
+    if (field != nullptr) {
+      const double d = field->Distance(c, nullptr);
+      if (std::isfinite(d) && d < footprint_m) break;  // Stops at the wall.
+    }
+    path.push_back(c);
+  }
+  return path;
+}
+
+double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
+                             const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
+  const Eigen::Vector3d rel = p_W - center_W;
+  Eigen::Vector3d outside;
+  outside.x() = std::max(0.0, std::abs(rel.x()) - half.x());
+  outside.y() = std::max(0.0, std::abs(rel.y()) - half.y());
+  outside.z() = std::max(0.0, -half.z() - rel.z());  // Only below the box's bottom face.
+  return outside.norm();
+}
+
+GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
+                                    const std::function<Eigen::Vector3d(double)>& vehicle_at,
+                                    const std::vector<DynamicObstacleTrack>& tracks,
+                                    const DistanceField* field) {
+  GiveWayConflict result;
+  if (!options.enabled) return result;
+  const double step = options.prediction_step_s;
+  for (size_t i = 0; i < tracks.size(); ++i) {
+    const DynamicObstacleTrack& track = tracks[i];
+    if (!Moving(options, track)) continue;
+    const std::vector<Eigen::Vector3d> path =
+        PredictTrackPath(track, field, options.conflict_horizon_s, step);
+    const double now = DistanceToTrackColumn(track, path.front(), vehicle_at(0.0));
+    double best = now;
+    double best_t = 0.0;
+    // Past the wall stop the person is taken to stand at the last predicted centre.
+    const int steps = static_cast<int>(std::ceil(options.conflict_horizon_s / step - 1e-9));
+    for (int k = 1; k <= steps; ++k) {
+      const double t = std::min(k * step, options.conflict_horizon_s);
+      const Eigen::Vector3d& c = path[std::min<size_t>(k, path.size() - 1)];
+      const double d = DistanceToTrackColumn(track, c, vehicle_at(t));
+      if (d < best) {
+        best = d;
+        best_t = t;
+      }
+    }
+    // Closing in: the approach gets nearer than now (a person walking away is no conflict).
+    auto narrow = [&](const Eigen::Vector3d& p) {
+      return field == nullptr || field->Distance(p, nullptr) < options.narrow_clearance_m;
+    };
+    if (best < options.trigger_distance_m && best < now - 0.05 &&
+        (narrow(vehicle_at(0.0)) || narrow(vehicle_at(best_t))) &&
+        (!result.conflict || best < result.min_distance_m)) {
+      result.conflict = true;
+      result.track_index = static_cast<int>(i);
+      result.min_distance_m = best;
+      result.time_s = best_t;
+    }
+  }
+  return result;
+}
+
+namespace {
+// One refuge search, with refuges clear of the tracks' paths over sweep_s (defined below).
+RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
+                          const Eigen::Vector3d& start_W,
+                          const std::vector<DynamicObstacleTrack>& tracks,
+                          const DistanceField& field, double clearance_m,
+                          const Eigen::Vector3d& bounds_min_W, const Eigen::Vector3d& bounds_max_W);
+}  // namespace
+
+RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
+                        const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
+                        double clearance_m, const Eigen::Vector3d& bounds_min_W,
+                        const Eigen::Vector3d& bounds_max_W) {
+  RefugeSearch result = SearchRefuge(options, options.sweep_s, start_W, tracks, field, clearance_m,
+                                     bounds_min_W, bounds_max_W);
+  if (result.status.ok()) return result;
+  const int searched = result.cells_searched;
+  result = SearchRefuge(options, options.retreat_sweep_s, start_W, tracks, field, clearance_m,
+                        bounds_min_W, bounds_max_W);
+  result.retreat = result.status.ok() && !result.already_safe;
+  result.cells_searched += searched;
+  return result;
+}
+
+namespace {
+
+RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
+                          const Eigen::Vector3d& start_W,
+                          const std::vector<DynamicObstacleTrack>& tracks,
+                          const DistanceField& field, double clearance_m,
+                          const Eigen::Vector3d& bounds_min_W,
+                          const Eigen::Vector3d& bounds_max_W) {
+  RefugeSearch result;
+  struct Swept {
+    const DynamicObstacleTrack* track;
+    std::vector<Eigen::Vector3d> timed;  // Centres at k * prediction_step_s: not to be met.
+    std::vector<Eigen::Vector3d> sweep;  // Over sweep_s: a refuge keeps clear of it.
+  };
+  const double step = options.prediction_step_s;
+  const double speed = options.refuge_speed_mps;
+  const double timed_horizon_s = options.search_radius_m / speed + options.pass_margin_s;
+  std::vector<Swept> swept;
+  for (const DynamicObstacleTrack& track : tracks) {
+    if (!Moving(options, track)) continue;
+    swept.push_back({&track, PredictTrackPath(track, &field, timed_horizon_s, step),
+                     PredictTrackPath(track, &field, sweep_s, step)});
+  }
+  auto is_refuge = [&](const Eigen::Vector3d& p) {
+    for (const Swept& s : swept) {
+      if (DistanceToPath(*s.track, s.sweep, p) < options.refuge_distance_m) return false;
+    }
+    return true;
+  };
+  if (is_refuge(start_W)) {
+    result.status = Status::Ok();
+    result.already_safe = true;
+    result.p_W = start_W;
+    result.path_W = {start_W};
+    return result;
+  }
+  const double r = options.resolution_m;
+  const int half = static_cast<int>(std::ceil(options.search_radius_m / r));
+  const int side = 2 * half + 1;
+  auto index_of = [&](int ix, int iy) {
+    return static_cast<int64_t>(iy + half) * side + ix + half;
+  };
+  auto point_of = [&](int ix, int iy) {
+    return Eigen::Vector3d(start_W.x() + ix * r, start_W.y() + iy * r, start_W.z());
+  };
+  auto inside = [&](const Eigen::Vector3d& p) {
+    return (p.array() >= bounds_min_W.array()).all() && (p.array() <= bounds_max_W.array()).all();
+  };
+  auto static_free = [&](const Eigen::Vector3d& p) {
+    return inside(p) && field.Distance(p, nullptr) >= clearance_m;
+  };
+  // The drone, flying at refuge_speed_mps, is at p after path length `along_m`; it must then
+  // keep pass_distance_m from every person over [arrival - pass_margin_s/2, arrival +
+  // pass_margin_s] (past the prediction's end a person stands where it ends).
+  auto clear_of_people = [&](const Eigen::Vector3d& p, double along_m) {
+    const double t = along_m / speed;
+    const int k0 =
+        std::max(0, static_cast<int>(std::floor((t - 0.5 * options.pass_margin_s) / step)));
+    const int k1 = static_cast<int>(std::ceil((t + options.pass_margin_s) / step));
+    for (const Swept& s : swept) {
+      const int last = static_cast<int>(s.timed.size()) - 1;
+      for (int k = std::min(k0, last); k <= std::min(k1, last); ++k) {
+        if (DistanceToTrackColumn(*s.track, s.timed[k], p) < options.pass_distance_m) return false;
+      }
+    }
+    return true;
+  };
+  const int64_t cells = static_cast<int64_t>(side) * side;
+  std::vector<int64_t> parent(cells, -2);  // -2 unvisited, -1 the start.
+  std::vector<double> cost(cells, std::numeric_limits<double>::infinity());
+  // Dijkstra over the 8-connected grid (few cells: a plain sorted frontier is enough).
+  using Entry = std::pair<double, int64_t>;
+  std::vector<Entry> open;
+  auto push = [&](double c, int64_t idx) {
+    open.push_back({c, idx});
+    std::push_heap(open.begin(), open.end(), std::greater<Entry>());
+  };
+  const int64_t start_idx = index_of(0, 0);
+  cost[start_idx] = 0.0;
+  parent[start_idx] = -1;
+  push(0.0, start_idx);
+  std::vector<uint8_t> state(cells, 0);  // Static test: 0 unknown, 1 free, 2 not.
+  int64_t found = -1;
+  while (!open.empty()) {
+    std::pop_heap(open.begin(), open.end(), std::greater<Entry>());
+    const auto [c, idx] = open.back();
+    open.pop_back();
+    if (c > cost[idx] + 1e-12) continue;
+    ++result.cells_searched;
+    const int ix = static_cast<int>(idx % side) - half;
+    const int iy = static_cast<int>(idx / side) - half;
+    if (idx != start_idx && is_refuge(point_of(ix, iy))) {
+      found = idx;
+      break;
+    }
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const int nx = ix + dx;
+        const int ny = iy + dy;
+        if (std::abs(nx) > half || std::abs(ny) > half) continue;
+        const int64_t nidx = index_of(nx, ny);
+        const double nc = c + r * std::sqrt(static_cast<double>(dx * dx + dy * dy));
+        if (nc > options.search_radius_m || nc + 1e-12 >= cost[nidx]) continue;
+        if (state[nidx] == 0) state[nidx] = static_free(point_of(nx, ny)) ? 1 : 2;
+        if (state[nidx] != 1 || !clear_of_people(point_of(nx, ny), nc)) continue;
+        cost[nidx] = nc;
+        parent[nidx] = idx;
+        push(nc, nidx);
+      }
+    }
+  }
+  if (found < 0) {
+    result.status = Status::NotFound(
+        "no refuge within " + std::to_string(options.search_radius_m) +
+        " m: every reachable place stays within refuge_distance_m of a person's predicted path");
+    return result;
+  }
+  std::vector<Eigen::Vector3d> path;
+  std::vector<double> along;
+  for (int64_t idx = found; idx >= 0; idx = parent[idx]) {
+    const int ix = static_cast<int>(idx % side) - half;
+    const int iy = static_cast<int>(idx / side) - half;
+    path.push_back(point_of(ix, iy));
+    along.push_back(cost[idx]);
+  }
+  std::reverse(path.begin(), path.end());
+  std::reverse(along.begin(), along.end());
+  path.front() = start_W;
+  // Greedy shortcut: from each kept point, on to the farthest one reached in a straight line
+  // through free space and clear of people (the start itself may be too close to a person).
+  auto segment_passable = [&](size_t a, size_t b) {
+    const Eigen::Vector3d delta = path[b] - path[a];
+    const int n = std::max(1, static_cast<int>(std::ceil(delta.norm() / (0.5 * r))));
+    for (int k = 1; k <= n; ++k) {
+      const double f = static_cast<double>(k) / n;
+      const Eigen::Vector3d p = path[a] + delta * f;
+      if (!static_free(p) || !clear_of_people(p, along[a] + f * delta.norm())) return false;
+    }
+    return true;
+  };
+  result.path_W.push_back(path.front());
+  size_t i = 0;
+  while (i + 1 < path.size()) {
+    size_t j = path.size() - 1;
+    while (j > i + 1 && !segment_passable(i, j)) --j;
+    result.path_W.push_back(path[j]);
+    i = j;
+  }
+  result.status = Status::Ok();
+  result.p_W = path.back();
+  return result;
+}
+
+}  // namespace
+
+}  // namespace vantage

@@ -1,0 +1,120 @@
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/common/status.h"
+#include "core/flight/distance_field.h"
+#include "core/flight/dynamic_obstacle.h"
+
+namespace vantage {
+
+/// Giving way to people (docs/flight-control.md, "Giving way"). The MPC keeps its distance
+/// from a person where there is room to do so; in a corridor about as wide as a person plus
+/// the drone there is none, and a person walking towards the drone (or a leg leading through
+/// them) ends in contact whatever the weights. The executor then gives way: it flies to the
+/// nearest refuge off the person's predicted path (a doorway, a side room, the space beside
+/// them in a hall), waits there until the person has gone by, and resumes its leg.
+struct GiveWayOptions {
+  /// Give way at all. Default true.
+  bool enabled = true;
+  /// Conflict: a track's predicted path comes within `trigger_distance_m` (distance from the
+  /// drone's centre to the track's box, as a column from its floor up) of where the drone will
+  /// be, within `conflict_horizon_s`, and closer than it is now. Defaults 0.8 m (the MPC's
+  /// dynamic safety distance) and 5 s (a person and the drone closing at 1.5 m/s are then
+  /// 7.5 m apart, time enough to reach a door).
+  double trigger_distance_m = 0.8;
+  double conflict_horizon_s = 5.0;
+  /// Only in narrow places: where the drone is, or where it would meet the person, is closer
+  /// than this to a static obstacle (a corridor or a door under 1.8 m wide). In the open the
+  /// MPC keeps its distance by itself, and giving way there would only cost time. Default
+  /// 0.9 m.
+  double narrow_clearance_m = 0.9;
+  /// Tracks slower than this are left to the MPC and the reference governor (a person who
+  /// stands is waited for, not fled from), m/s. Default 0.15 m/s.
+  double min_track_speed_mps = 0.15;
+  /// A refuge is at least `refuge_distance_m` from every moving track's path predicted over
+  /// `sweep_s` (long enough to reach the wall they walk towards), so off the person's way (a
+  /// doorway, a side room) rather than ahead of them. Only when there is none within reach is
+  /// the drone's retreat ahead of them accepted: a refuge clear of the path over
+  /// `retreat_sweep_s`. Defaults 1.0 m, 60 s and 6 s.
+  double refuge_distance_m = 1.0;
+  double sweep_s = 60.0;
+  double retreat_sweep_s = 6.0;
+  /// The way to the refuge is timed at `refuge_speed_mps` (a cautious cruise; the executor
+  /// uses at most the mission's speed limit), and each place on it keeps `pass_distance_m`
+  /// from where every moving track is predicted from `pass_margin_s`/2 before the drone gets
+  /// there to `pass_margin_s` after: the drone does not cut in front of a person, nor aim for
+  /// a door the person reaches first. Defaults 0.6 m/s, 0.6 m and 1.5 s.
+  double refuge_speed_mps = 0.6;
+  double pass_distance_m = 0.6;
+  double pass_margin_s = 1.5;
+  /// The refuge search: breadth-first over a horizontal grid at the drone's height, with this
+  /// spacing, up to this path length. Defaults 0.2 m and 6 m.
+  double resolution_m = 0.2;
+  double search_radius_m = 6.0;
+  /// Time step of the track predictions, seconds. Default 0.25 s.
+  double prediction_step_s = 0.25;
+  /// Longest wait at a refuge; the leg resumes after it whatever the tracks do, seconds.
+  /// Default 30 s.
+  double max_wait_s = 30.0;
+
+  /// OK, or names the first field that is out of range.
+  Status Validate() const;
+};
+
+/// Centres of `track` at 0, step_s, 2 step_s, ... up to horizon_s, at constant velocity; the
+/// prediction stops (the person stays) where the box's centre would come closer to a static
+/// obstacle in `field` than half its footprint, since people do not walk through walls.
+/// `field` may be null.
+std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
+                                              const DistanceField* field, double horizon_s,
+                                              double step_s);
+
+/// Distance from p_W to the track's box centred at center_W, taken as a column from the box's
+/// bottom face upwards (the drone must never fly over a person), metres; 0 inside.
+double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
+                             const Eigen::Vector3d& p_W);
+
+/// The first conflict found, if any.
+struct GiveWayConflict {
+  bool conflict = false;
+  int track_index = -1;         ///< Index into the tracks passed.
+  double min_distance_m = 0.0;  ///< Closest predicted approach.
+  double time_s = 0.0;          ///< When, from now.
+};
+
+/// Checks every moving track against `vehicle_at(t)`, where the drone is expected to be `t`
+/// seconds from now (its reference trajectory, or where it holds). With a null `field` every
+/// place counts as narrow.
+GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
+                                    const std::function<Eigen::Vector3d(double)>& vehicle_at,
+                                    const std::vector<DynamicObstacleTrack>& tracks,
+                                    const DistanceField* field);
+
+/// Result of FindRefuge.
+struct RefugeSearch {
+  /// OK when a refuge was found (or the start already is one); kNotFound otherwise.
+  Status status;
+  bool already_safe = false;  ///< The start itself is a refuge: nothing to do.
+  bool retreat = false;       ///< Found only with retreat_sweep_s (ahead of the person).
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  /// Grid path from the start to the refuge (start and refuge included), a guide for the
+  /// static planner.
+  std::vector<Eigen::Vector3d> path_W;
+  int cells_searched = 0;
+};
+
+/// Searches the nearest refuge (by path length) from start_W at its height: cells with at
+/// least `clearance_m` from static obstacles in `field`, inside [bounds_min_W, bounds_max_W],
+/// reached without meeting a moving track on the way (see refuge_speed_mps), and at
+/// least refuge_distance_m from every moving track's path over sweep_s (else, as a retreat,
+/// over retreat_sweep_s).
+RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
+                        const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
+                        double clearance_m, const Eigen::Vector3d& bounds_min_W,
+                        const Eigen::Vector3d& bounds_max_W);
+
+}  // namespace vantage
