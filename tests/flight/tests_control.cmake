@@ -3,6 +3,7 @@ vantage_test(flight_control_test
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/bspline_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/bspline_planner_test.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/give_way_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/mpc_controller_test.cc
   LIBS vantage_flight)
 vantage_bench(flight_control_bench

@@ -1,0 +1,178 @@
+#include "core/flight/give_way.h"
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace vantage {
+namespace {
+
+// Exact distance to a union of axis-aligned boxes (0 inside), capped at 5 m.
+class BoxField final : public DistanceField {
+ public:
+  void Add(const Eigen::Vector3d& min, const Eigen::Vector3d& max) { boxes_.push_back({min, max}); }
+  double Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_W) const override {
+    double best = 5.0;
+    for (const auto& [min, max] : boxes_) {
+      best = std::min(best, (min - p_W).cwiseMax(p_W - max).cwiseMax(0.0).norm());
+    }
+    if (grad_W != nullptr) grad_W->setZero();
+    return best;
+  }
+
+ private:
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes_;
+};
+
+// A corridor 1.4 m wide along x in [0, 12] (walls at |y| = 0.7, closed ends), optionally with
+// an alcove 1.5 m wide and 1.8 m deep on the north side at x = 6 .. 7.5.
+BoxField Corridor(bool alcove) {
+  BoxField f;
+  f.Add({-0.1, -0.8, 0.0}, {12.1, -0.7, 3.0});
+  if (alcove) {
+    f.Add({-0.1, 0.7, 0.0}, {6.0, 0.8, 3.0});
+    f.Add({7.5, 0.7, 0.0}, {12.1, 0.8, 3.0});
+    f.Add({5.9, 0.7, 0.0}, {6.0, 2.6, 3.0});
+    f.Add({7.5, 0.7, 0.0}, {7.6, 2.6, 3.0});
+    f.Add({5.9, 2.5, 0.0}, {7.6, 2.6, 3.0});
+  } else {
+    f.Add({-0.1, 0.7, 0.0}, {12.1, 0.8, 3.0});
+  }
+  f.Add({-0.1, -0.8, 0.0}, {0.0, 0.8, 3.0});
+  f.Add({12.0, -0.8, 0.0}, {12.1, 0.8, 3.0});
+  return f;
+}
+
+DynamicObstacleTrack Person(double x, double y, double vx, double vy) {
+  DynamicObstacleTrack t;
+  t.track_id = 7;
+  t.center_W = Eigen::Vector3d(x, y, 0.9);
+  t.velocity_W = Eigen::Vector3d(vx, vy, 0.0);
+  return t;  // 0.5 x 0.5 x 1.8 m.
+}
+
+const Eigen::Vector3d kBoundsMin(0.0, -0.7, 0.0);
+const Eigen::Vector3d kBoundsMax(12.0, 2.5, 3.0);
+
+TEST(GiveWayTest, PredictionStopsShortOfTheWallThePersonWalksTowards) {
+  const BoxField field = Corridor(false);
+  const DynamicObstacleTrack t = Person(10.0, 0.0, 0.5, 0.0);
+  const std::vector<Eigen::Vector3d> path = PredictTrackPath(t, &field, 10.0, 0.25);
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_EQ(path.front(), t.center_W);
+  // The end wall is at x = 12; the centre keeps half the footprint from it.
+  EXPECT_LT(path.back().x(), 12.0 - 0.25 + 1e-9);
+  EXPECT_GT(path.back().x(), 11.0);
+  EXPECT_LT(path.size(), 41u);  // Stopped before the 10 s were up.
+  // Without a field it walks on at constant velocity.
+  EXPECT_NEAR(PredictTrackPath(t, nullptr, 10.0, 0.25).back().x(), 15.0, 1e-9);
+}
+
+TEST(GiveWayTest, ThePersonsColumnReachesFromTheirFeetToTheSky) {
+  const DynamicObstacleTrack t = Person(0.0, 0.0, 0.0, 0.0);
+  EXPECT_DOUBLE_EQ(DistanceToTrackColumn(t, t.center_W, {0.0, 0.0, 5.0}), 0.0);  // Above.
+  EXPECT_NEAR(DistanceToTrackColumn(t, t.center_W, {1.25, 0.0, 1.0}), 1.0, 1e-12);
+  EXPECT_NEAR(DistanceToTrackColumn(t, t.center_W, {1.25, 0.0, 9.0}), 1.0, 1e-12);
+  EXPECT_NEAR(DistanceToTrackColumn(t, t.center_W, {0.0, 0.0, -0.5}), 0.5, 1e-12);  // Below.
+}
+
+TEST(GiveWayTest, AHeadOnMeetingInANarrowCorridorIsAConflict) {
+  const BoxField field = Corridor(false);
+  GiveWayOptions options;
+  // The drone flies +x at 0.6 m/s from x = 3; the person walks -x at 0.5 m/s from x = 8.
+  auto drone = [](double t) { return Eigen::Vector3d(3.0 + 0.6 * t, 0.0, 1.2); };
+  const GiveWayConflict c =
+      FindGiveWayConflict(options, drone, {Person(8.0, 0.0, -0.5, 0.0)}, &field);
+  EXPECT_TRUE(c.conflict);
+  EXPECT_EQ(c.track_index, 0);
+  EXPECT_LT(c.min_distance_m, options.trigger_distance_m);
+  EXPECT_GT(c.time_s, 0.0);
+  EXPECT_LE(c.time_s, options.conflict_horizon_s);
+}
+
+TEST(GiveWayTest, NoConflictWhenWalkingAwayStandingStillInTheOpenOrDisabled) {
+  const BoxField corridor = Corridor(false);
+  GiveWayOptions options;
+  auto hover = [](double) { return Eigen::Vector3d(3.0, 0.0, 1.2); };
+  // Walking away along the corridor.
+  EXPECT_FALSE(
+      FindGiveWayConflict(options, hover, {Person(4.0, 0.0, 0.5, 0.0)}, &corridor).conflict);
+  // Standing in the way: the MPC and the reference governor wait, there is nothing to flee.
+  EXPECT_FALSE(
+      FindGiveWayConflict(options, hover, {Person(4.0, 0.0, 0.0, 0.0)}, &corridor).conflict);
+  // Coming towards the drone in a hall (no wall within 5 m): the MPC has room to avoid.
+  BoxField hall;
+  hall.Add({-20.0, -20.0, -0.1}, {20.0, 20.0, -0.1 + 1e-3});  // A floor far below.
+  EXPECT_FALSE(FindGiveWayConflict(options, hover, {Person(6.0, 0.0, -0.5, 0.0)}, &hall).conflict);
+  // Disabled.
+  options.enabled = false;
+  EXPECT_FALSE(
+      FindGiveWayConflict(options, hover, {Person(6.0, 0.0, -0.5, 0.0)}, &corridor).conflict);
+}
+
+TEST(GiveWayTest, TheRefugeIsInTheAlcoveOffThePersonsWay) {
+  const BoxField field = Corridor(true);
+  GiveWayOptions options;
+  const Eigen::Vector3d drone(5.0, 0.0, 1.2);
+  const RefugeSearch r = FindRefuge(options, drone, {Person(11.0, 0.0, -0.5, 0.0)}, field, 0.45,
+                                    kBoundsMin, kBoundsMax);
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_FALSE(r.already_safe);
+  EXPECT_FALSE(r.retreat);
+  EXPECT_GT(r.p_W.x(), 6.0);
+  EXPECT_LT(r.p_W.x(), 7.5);
+  EXPECT_GE(r.p_W.y(), 0.25 + options.refuge_distance_m - 1e-9);
+  EXPECT_DOUBLE_EQ(r.p_W.z(), drone.z());
+  ASSERT_GE(r.path_W.size(), 2u);
+  EXPECT_EQ(r.path_W.front(), drone);
+  EXPECT_EQ(r.path_W.back(), r.p_W);
+  for (const Eigen::Vector3d& p : r.path_W) EXPECT_GE(field.Distance(p, nullptr), 0.45 - 1e-9);
+}
+
+TEST(GiveWayTest, AnAlcoveThePersonReachesFirstIsNoRefuge) {
+  const BoxField field = Corridor(true);
+  GiveWayOptions options;
+  // The person is at the alcove, the drone 2 m short of it: it must not try to pass them.
+  const RefugeSearch r = FindRefuge(options, {4.0, 0.0, 1.2}, {Person(7.0, 0.0, -0.5, 0.0)}, field,
+                                    0.45, kBoundsMin, kBoundsMax);
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_LT(r.p_W.x(), 4.0);  // It backs off down the corridor instead,
+  EXPECT_LT(r.p_W.y(), 0.7);  // not into the alcove,
+  EXPECT_TRUE(r.retreat);     // and says that it is only a retreat.
+}
+
+TEST(GiveWayTest, NoRefugeInAClosedCorridorEndAndNothingToDoWhenAlreadyClear) {
+  const BoxField field = Corridor(false);
+  GiveWayOptions options;
+  // Backed into the west end with the person 1.5 m away and coming: nowhere to go.
+  const RefugeSearch cornered = FindRefuge(options, {0.5, 0.0, 1.2}, {Person(2.5, 0.0, -0.5, 0.0)},
+                                           field, 0.45, kBoundsMin, kBoundsMax);
+  EXPECT_EQ(cornered.status.code(), StatusCode::kNotFound);
+  EXPECT_FALSE(cornered.status.message().empty());
+  // A person walking away at the far end: the drone is already clear of their path.
+  const RefugeSearch clear = FindRefuge(options, {2.0, 0.0, 1.2}, {Person(8.0, 0.0, 0.5, 0.0)},
+                                        field, 0.45, kBoundsMin, kBoundsMax);
+  ASSERT_TRUE(clear.status.ok());
+  EXPECT_TRUE(clear.already_safe);
+}
+
+TEST(GiveWayTest, ValidateNamesTheBrokenField) {
+  EXPECT_TRUE(GiveWayOptions().Validate().ok());
+  GiveWayOptions o;
+  o.trigger_distance_m = -1.0;
+  EXPECT_NE(o.Validate().message().find("trigger_distance_m"), std::string::npos);
+  o = GiveWayOptions();
+  o.refuge_distance_m = 0.5;  // Below the trigger distance.
+  EXPECT_NE(o.Validate().message().find("refuge_distance_m"), std::string::npos);
+  o = GiveWayOptions();
+  o.sweep_s = 1.0;  // Shorter than the retreat sweep.
+  EXPECT_NE(o.Validate().message().find("sweep_s"), std::string::npos);
+  o = GiveWayOptions();
+  o.refuge_speed_mps = 0.0;
+  EXPECT_NE(o.Validate().message().find("refuge_speed_mps"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vantage
