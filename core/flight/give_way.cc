@@ -9,6 +9,9 @@
 namespace vantage {
 namespace {
 
+// Bound of search_radius_m / resolution_m: the refuge grid stays below a million cells.
+constexpr double kMaxSearchCellsPerSide = 500.0;
+
 bool Moving(const GiveWayOptions& options, const DynamicObstacleTrack& track) {
   return track.velocity_W.head<2>().norm() >= options.min_track_speed_mps;
 }
@@ -49,6 +52,9 @@ Status GiveWayOptions::Validate() const {
   if (!positive(resolution_m)) return bad("resolution_m", "must be > 0");
   if (!(std::isfinite(search_radius_m) && search_radius_m >= resolution_m)) {
     return bad("search_radius_m", "must be >= resolution_m");
+  }
+  if (search_radius_m / resolution_m > kMaxSearchCellsPerSide) {
+    return bad("search_radius_m", "must be at most 500 * resolution_m (the grid's size)");
   }
   if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
   if (!positive(max_wait_s)) return bad("max_wait_s", "must be > 0");

@@ -52,7 +52,7 @@ struct GiveWayOptions {
   double pass_distance_m = 0.6;
   double pass_margin_s = 1.5;
   /// The refuge search: breadth-first over a horizontal grid at the drone's height, with this
-  /// spacing, up to this path length. Defaults 0.2 m and 6 m.
+  /// spacing, up to this path length (at most 500 spacings). Defaults 0.2 m and 6 m.
   double resolution_m = 0.2;
   double search_radius_m = 6.0;
   /// Time step of the track predictions, seconds. Default 0.25 s.

@@ -170,6 +170,9 @@ TEST(GiveWayTest, ValidateNamesTheBrokenField) {
   o.sweep_s = 1.0;  // Shorter than the retreat sweep.
   EXPECT_NE(o.Validate().message().find("sweep_s"), std::string::npos);
   o = GiveWayOptions();
+  o.search_radius_m = 1000.0;  // A grid of 25 million cells.
+  EXPECT_NE(o.Validate().message().find("search_radius_m"), std::string::npos);
+  o = GiveWayOptions();
   o.refuge_speed_mps = 0.0;
   EXPECT_NE(o.Validate().message().find("refuge_speed_mps"), std::string::npos);
 }
