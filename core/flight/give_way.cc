@@ -58,6 +58,7 @@ Status GiveWayOptions::Validate() const {
   }
   if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
   if (!positive(max_wait_s)) return bad("max_wait_s", "must be > 0");
+  if (!positive(velocity_filter_s)) return bad("velocity_filter_s", "must be > 0");
   return Status::Ok();
 }
 
@@ -68,12 +69,16 @@ std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
   if (!(step_s > 0.0) || !(horizon_s > 0.0)) return path;
   const double footprint_m =
       std::min(std::abs(track.half_size_m.x()), std::abs(track.half_size_m.y()));
+  // Where the person stands now may read as occupied (LiDAR returns of the person that fell
+  // outside their tracked box), so only an obstacle nearer than the one at the start stops
+  // the prediction: a wall ahead, not the person's own trace.
+  const double start_d = field != nullptr ? field->Distance(track.center_W, nullptr) : 0.0;
   const int steps = static_cast<int>(std::ceil(horizon_s / step_s - 1e-9));
   for (int k = 1; k <= steps; ++k) {
     const Eigen::Vector3d c = track.PredictCenter(std::min(k * step_s, horizon_s));
     if (field != nullptr) {
       const double d = field->Distance(c, nullptr);
-      if (std::isfinite(d) && d < footprint_m) break;  // Stops at the wall.
+      if (std::isfinite(d) && d < footprint_m && d < start_d) break;  // Stops at the wall.
     }
     path.push_back(c);
   }

@@ -57,6 +57,9 @@ struct GiveWayOptions {
   double search_radius_m = 6.0;
   /// Time step of the track predictions, seconds. Default 0.25 s.
   double prediction_step_s = 0.25;
+  /// Time constant of the low-pass filter the executor applies to each track's velocity
+  /// before giving way predicts with it, seconds. Default 1 s.
+  double velocity_filter_s = 1.0;
   /// Longest wait at a refuge; the leg resumes after it whatever the tracks do, seconds.
   /// Default 30 s.
   double max_wait_s = 30.0;
@@ -67,7 +70,8 @@ struct GiveWayOptions {
 
 /// Centres of `track` at 0, step_s, 2 step_s, ... up to horizon_s, at constant velocity; the
 /// prediction stops (the person stays) where the box's centre would come closer to a static
-/// obstacle in `field` than half its footprint, since people do not walk through walls.
+/// obstacle in `field` than half its footprint and than it is now, since people do not walk
+/// through walls (the "than now" keeps the person's own trace in the map from stopping it).
 /// `field` may be null.
 std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
                                               const DistanceField* field, double horizon_s,
@@ -89,6 +93,8 @@ struct GiveWayConflict {
 /// Checks every moving track against `vehicle_at(t)`, where the drone is expected to be `t`
 /// seconds from now (its reference trajectory, or where it holds). With a null `field` every
 /// place counts as narrow.
+/// Track velocities should be filtered (the executor low-passes them per track): the
+/// predictions here run for up to `sweep_s`.
 GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
                                     const std::function<Eigen::Vector3d(double)>& vehicle_at,
                                     const std::vector<DynamicObstacleTrack>& tracks,

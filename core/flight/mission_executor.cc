@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <map>
 #include <queue>
 #include <utility>
 
@@ -23,6 +24,10 @@ constexpr double kPositionBlockedExtraM = 0.1;
 constexpr double kSurfaceSampleSpacingM = 0.25;
 // Largest A* grid accepted, cells (about 17 bytes a cell).
 constexpr int64_t kMaxAstarCells = 8000000;
+// Escape: a start closer than the collision distance plus this [m] gets out first, at this
+// speed [m/s] at most.
+constexpr double kEscapeMarginM = 0.02;
+constexpr double kEscapeSpeedMps = 0.3;
 // While giving way, a clear way on is looked for at most this often, seconds.
 constexpr double kGiveWayReleaseRetryS = 1.0;
 
@@ -505,8 +510,73 @@ bool MissionExecutor::PlanTrajectory(double t_s, const VehicleState& state, cons
   return failure.empty();
 }
 
+bool MissionExecutor::FindEscape(const Eigen::Vector3d& p_W, Eigen::Vector3d* free_W) const {
+  // Nearest point on a grid within relocate_radius_m with the full clearance, reached in a
+  // straight line that never comes closer to an obstacle than the start.
+  const double d0 = map_->Distance(p_W, nullptr);
+  const double step = options_.relocate_step_m;
+  const int n = static_cast<int>(std::ceil(options_.relocate_radius_m / step));
+  std::vector<std::pair<double, Eigen::Vector3d>> candidates;
+  for (int dz = -n; dz <= n; ++dz) {
+    for (int dy = -n; dy <= n; ++dy) {
+      for (int dx = -n; dx <= n; ++dx) {
+        const Eigen::Vector3d offset = Eigen::Vector3d(dx, dy, dz) * step;
+        if (offset.norm() > options_.relocate_radius_m + 1e-9) continue;
+        candidates.push_back({offset.norm(), p_W + offset});
+      }
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  const double need = mission_.limits.clearance_m();
+  for (const auto& [dist, c] : candidates) {
+    if (!InFence(c, mission_.limits.drone_radius_m) || map_->Distance(c, nullptr) < need) continue;
+    const int samples = std::max(1, static_cast<int>(std::ceil(dist / 0.05)));
+    bool clear = true;
+    for (int k = 1; k < samples && clear; ++k) {
+      const Eigen::Vector3d p = p_W + (c - p_W) * (static_cast<double>(k) / samples);
+      clear = map_->Distance(p, nullptr) >= d0 - 0.02;
+    }
+    if (clear) {
+      *free_W = c;
+      return true;
+    }
+  }
+  return false;
+}
+
 bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& goal,
                              const char* why) {
+  escaping_ = false;
+  const bool straight = phase_ == ExecutorPhase::kTakeoff || phase_ == ExecutorPhase::kLand;
+  const double d0 = map_->Distance(state.p_W, nullptr);
+  Eigen::Vector3d free_W;
+  if (!straight && d0 < options_.bspline.collision_distance_m + kEscapeMarginM &&
+      FindEscape(state.p_W, &free_W)) {
+    // Inside the collision distance (squeezed there by the MPC, or by a wall the map learnt
+    // late) no optimized spline is collision-free from its first point, and every leg would
+    // fail in turn: get out first, in a straight line, then plan the leg.
+    const KinematicState start = PlanStart(state);
+    KinematicState end;
+    end.p_W = free_W;
+    UniformBSpline escape = bspline_->InitialSpline(start, end, {});
+    TimeReparametrizationOptions topt;
+    topt.max_speed_mps = std::min(mission_.limits.max_speed_mps, kEscapeSpeedMps);
+    topt.max_accel_mps2 = mission_.limits.max_accel_mps2;
+    ReparametrizeTime(start, end, topt, &escape);
+    if (!escape.empty()) {
+      trajectory_ = escape;
+      trajectory_start_s_ = t_s;
+      governor_time_s_ = t_s;
+      escaping_ = true;
+      ++summary_.replans;
+      Event(t_s, FlightEventType::kReplan, goal.viewpoint,
+            Fmt("escape: %.3f m from an obstacle, to a pose %.3f m away first", d0,
+                (free_W - state.p_W).norm()) +
+                Fmt(", duration %.3f s", escape.duration_s()));
+      return true;
+    }
+  }
   UniformBSpline trajectory;
   std::string failure;
   PlanTrajectory(t_s, state, goal, &trajectory, &failure);
@@ -774,7 +844,11 @@ bool MissionExecutor::PlanRefuge(double t_s, const VehicleState& state, const Re
 // have gone by.
 void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
   const GiveWayOptions& o = options_.give_way;
-  const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
+  std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
+  for (DynamicObstacleTrack& t : tracks) {
+    const auto it = filtered_velocity_W_.find(t.track_id);
+    if (it != filtered_velocity_W_.end()) t.velocity_W = it->second;
+  }
   const bool holding = phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
   auto vehicle_at = [&](double tau) -> Eigen::Vector3d {
     if (holding || trajectory_.empty()) return state.p_W;
@@ -1055,7 +1129,21 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     for (const DynamicObstacleTrack& t : inputs.obstacles->tracks) {
       if (FiniteTrack(t)) tracks_.push_back(t);
     }
-    tracks_time_s_ = std::isfinite(inputs.obstacles->t_s) ? inputs.obstacles->t_s : t_s;
+    const double new_time_s = std::isfinite(inputs.obstacles->t_s) ? inputs.obstacles->t_s : t_s;
+    // Low-passed velocities per track for giving way, whose predictions run for tens of
+    // seconds (a detector's velocity noise of 0.2 m/s turns them by tens of degrees).
+    const double dt_s = std::max(0.0, new_time_s - tracks_time_s_);
+    const double alpha = 1.0 - std::exp(-dt_s / options_.give_way.velocity_filter_s);
+    std::map<int, Eigen::Vector3d> filtered;
+    for (const DynamicObstacleTrack& t : tracks_) {
+      const auto it = filtered_velocity_W_.find(t.track_id);
+      filtered[t.track_id] =
+          it == filtered_velocity_W_.end()
+              ? t.velocity_W
+              : Eigen::Vector3d(it->second + alpha * (t.velocity_W - it->second));
+    }
+    filtered_velocity_W_ = std::move(filtered);
+    tracks_time_s_ = new_time_s;
   }
   if (!tracks_.empty() && t_s - tracks_time_s_ > kTrackMaxAgeS) tracks_.clear();
 
@@ -1146,7 +1234,13 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
         StartLanding(t_s, state);
       }
     }
-    const bool checked = phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome;
+    if (escaping_ &&
+        (trajectory_.empty() || t_s - trajectory_start_s_ >= trajectory_.duration_s() ||
+         map_->Distance(state.p_W, nullptr) >= mission_.limits.clearance_m())) {
+      escaping_ = false;  // Out: the next check plans the leg from here.
+    }
+    const bool checked =
+        (phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome) && !escaping_;
     if (checked) {
       const ReplanDecision d =
           CheckReplan(trajectory_, t_s - trajectory_start_s_, goal_.p_W, *map_, options_.replan);

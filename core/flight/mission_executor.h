@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -227,6 +228,7 @@ class MissionExecutor {
   void SkipViewpoint(double t_s, const std::string& reason);
   bool ResolveBlocked(double t_s, const VehicleState& state, Goal* goal, std::string* reason);
   bool PlanTo(double t_s, const VehicleState& state, const Goal& goal, const char* why);
+  bool FindEscape(const Eigen::Vector3d& p_W, Eigen::Vector3d* free_W) const;
   bool PlanTrajectory(double t_s, const VehicleState& state, const Goal& goal, UniformBSpline* out,
                       std::string* failure);
   bool FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
@@ -282,6 +284,8 @@ class MissionExecutor {
   double last_scan_time_s_ = -1.0;
   bool scan_dropout_ = false;
   std::vector<DynamicObstacleTrack> tracks_;
+  // Per track id, the low-passed velocity that giving way predicts with.
+  std::map<int, Eigen::Vector3d> filtered_velocity_W_;
   double tracks_time_s_ = 0.0;
   FlightSetpoint last_setpoint_;
   bool have_setpoint_ = false;
@@ -296,6 +300,8 @@ class MissionExecutor {
   int capture_frames_ = 0;
   double start_time_s_ = 0.0;
   // Giving way: the track given way to, since when, and the next check.
+  // Flying a straight escape out of the collision distance before planning the leg.
+  bool escaping_ = false;
   bool giving_way_ = false;
   int give_way_track_id_ = -1;
   double give_way_start_s_ = 0.0;

@@ -173,6 +173,9 @@ TEST(GiveWayTest, ValidateNamesTheBrokenField) {
   o.search_radius_m = 1000.0;  // A grid of 25 million cells.
   EXPECT_NE(o.Validate().message().find("search_radius_m"), std::string::npos);
   o = GiveWayOptions();
+  o.velocity_filter_s = 0.0;
+  EXPECT_NE(o.Validate().message().find("velocity_filter_s"), std::string::npos);
+  o = GiveWayOptions();
   o.refuge_speed_mps = 0.0;
   EXPECT_NE(o.Validate().message().find("refuge_speed_mps"), std::string::npos);
 }

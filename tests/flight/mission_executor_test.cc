@@ -487,6 +487,23 @@ TEST(MissionExecutorTest, GivesWayInAnAlcoveToAPersonComingDownANarrowCorridor) 
   EXPECT_EQ(r.log.find("a retreat"), std::string::npos);
 }
 
+TEST(MissionExecutorTest, GetsOutOfTheCollisionDistanceBeforePlanningALeg) {
+  World world;
+  world.reference = CorridorWalls();
+  // The vehicle starts 0.22 m from the north wall, inside the 0.3 m collision distance (as
+  // after being squeezed there): no optimized leg is collision-free from such a start.
+  Mission mission = CorridorMission({{4.0, 0.0, 1.2}, {8.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  mission.start_p_W = Eigen::Vector3d(0.0, 1.28, 1.2);
+  const RunResult r = Fly(world, mission, TestOptions(), 90.0);
+  EXPECT_TRUE(r.finite);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_NE(r.log.find("\"detail\":\"escape: "), std::string::npos);
+  EXPECT_EQ(r.summary.viewpoints_skipped, 0);
+  EXPECT_EQ(r.summary.viewpoints_visited, 2);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_GT(r.min_true_distance_m, 0.18);  // It never went much further in.
+}
+
 TEST(MissionExecutorTest, SolverTimeOutsNeverGiveANaNOrACollision) {
   World world;
   world.reference = CorridorWalls();
