@@ -17,7 +17,10 @@
 # simulated time per run, default 0 = from the mission), SETTINGS, VARIANTS (subsets).
 # A run that fails or was not run is listed as missing in the table; nothing is made up.
 # Cells that already have a report in the work dir are not run again (RERUN=1 forces it;
-# TABLE_ONLY=1 only rebuilds the table from the work dir).
+# TABLE_ONLY=1 only rebuilds the table from the work dir). JOBS=N (default 1) flies N cells at
+# a time: Vantage as designed first, then the ablations, then the paper-baseline missions, so
+# that a run stopped early has the most important cells (the whole grid takes about 3 hours
+# with JOBS=2 on a 2-core machine; see docs/simulator.md).
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
@@ -33,6 +36,25 @@ results="$here/docs/results.md"
 command -v jq > /dev/null || { echo "experiments.sh: jq is required" >&2; exit 2; }
 [ -x "$vantage" ] || { echo "experiments.sh: $vantage not built" >&2; exit 2; }
 mkdir -p "$work"
+
+if [ "${JOBS:-1}" -gt 1 ] && [ -z "${TABLE_ONLY:-}" ] && [ -z "${EXPERIMENTS_CHILD:-}" ]; then
+  self="${BASH_SOURCE[0]}"
+  # Plan every mission first (a cell list of no settings), then fly the cells in parallel.
+  for name in $scenarios; do
+    EXPERIMENTS_CHILD=1 SCENARIOS="$name" SETTINGS=" " bash "$self" "$build" "$work"
+  done
+  for variant in vantage no-dynamic-avoidance no-view-adapt paper-baseline; do
+    case " $variants " in *" $variant "*) ;; *) continue ;; esac
+    for name in $scenarios; do
+      for setting in $settings; do
+        [ "$variant" = no-dynamic-avoidance ] && [ "$setting" != people ] && continue
+        echo "$name $setting $variant"
+      done
+    done
+  done | xargs -P "$JOBS" -L1 bash -c 'EXPERIMENTS_CHILD=1 SCENARIOS=$0 SETTINGS=$1 VARIANTS=$2 \
+    bash "'"$self"'" "'"$build"'" "'"$work"'"'
+  TABLE_ONLY=1 exec bash "$self" "$build" "$work"
+fi
 
 # One line of the table for a finished, failed or missing run.
 row() {
@@ -112,6 +134,7 @@ for name in $scenarios; do
   done
 done
 
+[ -n "${EXPERIMENTS_CHILD:-}" ] && exit 0  # A cell of a JOBS run: the parent writes the table.
 {
   echo "# Results: \`vantage sim\` on the shared and bundled scenarios"
   echo
