@@ -139,31 +139,8 @@ GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
 }
 
 namespace {
-// One refuge search, with refuges clear of the tracks' paths over sweep_s (defined below).
-RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
-                          const Eigen::Vector3d& start_W,
-                          const std::vector<DynamicObstacleTrack>& tracks,
-                          const DistanceField& field, double clearance_m,
-                          const Eigen::Vector3d& bounds_min_W, const Eigen::Vector3d& bounds_max_W);
-}  // namespace
 
-RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
-                        const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
-                        double clearance_m, const Eigen::Vector3d& bounds_min_W,
-                        const Eigen::Vector3d& bounds_max_W) {
-  RefugeSearch result = SearchRefuge(options, options.sweep_s, start_W, tracks, field, clearance_m,
-                                     bounds_min_W, bounds_max_W);
-  if (result.status.ok()) return result;
-  const int searched = result.cells_searched;
-  result = SearchRefuge(options, options.retreat_sweep_s, start_W, tracks, field, clearance_m,
-                        bounds_min_W, bounds_max_W);
-  result.retreat = result.status.ok() && !result.already_safe;
-  result.cells_searched += searched;
-  return result;
-}
-
-namespace {
-
+// One refuge search, with refuges clear of the tracks' paths over sweep_s.
 RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
                           const Eigen::Vector3d& start_W,
                           const std::vector<DynamicObstacleTrack>& tracks,
@@ -317,5 +294,20 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
 }
 
 }  // namespace
+
+RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
+                        const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
+                        double clearance_m, const Eigen::Vector3d& bounds_min_W,
+                        const Eigen::Vector3d& bounds_max_W) {
+  RefugeSearch result = SearchRefuge(options, options.sweep_s, start_W, tracks, field, clearance_m,
+                                     bounds_min_W, bounds_max_W);
+  if (result.status.ok()) return result;
+  const int searched = result.cells_searched;
+  result = SearchRefuge(options, options.retreat_sweep_s, start_W, tracks, field, clearance_m,
+                        bounds_min_W, bounds_max_W);
+  result.retreat = result.status.ok() && !result.already_safe;
+  result.cells_searched += searched;
+  return result;
+}
 
 }  // namespace vantage
