@@ -31,6 +31,27 @@ constexpr double kEscapeSpeedMps = 0.3;
 // While giving way, a clear way on is looked for at most this often, seconds.
 constexpr double kGiveWayReleaseRetryS = 1.0;
 
+// Points on a `step_m` grid around center_W within radius_m, the centre excluded, nearest first
+// (ties in a fixed order: x outermost, then y, then z). Relocation and escape search these.
+std::vector<std::pair<double, Eigen::Vector3d>> NearestFirstGrid(const Eigen::Vector3d& center_W,
+                                                                 double radius_m, double step_m) {
+  const int n = static_cast<int>(std::floor(radius_m / step_m));
+  std::vector<std::pair<double, Eigen::Vector3d>> candidates;
+  for (int i = -n; i <= n; ++i) {
+    for (int j = -n; j <= n; ++j) {
+      for (int k = -n; k <= n; ++k) {
+        const Eigen::Vector3d off(i * step_m, j * step_m, k * step_m);
+        const double dist = off.norm();
+        if (dist > radius_m + 1e-9 || dist == 0.0) continue;
+        candidates.push_back({dist, center_W + off});
+      }
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  return candidates;
+}
+
 // The next time of a periodic task due at `next_s` and run at `t_s`: one period later, or one
 // period after now when the task fell behind (a paused phase), so it never runs every tick.
 double NextTick(double next_s, double t_s, double period_s) {
@@ -510,24 +531,22 @@ bool MissionExecutor::PlanTrajectory(double t_s, const VehicleState& state, cons
   return failure.empty();
 }
 
+void MissionExecutor::Adopt(double t_s, const UniformBSpline& trajectory, ViewpointId viewpoint,
+                            const std::string& why) {
+  trajectory_ = trajectory;
+  trajectory_start_s_ = t_s;
+  governor_time_s_ = t_s;
+  ++summary_.replans;
+  Event(t_s, FlightEventType::kReplan, viewpoint,
+        why + Fmt(", duration %.3f s", trajectory_.duration_s()));
+}
+
 bool MissionExecutor::FindEscape(const Eigen::Vector3d& p_W, Eigen::Vector3d* free_W) const {
   // Nearest point on a grid within relocate_radius_m with the full clearance, reached in a
   // straight line that never comes closer to an obstacle than the start.
   const double d0 = map_->Distance(p_W, nullptr);
-  const double step = options_.relocate_step_m;
-  const int n = static_cast<int>(std::ceil(options_.relocate_radius_m / step));
-  std::vector<std::pair<double, Eigen::Vector3d>> candidates;
-  for (int dz = -n; dz <= n; ++dz) {
-    for (int dy = -n; dy <= n; ++dy) {
-      for (int dx = -n; dx <= n; ++dx) {
-        const Eigen::Vector3d offset = Eigen::Vector3d(dx, dy, dz) * step;
-        if (offset.norm() > options_.relocate_radius_m + 1e-9) continue;
-        candidates.push_back({offset.norm(), p_W + offset});
-      }
-    }
-  }
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto candidates =
+      NearestFirstGrid(p_W, options_.relocate_radius_m, options_.relocate_step_m);
   const double need = mission_.limits.clearance_m();
   for (const auto& [dist, c] : candidates) {
     if (!InFence(c, mission_.limits.drone_radius_m) || map_->Distance(c, nullptr) < need) continue;
@@ -565,15 +584,10 @@ bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& 
     topt.max_accel_mps2 = mission_.limits.max_accel_mps2;
     ReparametrizeTime(start, end, topt, &escape);
     if (!escape.empty()) {
-      trajectory_ = escape;
-      trajectory_start_s_ = t_s;
-      governor_time_s_ = t_s;
       escaping_ = true;
-      ++summary_.replans;
-      Event(t_s, FlightEventType::kReplan, goal.viewpoint,
+      Adopt(t_s, escape, goal.viewpoint,
             Fmt("escape: %.3f m from an obstacle, to a pose %.3f m away first", d0,
-                (free_W - state.p_W).norm()) +
-                Fmt(", duration %.3f s", escape.duration_s()));
+                (free_W - state.p_W).norm()));
       return true;
     }
   }
@@ -591,12 +605,7 @@ bool MissionExecutor::PlanTo(double t_s, const VehicleState& state, const Goal& 
     return false;
   }
   consecutive_plan_failures_ = 0;
-  trajectory_ = trajectory;
-  trajectory_start_s_ = t_s;
-  governor_time_s_ = t_s;
-  ++summary_.replans;
-  Event(t_s, FlightEventType::kReplan, goal.viewpoint,
-        std::string(why) + Fmt(", duration %.3f s", trajectory_.duration_s()));
+  Adopt(t_s, trajectory, goal.viewpoint, why);
   return true;
 }
 
@@ -640,21 +649,8 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
   if (position_blocked) {
     // Nearest free pose: candidates on a grid around the viewpoint, nearest first (ties in a
     // fixed order), with full clearance, inside the fence and reachable by A*.
-    const double step = options_.relocate_step_m;
-    const int n = static_cast<int>(std::floor(options_.relocate_radius_m / step));
-    std::vector<std::pair<double, Eigen::Vector3d>> candidates;
-    for (int i = -n; i <= n; ++i) {
-      for (int j = -n; j <= n; ++j) {
-        for (int k = -n; k <= n; ++k) {
-          const Eigen::Vector3d off(i * step, j * step, k * step);
-          const double dist = off.norm();
-          if (dist > options_.relocate_radius_m + 1e-9 || dist == 0.0) continue;
-          candidates.push_back({dist, vp.p_W + off});
-        }
-      }
-    }
-    std::stable_sort(candidates.begin(), candidates.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    const auto candidates =
+        NearestFirstGrid(vp.p_W, options_.relocate_radius_m, options_.relocate_step_m);
     bool found = false;
     int astar_tries = 0;
     for (const auto& [dist, p] : candidates) {
@@ -830,12 +826,7 @@ bool MissionExecutor::PlanRefuge(double t_s, const VehicleState& state, const Re
     if (failure != nullptr) *failure = "static planner: " + s.status.ToString();
     return false;
   }
-  trajectory_ = trajectory;
-  trajectory_start_s_ = t_s;
-  governor_time_s_ = t_s;
-  ++summary_.replans;
-  Event(t_s, FlightEventType::kReplan, goal_.viewpoint,
-        Fmt("give way, duration %.3f s", trajectory_.duration_s()));
+  Adopt(t_s, trajectory, goal_.viewpoint, "give way");
   return true;
 }
 

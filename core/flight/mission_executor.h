@@ -229,6 +229,9 @@ class MissionExecutor {
   bool ResolveBlocked(double t_s, const VehicleState& state, Goal* goal, std::string* reason);
   bool PlanTo(double t_s, const VehicleState& state, const Goal& goal, const char* why);
   bool FindEscape(const Eigen::Vector3d& p_W, Eigen::Vector3d* free_W) const;
+  // Makes `trajectory` the reference from t_s on and logs the replan (why, then duration).
+  void Adopt(double t_s, const UniformBSpline& trajectory, ViewpointId viewpoint,
+             const std::string& why);
   bool PlanTrajectory(double t_s, const VehicleState& state, const Goal& goal, UniformBSpline* out,
                       std::string* failure);
   bool FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
