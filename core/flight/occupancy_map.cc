@@ -58,6 +58,8 @@ Status OccupancyMapOptions::Validate() const {
   if (!(dynamic_obstacle_margin_m >= 0.0)) return Bad("dynamic_obstacle_margin_m", "must be >= 0");
   if (!(free_space_margin_m >= 0.0)) return Bad("free_space_margin_m", "must be >= 0");
   if (!(max_distance_field_voxels >= 8.0)) return Bad("max_distance_field_voxels", "must be >= 8");
+  if (!(shadow_depth_m >= 0.0 && shadow_depth_m <= 100.0))
+    return Bad("shadow_depth_m", "must be in [0, 100]");
   return Status::Ok();
 }
 
@@ -80,6 +82,13 @@ struct OccupancyMap::Impl {
   std::vector<uint16_t> free_stamp;
   std::vector<uint16_t> hit_stamp;
   uint16_t scan_stamp = 0;
+  // Per-voxel flags over the volume: a shadow (unknown, assumed occupied), occupied in the
+  // distance field (occupied or a shadow), in the reference.
+  static constexpr uint8_t kShadow = 1;
+  static constexpr uint8_t kInField = 2;
+  static constexpr uint8_t kReference = 4;
+  std::vector<uint8_t> flags;
+  int shadow_count = 0;
   double resolution = 0.1;
   octomap::KeyRay key_ray;
 
@@ -112,6 +121,7 @@ struct OccupancyMap::Impl {
     log_odds.assign(n, 0.0f);
     free_stamp.assign(n, 0);
     hit_stamp.assign(n, 0);
+    flags.assign(n, 0);
     const unsigned max_depth = tree->getTreeDepth();
     const octomap::point3d lo = tree->keyToCoord(edt_min_key);
     const octomap::point3d hi = tree->keyToCoord(edt_max_key);
@@ -157,6 +167,22 @@ struct OccupancyMap::Impl {
     return std::isfinite(d) ? std::min(std::max(d, 0.0), cap) : cap;
   }
 
+  // Makes the distance field hold volume voxel i as occupied or free (no-op when it does).
+  void SetInField(int64_t i, bool occupied) {
+    if (((flags[i] & kInField) != 0) == occupied) return;
+    const octomap::OcTreeKey key = VolumeKey(i);
+    const int x = key[0] - edt_min_key[0];
+    const int y = key[1] - edt_min_key[1];
+    const int z = key[2] - edt_min_key[2];
+    if (occupied) {
+      flags[i] |= kInField;
+      edt->occupyCell(x, y, z);
+    } else {
+      flags[i] &= static_cast<uint8_t>(~kInField);
+      edt->clearCell(x, y, z);
+    }
+  }
+
   // Records that a voxel's thresholded state flipped: the set of new voxels and, inside the
   // volume (index i >= 0), the distance field follow.
   void OnStateChange(const octomap::OcTreeKey& key, int64_t i, bool occupied) {
@@ -166,14 +192,15 @@ struct OccupancyMap::Impl {
       new_keys.erase(key);
     }
     if (i < 0) return;
-    const int x = key[0] - edt_min_key[0];
-    const int y = key[1] - edt_min_key[1];
-    const int z = key[2] - edt_min_key[2];
-    if (occupied) {
-      edt->occupyCell(x, y, z);
-    } else {
-      edt->clearCell(x, y, z);
-    }
+    SetInField(i, occupied || (flags[i] & kShadow) != 0);
+  }
+
+  // A voxel was observed: it is no longer a shadow (the caller updates the field).
+  bool ClearShadow(int64_t i) {
+    if ((flags[i] & kShadow) == 0) return false;
+    flags[i] &= static_cast<uint8_t>(~kShadow);
+    --shadow_count;
+    return true;
   }
 
   bool KeyOccupied(const octomap::OcTreeKey& key) const {
@@ -308,6 +335,10 @@ Status OccupancyMap::Finish(const OccupancyMapOptions& options, std::unique_ptr<
   impl->edt_origin_W = ToEigen(tree.keyToCoord(impl->edt_min_key));
   impl->resolution = tree.getResolution();
   impl->InitVolumeCache();
+  for (const octomap::OcTreeKey& key : impl->reference_keys) {
+    const int64_t i = impl->VolumeIndex(key);
+    if (i >= 0) impl->flags[i] |= Impl::kReference;
+  }
   // dynamicEDT3D on the volume's voxels (with its own occupancy grid, 1 byte a voxel), fed
   // from the cache; unknown space counts as free, so that the field is usable before the
   // first scan. The cap is given in squared cells, as DynamicEDTOctomap does.
@@ -320,7 +351,10 @@ Status OccupancyMap::Finish(const OccupancyMapOptions& options, std::unique_ptr<
       for (int x = 0; x < impl->edt_size[0]; ++x) {
         const int64_t i = x + static_cast<int64_t>(impl->edt_size[0]) *
                                   (y + static_cast<int64_t>(impl->edt_size[1]) * z);
-        if (impl->log_odds[i] > occupied_log_odds) impl->edt->occupyCell(x, y, z);
+        if (impl->log_odds[i] > occupied_log_odds) {
+          impl->flags[i] |= Impl::kInField;
+          impl->edt->occupyCell(x, y, z);
+        }
       }
   impl->edt->update(true);
   map->reset(new OccupancyMap(options, std::move(impl)));
@@ -370,6 +404,12 @@ ScanInsertSummary OccupancyMap::InsertScan(
   octomap::KeySet hit_outside;
   free_inside.reserve(points_S.size() * 8);
   hit_inside.reserve(points_S.size());
+  // Returns on voxels outside the reference, which may cast shadows: hit voxel, return point.
+  struct ShadowRay {
+    int64_t hit_index;
+    Eigen::Vector3d p_W;
+  };
+  std::vector<ShadowRay> shadow_rays;
 
   auto add_free = [&](const octomap::OcTreeKey& key) {
     const int64_t i = im.VolumeIndex(key);
@@ -472,6 +512,9 @@ ScanInsertSummary OccupancyMap::InsertScan(
           im.hit_stamp[end_index] = stamp;
           hit_inside.push_back(end_index);
         }
+        if (options_.shadow_depth_m > 0.0 && (im.flags[end_index] & Impl::kReference) == 0) {
+          shadow_rays.push_back({end_index, p_W});
+        }
       } else {
         hit_outside.insert(end_key);
       }
@@ -500,11 +543,14 @@ ScanInsertSummary OccupancyMap::InsertScan(
   // Updates a voxel inside the volume and reports a flip of its thresholded state.
   auto update_inside = [&](int64_t i, const octomap::OcTreeKey& key, bool hit) {
     const bool was = im.log_odds[i] > occupied_log_odds;
+    const bool had_shadow = im.ClearShadow(i);
     im.log_odds[i] = tree.updateNode(key, hit, false)->getLogOdds();
     const bool now = im.log_odds[i] > occupied_log_odds;
     if (was != now) {
       ++summary.state_changes;
       im.OnStateChange(key, i, now);
+    } else if (had_shadow) {
+      im.SetInField(i, now);
     }
   };
   auto update_outside = [&](const octomap::OcTreeKey& key, bool hit) {
@@ -543,8 +589,39 @@ ScanInsertSummary OccupancyMap::InsertScan(
     ++summary.occupied_updates;
     update_outside(key, true);
   }
+  // Shadows: from each return on a voxel that is now occupied and not in the reference, the
+  // unknown voxels straight behind it, up to shadow_depth_m, through voxels occupied as new
+  // obstacles and stopping at a reference or observed voxel or the volume's edge. Sampled at
+  // a quarter voxel along the ray (corner-grazing voxels may be missed; shadows are a bound on
+  // what the flight stack assumes, not a surface).
+  const double shadow_step_m = 0.25 * im.resolution;
+  const int shadow_samples = static_cast<int>(options_.shadow_depth_m / shadow_step_m);
+  octomap::OcTreeKey shadow_key;
+  for (const ShadowRay& ray : shadow_rays) {
+    if (!(im.log_odds[ray.hit_index] > occupied_log_odds)) continue;
+    const Eigen::Vector3d dir = (ray.p_W - origin_W).normalized();
+    if (!dir.allFinite()) continue;
+    int64_t last = ray.hit_index;
+    for (int k = 1; k <= shadow_samples; ++k) {
+      const Eigen::Vector3d p = ray.p_W + (k * shadow_step_m) * dir;
+      if (!tree.coordToKeyChecked(ToOcto(p), shadow_key)) break;
+      const int64_t i = im.VolumeIndex(shadow_key);
+      if (i < 0 || (im.flags[i] & Impl::kReference) != 0) break;
+      if (i == last) continue;
+      last = i;
+      if (im.log_odds[i] != 0.0f) {
+        if (im.log_odds[i] > occupied_log_odds) continue;  // Still inside the new obstacle.
+        break;                                             // Observed free (or unsure).
+      }
+      if ((im.flags[i] & Impl::kShadow) != 0) continue;
+      im.flags[i] |= Impl::kShadow;
+      ++im.shadow_count;
+      im.SetInField(i, true);
+    }
+  }
   im.edt->update(true);
   summary.new_occupied_voxels = NewOccupiedCount();
+  summary.shadow_voxels = im.shadow_count;
   return summary;
 }
 
@@ -694,6 +771,15 @@ double OccupancyMap::DistanceToNewOccupied(const Eigen::Vector3d& p_W) const {
   }
   return std::sqrt(best_sq);
 }
+
+bool OccupancyMap::InShadow(const Eigen::Vector3d& p_W) const {
+  octomap::OcTreeKey key;
+  if (!p_W.allFinite() || !impl_->tree->coordToKeyChecked(ToOcto(p_W), key)) return false;
+  const int64_t i = impl_->VolumeIndex(key);
+  return i >= 0 && (impl_->flags[i] & Impl::kShadow) != 0;
+}
+
+int OccupancyMap::ShadowCount() const { return impl_->shadow_count; }
 
 int OccupancyMap::ReferenceOccupiedCount() const {
   return static_cast<int>(impl_->reference_keys.size());

@@ -51,10 +51,21 @@ struct OccupancyMapOptions {
   /// Trace one ray per hit voxel (the first return in it), like OctoMap's discrete update.
   /// Faster; differs from per-return tracing only at voxel scale. Default true.
   bool discretize_scan = true;
-  /// Largest distance-field volume accepted, in voxels, to bound memory (about 33 bytes a
-  /// voxel: 25 for dynamicEDT3D, 8 for the scan caches). Default 8e6 (about 264 MB, a small
-  /// share of a companion computer's memory): the shared straight tunnel's geofence, 50 x 9.2 x
-  /// 8.5 m grown by two voxels on every side for the floor and ceiling layers, is 4.4 M voxels.
+  /// Occluded space behind a new obstacle: an unknown voxel up to this far behind a LiDAR
+  /// return on a voxel that is occupied but not in the reference counts as occupied in the
+  /// distance field (a "shadow") until a ray observes it, metres. The sensor cannot tell a
+  /// crate from a board, and the reference says nothing about the space behind what it does
+  /// not show, so the flight stack does not plan into that space blind: a viewpoint in it is
+  /// blocked, a trajectory through it is refused, and the MPC keeps its distance. Rays that
+  /// stop at reference voxels cast no shadow, and a shadow stops at a reference or observed
+  /// free voxel. 0 disables. Default 1 m (site clutter such as crates, pallets and machines
+  /// is usually at least that deep; a shadow behind a thin object clears as soon as the drone
+  /// sees past it).
+  double shadow_depth_m = 1.0;
+  /// Largest distance-field volume accepted, in voxels, to bound memory (about 34 bytes a
+  /// voxel: 25 for dynamicEDT3D, 9 for the scan caches and flags). Default 8e6 (about 272 MB, a
+  /// small share of a companion computer's memory): the shared straight tunnel's geofence, 50 x 9.2
+  /// x 8.5 m grown by two voxels on every side for the floor and ceiling layers, is 4.4 M voxels.
   double max_distance_field_voxels = 8e6;
 
   /// OK, or names the first field that is out of range.
@@ -86,6 +97,7 @@ struct ScanInsertSummary {
   int occupied_updates = 0;     ///< Voxels updated as occupied.
   int state_changes = 0;        ///< Voxels that flipped between occupied and not occupied.
   int new_occupied_voxels = 0;  ///< Occupied voxels not in the reference, after this scan.
+  int shadow_voxels = 0;        ///< Shadow voxels (see shadow_depth_m), after this scan.
 };
 
 /// The onboard occupancy map: an OctoMap occupancy octree seeded with the reference map and
@@ -98,7 +110,9 @@ struct ScanInsertSummary {
 /// the exact derivative of that interpolant (continuous inside a cell, with unit norm up to
 /// interpolation error away from obstacles and medial surfaces; zero where the field is capped
 /// or inside thick obstacles, where every neighbour reads 0). Outside the distance-field
-/// volume the distance is the cap and the gradient zero. Unknown voxels count as free.
+/// volume the distance is the cap and the gradient zero. Unknown voxels count as free, except
+/// the shadows behind new obstacles (see OccupancyMapOptions::shadow_depth_m), which count as
+/// occupied in the distance field only: State(), IsOccupied() and CastRay() see the octree.
 /// Never returns NaN.
 ///
 /// Not thread-safe: queries may run concurrently with each other but not with InsertScan().
@@ -153,6 +167,10 @@ class OccupancyMap final : public DistanceField {
   /// Distance from p_W to the nearest new occupied voxel centre, metres; +infinity when there
   /// is none. Brute force over the new voxels.
   double DistanceToNewOccupied(const Eigen::Vector3d& p_W) const;
+
+  /// Whether the voxel holding p_W is a shadow (see OccupancyMapOptions::shadow_depth_m).
+  bool InShadow(const Eigen::Vector3d& p_W) const;
+  int ShadowCount() const;
 
   /// Number of occupied voxels in the reference (at full resolution).
   int ReferenceOccupiedCount() const;

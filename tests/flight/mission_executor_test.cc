@@ -131,6 +131,10 @@ struct World {
   double state_dropout_begin_s = -1.0, state_dropout_end_s = -1.0;
   // Height the vehicle starts at; NaN: at the mission's start pose.
   double vehicle_start_z = std::numeric_limits<double>::quiet_NaN();
+  // Lowest LiDAR beam elevation; the 15 beams are spread evenly from it up to 35 deg.
+  double min_elevation_deg = -35.0;
+  // The onboard map's shadow depth (OccupancyMapOptions::shadow_depth_m).
+  double shadow_depth_m = OccupancyMapOptions().shadow_depth_m;
 
   double TrueDistance(const Eigen::Vector3d& p, double t) const {
     double d = std::numeric_limits<double>::infinity();
@@ -142,7 +146,8 @@ struct World {
     return d;
   }
 
-  // A yaw-fixed spinning LiDAR: 120 azimuths x 15 elevations (-35..35 deg), 10 m range.
+  // A yaw-fixed spinning LiDAR: 120 azimuths x 15 elevations (min_elevation_deg..35 deg),
+  // 10 m range.
   PointCloudInput Scan(const Eigen::Vector3d& p, double t) const {
     PointCloudInput cloud;
     cloud.t_s = t;
@@ -150,7 +155,7 @@ struct World {
     for (int i = 0; i < 120; ++i) {
       for (int j = 0; j < 15; ++j) {
         const double az = 2.0 * kPi * i / 120.0;
-        const double el = (-35.0 + 5.0 * j) * kPi / 180.0;
+        const double el = (min_elevation_deg + (35.0 - min_elevation_deg) * j / 14.0) * kPi / 180.0;
         const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
                                   std::sin(el));
         double s = 10.0;
@@ -202,6 +207,7 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
   OccupancyMapOptions map_options;
   map_options.bounds_min_W = mission.bounds_min_W - Eigen::Vector3d::Constant(0.3);
   map_options.bounds_max_W = mission.bounds_max_W + Eigen::Vector3d::Constant(0.3);
+  map_options.shadow_depth_m = world.shadow_depth_m;
   std::unique_ptr<OccupancyMap> map;
   EXPECT_TRUE(OccupancyMap::CreateFromPoints(map_options, VoxelPoints(world.reference), &map).ok());
   std::ostringstream log_text;
@@ -359,6 +365,29 @@ TEST(MissionExecutorTest, RelocatesAViewpointInsideAnUnforeseenObstacle) {
   EXPECT_GE(world.TrueDistance(v.p_W, 0.0), mission.limits.clearance_m() - 0.1);
   EXPECT_LE((v.p_W - mission.viewpoints[1].p_W).norm(), 1.0 + 1e-9);
   EXPECT_NE(r.log.find("\"event\":\"relocated\""), std::string::npos);
+}
+
+TEST(MissionExecutorTest, DoesNotDescendIntoAnUnforeseenBoxWhoseTopItCannotSee) {
+  // The straight tunnel's case: a LiDAR that looks at most 7 deg down sees a box's front face
+  // from a low viewpoint, never its top from above; the next viewpoint is above the box and the
+  // last one inside it, 0.6 m behind the seen face (farther than the blocked distances). The
+  // space behind the face is a shadow, so that viewpoint is found blocked and relocated
+  // instead of being flown into from above. (With shadow_depth_m = 0 the vehicle descends into
+  // the box top: checked by hand when this test was written.)
+  World world;
+  world.reference = CorridorWalls();
+  world.min_elevation_deg = -7.0;
+  world.unforeseen = {{{6.0, -0.35, 0.0}, {7.2, 0.35, 1.6}}};
+  const Mission mission =
+      CorridorMission({{3.0, 0.0, 0.6}, {3.0, 0.0, 2.6}, {6.6, 0.0, 2.6}, {6.6, 0.0, 0.6}},
+                      {kPi / 2, kPi / 2, kPi / 2, kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 150.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 4);
+  const ViewpointRecord& v = r.summary.viewpoints[3];
+  EXPECT_EQ(v.outcome, ViewpointOutcome::kRelocated) << v.reason;
+  EXPECT_GE(world.TrueDistance(v.p_W, 0.0), mission.limits.clearance_m() - 0.1);
 }
 
 TEST(MissionExecutorTest, SkipsAViewpointWithNoFreePoseAndOneBehindAWall) {

@@ -74,6 +74,10 @@ TEST(OccupancyMapOptionsTest, ValidateNamesTheBrokenField) {
   options = OccupancyMapOptions();
   options.occupancy_threshold = 0.99;
   EXPECT_NE(options.Validate().message().find("occupancy_threshold"), std::string::npos);
+
+  options = OccupancyMapOptions();
+  options.shadow_depth_m = -0.5;
+  EXPECT_NE(options.Validate().message().find("shadow_depth_m"), std::string::npos);
 }
 
 TEST(OccupancyMapTest, EmptyReferenceNeedsBounds) {
@@ -355,6 +359,80 @@ TEST(OccupancyMapTest, NewRelativeToReferenceFindsInsertedBox) {
   const RayHit hit = map->CastRay(Eigen::Vector3d(0.0, 0.0, 0.6), Eigen::Vector3d(5.0, 0.0, 0.6));
   ASSERT_TRUE(hit.hit);
   EXPECT_FALSE(hit.in_reference);
+}
+
+// Reference: the wall at x = 4. Scanned from (0, 0, 1): the wall and, in front of it, the
+// face of an unforeseen box at x = 2 (y in [-0.4, 0.4], z in [0, 1.2]).
+std::vector<Eigen::Vector3d> WallWithBoxFace() {
+  std::vector<Eigen::Vector3d> scan_W;
+  for (const Eigen::Vector3d& p : WallPoints(4.0)) {
+    if (std::abs(p.y()) > 0.45 || p.z() > 1.25) scan_W.push_back(p);
+  }
+  for (double y = -0.4; y <= 0.4 + 1e-9; y += 0.04) {
+    for (double z = 0.0; z <= 1.2 + 1e-9; z += 0.04) scan_W.emplace_back(2.0, y, z);
+  }
+  return scan_W;
+}
+
+TEST(OccupancyMapTest, NewObstacleShadowsTheUnknownSpaceBehindItUntilSeen) {
+  auto map = MapWithReference(WallPoints(4.0));
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  const std::vector<Eigen::Vector3d> scan_W = WallWithBoxFace();
+  ScanInsertSummary summary;
+  for (int i = 0; i < 3; ++i) summary = map->InsertScan(ToSensor(scan_W, T_WS), T_WS, {});
+  EXPECT_GT(summary.shadow_voxels, 0);
+  EXPECT_EQ(summary.shadow_voxels, map->ShadowCount());
+  // Behind the face, within the default 1 m: a shadow, occupied in the distance field only.
+  const Eigen::Vector3d behind(2.55, 0.05, 0.65);  // A voxel centre.
+  EXPECT_TRUE(map->InShadow(behind));
+  EXPECT_EQ(map->State(behind), VoxelState::kUnknown);
+  EXPECT_LT(map->Distance(behind, nullptr), 0.06);
+  EXPECT_FALSE(map->CastRay(Eigen::Vector3d(2.55, 1.0, 0.6), behind).hit);
+  // Beyond the depth, and in front of the face, there is none.
+  EXPECT_FALSE(map->InShadow(Eigen::Vector3d(3.35, 0.0, 0.6)));
+  EXPECT_FALSE(map->InShadow(Eigen::Vector3d(1.5, 0.0, 0.6)));
+  EXPECT_GT(map->Distance(Eigen::Vector3d(3.55, 0.0, 0.6), nullptr), 0.2);
+
+  // Looking across the space behind the face (from beside the box toward y = -1.5) observes
+  // it: the shadows on those rays clear, in the octree's state and in the distance field.
+  // Shadow voxel centres in the box's part that the side scan crosses.
+  auto shadows_crossed = [&map]() {
+    int n = 0;
+    for (double x = 2.35; x < 2.8; x += 0.1)
+      for (double z = 0.45; z < 0.8; z += 0.1) n += map->InShadow(Eigen::Vector3d(x, 0.05, z));
+    return n;
+  };
+  const int shadows_before = shadows_crossed();
+  EXPECT_GT(shadows_before, 10);
+  const Eigen::Isometry3d T_side = Pose(Eigen::Vector3d(2.55, 1.5, 0.6), -M_PI / 2.0);
+  std::vector<Eigen::Vector3d> across_W;
+  for (double x = 1.9; x <= 3.2 + 1e-9; x += 0.03) {
+    for (double z = 0.0; z <= 1.2 + 1e-9; z += 0.03) across_W.emplace_back(x, -1.5, z);
+  }
+  for (int i = 0; i < 2; ++i) map->InsertScan(ToSensor(across_W, T_side), T_side, {});
+  EXPECT_FALSE(map->InShadow(behind));
+  EXPECT_EQ(map->State(behind), VoxelState::kFree);
+  EXPECT_GT(map->Distance(behind, nullptr), 0.1);
+  EXPECT_LT(shadows_crossed(), shadows_before / 2);
+}
+
+TEST(OccupancyMapTest, ReferenceSurfacesCastNoShadowAndDepthZeroDisablesShadows) {
+  // A scan of the reference wall alone leaves no shadow.
+  auto map = MapWithReference(WallPoints(4.0));
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  const std::vector<Eigen::Vector3d> wall = WallPoints(4.0);
+  for (int i = 0; i < 3; ++i) map->InsertScan(ToSensor(wall, T_WS), T_WS, {});
+  EXPECT_EQ(map->ShadowCount(), 0);
+  // With shadow_depth_m = 0 the box face casts none either.
+  OccupancyMapOptions options = SmallRoomOptions();
+  options.shadow_depth_m = 0.0;
+  std::unique_ptr<OccupancyMap> plain;
+  ASSERT_TRUE(OccupancyMap::CreateFromPoints(options, wall, &plain).ok());
+  const std::vector<Eigen::Vector3d> scan_W = WallWithBoxFace();
+  for (int i = 0; i < 3; ++i) plain->InsertScan(ToSensor(scan_W, T_WS), T_WS, {});
+  EXPECT_EQ(plain->ShadowCount(), 0);
+  EXPECT_FALSE(plain->InShadow(Eigen::Vector3d(2.55, 0.0, 0.6)));
+  EXPECT_GT(plain->Distance(Eigen::Vector3d(2.55, 0.0, 0.6), nullptr), 0.3);
 }
 
 TEST(OccupancyMapTest, MatchesOctomapInsertPointCloudWithoutMarginOrDiscretization) {
