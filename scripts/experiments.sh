@@ -14,7 +14,9 @@
 #
 # Usage: scripts/experiments.sh [build-dir] [work-dir]
 # Environment: SEED (default 1), SCENARIOS (space-separated names), MAX_TIME (seconds of
-# simulated time per run, default 0 = from the mission), SETTINGS, VARIANTS (subsets).
+# simulated time per run, default 0 = from the mission), SETTINGS, VARIANTS (subsets),
+# RESULTS (the table to write, default docs/results.md), BUILD_NOTE (a line for its header
+# naming the build that flew the cells, e.g. "Build: de305da.").
 # A run that fails or was not run is listed as missing in the table; nothing is made up.
 # Cells that already have a report in the work dir are not run again (RERUN=1 forces it;
 # TABLE_ONLY=1 only rebuilds the table from the work dir). JOBS=N (default 1) flies N cells at
@@ -32,7 +34,7 @@ scenarios="${SCENARIOS:-floorplan1_dynamic_6 floorplan2_dynamic_5 tunnel_straigh
 settings="${SETTINGS:-static boxes people}"
 variants="${VARIANTS:-vantage no-view-adapt no-dynamic-avoidance paper-baseline}"
 vantage="$build/cli/vantage"
-results="$here/docs/results.md"
+results="${RESULTS:-$here/docs/results.md}"
 command -v jq > /dev/null || { echo "experiments.sh: jq is required" >&2; exit 2; }
 [ -x "$vantage" ] || { echo "experiments.sh: $vantage not built" >&2; exit 2; }
 mkdir -p "$work"
@@ -148,6 +150,7 @@ done
   echo "scenarios \`${scenarios}\` x settings \`${settings}\` x variants \`${variants}\`;"
   echo "cells marked *missing* were not run (out of time) or failed. Machine: $(nproc) cores,"
   echo "$(uname -m), shared with other builds, so the real-time factors are load-dependent."
+  [ -n "${BUILD_NOTE:-}" ] && echo "$BUILD_NOTE"
   echo "Which builds made the cells, and the cells re-run after later fixes: docs/simulator.md,"
   echo "section \"Experiments\"."
   echo
