@@ -918,9 +918,13 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
   if (!failure.empty()) {
     // Logged once per distinct reason; the MPC keeps avoiding as best it can.
     if (failure != last_give_way_failure_) {
-      Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint, "cannot give way: " + failure);
+      Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+            "cannot give way: " + failure + "; holding the reference");
     }
     last_give_way_failure_ = failure;
+    // Flying on into the person at cruise speed leaves the MPC a last-moment dodge in a place
+    // too narrow for one: brake instead, and let the MPC keep its distance from rest.
+    give_way_hold_until_s_ = t_s + 2.0 / options_.check_rate_hz;
     return;
   }
   last_give_way_failure_.clear();
@@ -951,9 +955,11 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
     if (tick_s > 0.0 && ref_t < trajectory_.duration_s()) {
       const double lag_m = (trajectory_.Position(ref_t) - state.p_W).norm();
       const double hold =
-          std::clamp((lag_m - options_.reference_slow_error_m) /
-                         (options_.reference_stop_error_m - options_.reference_slow_error_m),
-                     0.0, 1.0);
+          t_s < give_way_hold_until_s_
+              ? 1.0
+              : std::clamp((lag_m - options_.reference_slow_error_m) /
+                               (options_.reference_stop_error_m - options_.reference_slow_error_m),
+                           0.0, 1.0);
       if (std::isfinite(hold) && hold > 0.0) {
         trajectory_start_s_ += hold * tick_s;
         summary_.reference_wait_s += hold * tick_s;

@@ -312,6 +312,10 @@ class MissionExecutor {
   double next_give_way_s_ = 0.0;
   double next_give_way_release_s_ = 0.0;
   std::string last_give_way_failure_;
+  // A conflict with no way to give way holds the reference (the vehicle brakes and lets the
+  // MPC keep its distance from rest) until this time; renewed at every check that still finds
+  // the conflict.
+  double give_way_hold_until_s_ = -1.0;
 
   MissionExecutorSummary summary_;
   std::vector<double> mpc_ms_, bspline_ms_, view_angle_ms_, map_insert_ms_;
