@@ -63,6 +63,12 @@ struct GiveWayOptions {
   /// Longest wait at a refuge; the leg resumes after it whatever the tracks do, seconds.
   /// Default 30 s.
   double max_wait_s = 30.0;
+  /// When there is a conflict but no refuge (nor retreat) can be reached, hold the reference
+  /// so that the drone brakes and the MPC keeps its distance from rest, for as long as the
+  /// conflict is found. Default true. Before this, the drone flew on at cruise speed and left
+  /// the MPC a last-moment dodge: in the office with people, one head-on contact in the 1.4 m
+  /// corridor (seed 1).
+  bool hold_without_refuge = true;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;

@@ -918,13 +918,14 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
   if (!failure.empty()) {
     // Logged once per distinct reason; the MPC keeps avoiding as best it can.
     if (failure != last_give_way_failure_) {
-      Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
-            "cannot give way: " + failure + "; holding the reference");
+      Event(
+          t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+          "cannot give way: " + failure + (o.hold_without_refuge ? "; holding the reference" : ""));
     }
     last_give_way_failure_ = failure;
     // Flying on into the person at cruise speed leaves the MPC a last-moment dodge in a place
     // too narrow for one: brake instead, and let the MPC keep its distance from rest.
-    give_way_hold_until_s_ = t_s + 2.0 / options_.check_rate_hz;
+    if (o.hold_without_refuge) give_way_hold_until_s_ = t_s + 2.0 / options_.check_rate_hz;
     return;
   }
   last_give_way_failure_.clear();

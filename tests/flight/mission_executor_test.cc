@@ -516,6 +516,41 @@ TEST(MissionExecutorTest, GivesWayInAnAlcoveToAPersonComingDownANarrowCorridor) 
   EXPECT_EQ(r.log.find("a retreat"), std::string::npos);
 }
 
+TEST(MissionExecutorTest, BrakesForAPersonWhenThereIsNoRefugeToGiveWayIn) {
+  // The 1.4 m corridor without its alcove: the drone sets off east from 1 m off the closed
+  // west end; a person steps in 3 m ahead of it and walks west towards it. No place within
+  // reach stays off their way, not even behind the drone, so it cannot give way: it holds its
+  // reference and brakes, instead of flying on at cruise speed into them.
+  World world;
+  world.reference = {{{-1.0, -0.8, -0.1}, {12.0, -0.7, 3.0}},
+                     {{-1.0, 0.7, -0.1}, {12.0, 0.8, 3.0}},
+                     {{-1.1, -0.8, -0.1}, {-1.0, 0.8, 3.0}},
+                     {{12.0, -0.8, -0.1}, {12.1, 0.8, 3.0}},
+                     {{-1.0, -0.8, -0.1}, {12.0, 0.8, 0.0}}};
+  Person person;
+  person.start_W = Eigen::Vector3d(3.0, 0.0, 0.9);
+  person.velocity_W = Eigen::Vector3d(-0.5, 0.0, 0.0);
+  person.t_begin_s = 2.0;
+  person.t_end_s = 3.6;
+  world.people = {person};
+  Mission mission = CorridorMission({{10.5, 0.0, 1.2}}, {kPi / 2});
+  mission.bounds_min_W = Eigen::Vector3d(-1.0, -0.8, 0.0);
+  mission.bounds_max_W = Eigen::Vector3d(12.0, 0.8, 3.0);
+  mission.segments = {WallSegment(0, 0.7, -1.0), WallSegment(1, -0.7, 1.0)};
+
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  EXPECT_NE(r.log.find("holding the reference"), std::string::npos);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+
+  MissionExecutorOptions no_hold = TestOptions();
+  no_hold.give_way.hold_without_refuge = false;
+  const RunResult r_no_hold = Fly(world, mission, no_hold, 120.0);
+  EXPECT_NE(r_no_hold.log.find("cannot give way"), std::string::npos);
+  EXPECT_GT(r.min_person_distance_m, r_no_hold.min_person_distance_m + 0.1);
+}
+
 TEST(MissionExecutorTest, GetsOutOfTheCollisionDistanceBeforePlanningALeg) {
   World world;
   world.reference = CorridorWalls();
