@@ -533,10 +533,9 @@ TEST(MissionExecutorTest, BrakesForAPersonWhenThereIsNoRefugeToGiveWayIn) {
   person.t_begin_s = 2.0;
   person.t_end_s = 3.6;
   world.people = {person};
-  Mission mission = CorridorMission({{10.5, 0.0, 1.2}}, {kPi / 2});
-  mission.bounds_min_W = Eigen::Vector3d(-1.0, -0.8, 0.0);
-  mission.bounds_max_W = Eigen::Vector3d(12.0, 0.8, 3.0);
-  mission.segments = {WallSegment(0, 0.7, -1.0), WallSegment(1, -0.7, 1.0)};
+  // The alcove's mission in a fence without the alcove.
+  Mission mission = NarrowCorridorMission();
+  mission.bounds_max_W.y() = 0.8;
 
   const RunResult r = Fly(world, mission, TestOptions(), 120.0);
   EXPECT_NE(r.log.find("holding the reference"), std::string::npos);
