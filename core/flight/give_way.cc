@@ -89,10 +89,10 @@ double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vec
                              const Eigen::Vector3d& p_W) {
   const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
   const Eigen::Vector3d rel = p_W - center_W;
-  Eigen::Vector3d outside;
-  outside.x() = std::max(0.0, std::abs(rel.x()) - half.x());
-  outside.y() = std::max(0.0, std::abs(rel.y()) - half.y());
-  outside.z() = std::max(0.0, -half.z() - rel.z());  // Only below the box's bottom face.
+  // Horizontal only: a person's column reaches from the floor to the sky, whatever height the
+  // (noisy) track puts the box at.
+  const Eigen::Vector2d outside(std::max(0.0, std::abs(rel.x()) - half.x()),
+                                std::max(0.0, std::abs(rel.y()) - half.y()));
   return outside.norm();
 }
 

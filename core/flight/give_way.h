@@ -83,8 +83,9 @@ std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
                                               const DistanceField* field, double horizon_s,
                                               double step_s);
 
-/// Distance from p_W to the track's box centred at center_W, taken as a column from the box's
-/// bottom face upwards (the drone must never fly over a person), metres; 0 inside.
+/// Distance from p_W to the track's box centred at center_W, taken as a column from the floor
+/// to the sky (the drone must never fly over or under a person; a track's height is noisy), so
+/// the horizontal distance to its footprint, metres; 0 inside.
 double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
                              const Eigen::Vector3d& p_W);
 

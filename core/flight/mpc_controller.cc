@@ -71,20 +71,19 @@ std::vector<Eigen::Vector3d> PredictCenters(const MpcControllerOptions& options,
   return centers;
 }
 
-// Half height of the column that stands for a track's box with dynamic_column_to_sky: the box's
-// bottom face stays, its top is this far above (far beyond any flight volume).
+// Half height of the column that stands for a track's box with dynamic_floor_to_sky, centred
+// on z = 0: far beyond any flight volume, so the distance to it is the horizontal one.
 constexpr double kColumnHalfHeightM = 1e4;
 
 // The box the dynamic hinge sees for a track at centre c: the track's box, or with
-// dynamic_column_to_sky the column from the box's bottom face upwards.
+// dynamic_floor_to_sky the vertical column around its footprint.
 void DynamicBox(const MpcControllerOptions& options, const DynamicObstacleTrack& track,
                 const Eigen::Vector3d& c, Eigen::Vector3d* center, Eigen::Vector3d* half) {
   *half = track.half_size_m.cwiseAbs();
   *center = c;
-  if (options.dynamic_column_to_sky) {
-    const double bottom = c.z() - half->z();
+  if (options.dynamic_floor_to_sky) {
     half->z() = kColumnHalfHeightM;
-    center->z() = bottom + kColumnHalfHeightM;
+    center->z() = 0.0;
   }
 }
 

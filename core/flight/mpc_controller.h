@@ -66,11 +66,14 @@ struct MpcControllerOptions {
   /// radius 0.3 m plus 0.5 m, one second of a walking person, because people turn and the
   /// detector's velocity is noisy.
   double dynamic_safety_distance_m = 0.8;
-  /// kBox only: a moving obstacle reaches from its box's bottom face up to the sky, so the
-  /// drone never plans to fly over a person (rules for operations over people forbid it, and a
-  /// person can raise an arm), and a drone above one is pushed sideways instead of up into the
-  /// ceiling. Default true.
-  bool dynamic_column_to_sky = true;
+  /// kBox only: a moving obstacle is a vertical column from the floor to the sky around its
+  /// box's footprint, so only the horizontal distance counts. The drone never plans to fly over
+  /// a person (rules for operations over people forbid it, and a person can raise an arm) nor
+  /// under one: a track's height is noisy (the detector's position and velocity noise is 3-D),
+  /// and a box predicted to float 0.3 m above the floor must not open an escape route under
+  /// it, which once drove the drone into the floor. A drone beside, above or below a box is
+  /// pushed sideways. Default true.
+  bool dynamic_floor_to_sky = true;
   /// Moving obstacles are predicted at constant velocity for at most this long and then held
   /// where they are (people turn; a 3 s straight-line prediction sends the drone fleeing into
   /// walls), seconds. Default 1.5 s.

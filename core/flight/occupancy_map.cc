@@ -645,10 +645,22 @@ double OccupancyMap::Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_
   std::array<int, 3> i0{};
   std::array<double, 3> t{};
   std::array<bool, 3> flat{};
+  // Outside the volume (the boxes of its outer voxels): solid, minus the distance to it.
+  Eigen::Vector3d outside = Eigen::Vector3d::Zero();
   for (int a = 0; a < 3; ++a) {
-    const double u = (p_W[a] - impl_->edt_origin_W[a]) / res;
+    const double lo = impl_->edt_origin_W[a] - 0.5 * res;
+    const double hi = impl_->edt_origin_W[a] + (impl_->edt_size[a] - 0.5) * res;
+    outside[a] = p_W[a] < lo ? p_W[a] - lo : (p_W[a] > hi ? p_W[a] - hi : 0.0);
+  }
+  if (!outside.isZero()) {
+    const double out_m = outside.norm();
+    if (grad_W != nullptr) *grad_W = -outside / out_m;
+    return -out_m;
+  }
+  for (int a = 0; a < 3; ++a) {
+    const double u =
+        std::clamp((p_W[a] - impl_->edt_origin_W[a]) / res, -0.5, impl_->edt_size[a] - 0.5);
     const int n = impl_->edt_size[a];
-    if (u < -0.5 || u > n - 0.5) return cap;  // Outside the volume: free at the cap.
     flat[a] = false;
     if (u <= 0.0) {
       i0[a] = 0;

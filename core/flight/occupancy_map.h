@@ -110,7 +110,10 @@ struct ScanInsertSummary {
 /// the exact derivative of that interpolant (continuous inside a cell, with unit norm up to
 /// interpolation error away from obstacles and medial surfaces; zero where the field is capped
 /// or inside thick obstacles, where every neighbour reads 0). Outside the distance-field
-/// volume the distance is the cap and the gradient zero. Unknown voxels count as free, except
+/// volume (the geofence grown by a margin) everything counts as solid: the distance is minus
+/// the distance to the volume and the gradient points back into it, so that no optimizer
+/// escapes a floor or a wall layer by passing through it to the "free" space beyond, as the
+/// MPC once did through the two floor voxels of a floor plan. Unknown voxels count as free, except
 /// the shadows behind new obstacles (see OccupancyMapOptions::shadow_depth_m), which count as
 /// occupied in the distance field only: State(), IsOccupied() and CastRay() see the octree.
 /// Never returns NaN.

@@ -70,12 +70,16 @@ TEST(GiveWayTest, PredictionStopsShortOfTheWallThePersonWalksTowards) {
   EXPECT_NEAR(PredictTrackPath(t, nullptr, 10.0, 0.25).back().x(), 15.0, 1e-9);
 }
 
-TEST(GiveWayTest, ThePersonsColumnReachesFromTheirFeetToTheSky) {
+TEST(GiveWayTest, ThePersonsColumnReachesFromTheFloorToTheSky) {
   const DynamicObstacleTrack t = Person(0.0, 0.0, 0.0, 0.0);
   EXPECT_DOUBLE_EQ(DistanceToTrackColumn(t, t.center_W, {0.0, 0.0, 5.0}), 0.0);  // Above.
   EXPECT_NEAR(DistanceToTrackColumn(t, t.center_W, {1.25, 0.0, 1.0}), 1.0, 1e-12);
   EXPECT_NEAR(DistanceToTrackColumn(t, t.center_W, {1.25, 0.0, 9.0}), 1.0, 1e-12);
-  EXPECT_NEAR(DistanceToTrackColumn(t, t.center_W, {0.0, 0.0, -0.5}), 0.5, 1e-12);  // Below.
+  EXPECT_DOUBLE_EQ(DistanceToTrackColumn(t, t.center_W, {0.0, 0.0, -0.5}), 0.0);  // Below.
+  // A track whose box floats above the floor (height noise) still stands on it.
+  DynamicObstacleTrack floating = t;
+  floating.center_W.z() += 0.6;
+  EXPECT_NEAR(DistanceToTrackColumn(floating, floating.center_W, {1.25, 0.0, 0.2}), 1.0, 1e-12);
 }
 
 TEST(GiveWayTest, AHeadOnMeetingInANarrowCorridorIsAConflict) {

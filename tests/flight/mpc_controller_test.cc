@@ -233,14 +233,17 @@ struct PersonPassage {
   Eigen::Vector3d person_half_size = Eigen::Vector3d(0.25, 0.25, 0.9);
 };
 
+// A person walks head-on through the place where the drone holds. Their track's box is reported
+// `track_lift_m` above the floor (height noise), and `field` may hold a floor.
 PersonPassage HoldWhileAPersonWalksThrough(const MpcControllerOptions& options,
-                                           const Eigen::Vector3d& hold) {
+                                           const Eigen::Vector3d& hold, double track_lift_m = 0.0,
+                                           const DistanceField* field = nullptr) {
   MpcController mpc(options);
   PersonPassage out;
   DynamicObstacleTrack person;
   person.half_size_m = out.person_half_size;
   person.velocity_W = Eigen::Vector3d(0.5, 0.0, 0.0);
-  const Eigen::Vector3d person_start(hold.x() - 3.0, hold.y() + 0.05, 0.9);
+  const Eigen::Vector3d person_start(hold.x() - 3.0, hold.y() + 0.05, 0.9 + track_lift_m);
   auto person_at = [&](double t) {
     DynamicObstacleTrack track = person;
     track.center_W = person_start + person.velocity_W * t;
@@ -248,7 +251,7 @@ PersonPassage HoldWhileAPersonWalksThrough(const MpcControllerOptions& options,
   };
   out.trace = RunLoop(
       &mpc, KinematicState{hold, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 12.0,
-      [&](double t) { return LineReference(t, options, hold, 0.0); }, nullptr, person_at);
+      [&](double t) { return LineReference(t, options, hold, 0.0); }, field, person_at);
   for (const MpcSetpoint& s : out.trace.setpoints) {
     out.person_centers.push_back(person_at(s.t_s)[0].center_W);
   }
@@ -275,22 +278,50 @@ TEST(MpcControllerTest, BoxModelDodgesAPersonSidewaysNotDownwards) {
   EXPECT_GT(min_z, 0.45);
 }
 
+// Horizontal distance from p to the footprint of a box at c with half size `half`.
+double FootprintDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& c,
+                         const Eigen::Vector3d& half) {
+  return ((p - c).head<2>().cwiseAbs() - half.head<2>()).cwiseMax(0.0).norm();
+}
+
 // A drone holding 2.1 m above the floor, 0.3 m above a walking person's head: the column model
 // never lets the person pass beneath it; the drone steps aside horizontally.
 TEST(MpcControllerTest, NeverHoversOverAPersonWalkingBeneath) {
   MpcControllerOptions options = TestOptions();
-  ASSERT_TRUE(options.dynamic_column_to_sky);
+  ASSERT_TRUE(options.dynamic_floor_to_sky);
   const PersonPassage p = HoldWhileAPersonWalksThrough(options, Eigen::Vector3d(0.0, 0.0, 2.1));
   double min_footprint_distance = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < p.trace.setpoints.size(); ++i) {
     const MpcSetpoint& s = p.trace.setpoints[i];
     ASSERT_TRUE(AllFinite(s));
-    const Eigen::Vector2d q =
-        ((s.p_W - p.person_centers[i]).head<2>().cwiseAbs() - p.person_half_size.head<2>())
-            .cwiseMax(0.0);
-    min_footprint_distance = std::min(min_footprint_distance, q.norm());
+    min_footprint_distance = std::min(
+        min_footprint_distance, FootprintDistance(s.p_W, p.person_centers[i], p.person_half_size));
   }
   EXPECT_GE(min_footprint_distance, options.collision_distance_m);
+}
+
+// The floor dive seen on floorplan1 (docs/flight-control.md): in the dead end of a corridor too
+// narrow to step aside, a person walks at the drone, which holds 0.7 m above the floor, and
+// their track's box floats 0.7 m above the floor (the detector's 0.11 m position and 0.23 m/s
+// velocity noise is 3-D: 0.36 m at one sigma over the 1.5 s prediction). A box with a bottom
+// face offered the space under it as an escape and sent the drone down to 0.43 m, into the
+// floor's safety zone; the column stands on the floor, so the drone keeps its height.
+TEST(MpcControllerTest, AFloatingTrackInANarrowCorridorDoesNotSendTheDroneDown) {
+  MpcControllerOptions options = TestOptions();
+  ASSERT_TRUE(options.dynamic_floor_to_sky);
+  AnalyticField corridor;
+  corridor.AddBox(Eigen::Vector3d(0.0, 0.0, -1.0), Eigen::Vector3d(20.0, 20.0, 1.0));  // Floor.
+  corridor.AddBox(Eigen::Vector3d(0.0, 1.35, 1.5), Eigen::Vector3d(20.0, 0.5, 1.5));
+  corridor.AddBox(Eigen::Vector3d(0.0, -1.35, 1.5), Eigen::Vector3d(20.0, 0.5, 1.5));
+  corridor.AddBox(Eigen::Vector3d(1.3, 0.0, 1.5), Eigen::Vector3d(0.5, 1.0, 1.5));  // Dead end.
+  const PersonPassage p =
+      HoldWhileAPersonWalksThrough(options, Eigen::Vector3d(0.0, 0.0, 0.7), 0.7, &corridor);
+  double min_z = std::numeric_limits<double>::infinity();
+  for (const MpcSetpoint& s : p.trace.setpoints) {
+    ASSERT_TRUE(AllFinite(s));
+    min_z = std::min(min_z, s.p_W.z());
+  }
+  EXPECT_GT(min_z, 0.6);
 }
 
 TEST(MpcControllerTest, KeepsClearOfAStaticPillarOnTheReference) {

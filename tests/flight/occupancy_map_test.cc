@@ -115,8 +115,8 @@ TEST(OccupancyMapTest, ScanBeyondDistanceFieldVolumeStillUpdatesTheOctree) {
   EXPECT_EQ(map->State(Eigen::Vector3d(7.0, 0.0, 1.0)), VoxelState::kFree);
   EXPECT_EQ(map->State(Eigen::Vector3d(4.0, 0.0, 1.0)), VoxelState::kFree);
   EXPECT_GT(map->NewOccupiedCount(), 1000);
-  // Outside the volume the distance field reads the cap.
-  EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(7.8, 0.0, 1.0), nullptr), 2.0);
+  // Outside the volume the distance field counts everything as solid.
+  EXPECT_LT(map->Distance(Eigen::Vector3d(7.8, 0.0, 1.0), nullptr), 0.0);
 }
 
 TEST(OccupancyMapTest, RescanOfClampedSpaceCountsUpdatesButChangesNothing) {
@@ -264,9 +264,17 @@ TEST(OccupancyMapTest, DistanceNearKnownWall) {
   // Far from the wall the field is capped and flat.
   EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(-2.0, 0.0, 1.0), &grad), 2.0);
   EXPECT_EQ(grad, Eigen::Vector3d::Zero());
-  // Outside the distance-field volume: free at the cap.
-  EXPECT_DOUBLE_EQ(map->Distance(Eigen::Vector3d(50.0, 0.0, 1.0), &grad), 2.0);
-  EXPECT_EQ(grad, Eigen::Vector3d::Zero());
+  // Outside the distance-field volume: solid, minus the distance to the volume, with the
+  // gradient pointing back into it, so that no optimizer tunnels through a boundary layer.
+  const double d50 = map->Distance(Eigen::Vector3d(50.0, 0.0, 1.0), &grad);
+  EXPECT_LT(d50, 0.0);
+  EXPECT_NEAR(grad.x(), -1.0, 1e-12);
+  EXPECT_NEAR(grad.y(), 0.0, 1e-12);
+  EXPECT_NEAR(grad.z(), 0.0, 1e-12);
+  EXPECT_NEAR(map->Distance(Eigen::Vector3d(51.0, 0.0, 1.0), nullptr), d50 - 1.0, 1e-9);
+  const double below = map->Distance(Eigen::Vector3d(0.0, 0.0, -20.0), &grad);
+  EXPECT_LT(below, 0.0);
+  EXPECT_NEAR(grad.z(), 1.0, 1e-12);
   // Inside the wall.
   EXPECT_LT(map->Distance(Eigen::Vector3d(3.05, 0.05, 1.05), nullptr), 1e-6);
   // Never NaN.
