@@ -114,6 +114,28 @@ Status FreeSpace::Build(const std::vector<Eigen::Vector3d>& obstacle_points_W,
   fs->start_label_ = fs->labels_[static_cast<size_t>(lattice.Linear(start_cell))];
   fs->reachable_cells_ = std::count(fs->labels_.begin(), fs->labels_.end(), fs->start_label_);
 
+  // The layers that hold reachable cells, and the band that ClampAltitude() clamps into.
+  int lowest_layer = std::numeric_limits<int>::max();
+  int highest_layer = std::numeric_limits<int>::min();
+  for (int64_t i = 0; i < lattice.cell_count(); ++i) {
+    if (fs->labels_[static_cast<size_t>(i)] != fs->start_label_) continue;
+    const int layer = lattice.Unlinear(i).z();
+    lowest_layer = std::min(lowest_layer, layer);
+    highest_layer = std::max(highest_layer, layer);
+  }
+  const auto layer_centre_z = [&](int layer) {
+    return lattice.CenterOf(Eigen::Vector3i(0, 0, layer)).z();
+  };
+  const auto layer_of = [&](double z) {
+    return lattice.CellOf(Eigen::Vector3d(lattice.origin_W().x(), lattice.origin_W().y(), z)).z();
+  };
+  fs->reachable_altitude_min_m_ = layer_of(fs->altitude_min_m_) < lowest_layer
+                                      ? layer_centre_z(lowest_layer)
+                                      : fs->altitude_min_m_;
+  fs->reachable_altitude_max_m_ = layer_of(fs->altitude_max_m_) > highest_layer
+                                      ? layer_centre_z(highest_layer)
+                                      : fs->altitude_max_m_;
+
   // Occlusion grid: finer, over the same bounds with a cell of padding.
   const double occ_res = std::max(0.05, std::min(options.sample_spacing_m, 0.1));
   fs->occlusion_ = OccupancyGrid(VoxelLattice::Covering(map_min_W, map_max_W, occ_res, 1));
@@ -145,7 +167,7 @@ bool FreeSpace::SurfaceVisibleFrom(const Eigen::Vector3d& p_W, const Eigen::Vect
 }
 
 double FreeSpace::ClampAltitude(double z) const {
-  return std::clamp(z, altitude_min_m_, altitude_max_m_);
+  return std::clamp(z, reachable_altitude_min_m_, reachable_altitude_max_m_);
 }
 
 }  // namespace vantage

@@ -59,7 +59,16 @@ class FreeSpace {
   bool SurfaceVisibleFrom(const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
                           const Eigen::Vector3d& n_W) const;
   static constexpr double kSurfaceOffsetCells = 2.5;
+  /// Clamps z into the band where reachable cells exist: the altitude band, narrowed to the
+  /// centre of the lowest (highest) lattice layer that holds a reachable cell when the layer
+  /// at the band's edge holds none. A pose clamped to the edge of the nominal band can
+  /// otherwise fall into a layer that the clearance empties everywhere: the straight tunnel's
+  /// floor skin is at z = 0.01 m, so the layer at the band's floor + 0.5 m is never flyable,
+  /// and every probe for its lowest wall strip failed (docs/planner.md).
   double ClampAltitude(double z) const;
+  /// The band ClampAltitude() clamps into, metres.
+  double reachable_altitude_min_m() const { return reachable_altitude_min_m_; }
+  double reachable_altitude_max_m() const { return reachable_altitude_max_m_; }
 
   int64_t reachable_cells() const { return reachable_cells_; }
 
@@ -74,6 +83,8 @@ class FreeSpace {
   int64_t reachable_cells_ = 0;
   double altitude_min_m_ = 0.0;
   double altitude_max_m_ = 0.0;
+  double reachable_altitude_min_m_ = 0.0;
+  double reachable_altitude_max_m_ = 0.0;
   double clearance_m_ = 0.0;
   Eigen::Vector3d bounds_min_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d bounds_max_W_ = Eigen::Vector3d::Zero();

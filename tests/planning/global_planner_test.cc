@@ -90,15 +90,25 @@ TEST(GlobalPlannerTest, PartitionWallIsInspectedOnBothSidesAndNeverCrossed) {
   EXPECT_EQ(m.stats.legs_through_walls, 0);
 }
 
+// Two long rooms side by side with a door in the middle of the partition. The start is at the
+// west end of the lower room. The shortest straight-line tour sweeps the lower room west to
+// east and jumps to the east end of the upper room, through the partition; the geodesic one
+// must use the door. The baseline's straight legs are counted, not hidden.
 TEST(GlobalPlannerTest, StraightLineBaselineCountsLegsThroughWalls) {
-  ReferenceSurface world = testing::Room(8, 4, 2.5);
-  testing::AddBox(&world, {3.925, 0, 0}, {4.075, 1.2, 2.5});
-  testing::AddBox(&world, {3.925, 2.8, 0}, {4.075, 4, 2.5});
+  ReferenceSurface world = testing::Room(12, 6, 2.5);
+  testing::AddBox(&world, {0, 2.925, 0}, {5.3, 3.075, 2.5});
+  testing::AddBox(&world, {6.7, 2.925, 0}, {12, 3.075, 2.5});
   PlannerOptions o = PlannerOptions::PaperBaseline();
-  o.start_p_W = Eigen::Vector3d(2, 2, 1);
+  o.start_p_W = Eigen::Vector3d(1, 1.5, 1);
   Mission m;
   ASSERT_TRUE(PlanMission(world, o, nullptr, &m, nullptr).status.ok());
   EXPECT_GT(m.stats.legs_through_walls, 0);
+  // The same world with geodesic costs: no leg passes through the partition.
+  PlannerOptions geodesic = o;
+  geodesic.cost_model = CostModel::kGeodesic;
+  Mission g;
+  ASSERT_TRUE(PlanMission(world, geodesic, nullptr, &g, nullptr).status.ok());
+  EXPECT_EQ(g.stats.legs_through_walls, 0);
 }
 
 TEST(GlobalPlannerTest, InvalidOptionsAreReported) {
