@@ -656,7 +656,7 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
     for (const auto& [dist, p] : candidates) {
       if (!InFence(p, lim.drone_radius_m)) continue;
       if (map_->Distance(p, nullptr) < lim.clearance_m()) continue;
-      if (map_->DistanceToNewOccupied(p) < options_.view_angle.blocked_clearance_m) continue;
+      if (map_->NewOccupiedWithin(p, options_.view_angle.blocked_clearance_m)) continue;
       if (astar_tries++ >= 5) break;
       std::vector<Eigen::Vector3d> guide;
       if (!FindGuide(state.p_W, p, &guide)) continue;

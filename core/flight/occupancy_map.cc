@@ -784,6 +784,40 @@ double OccupancyMap::DistanceToNewOccupied(const Eigen::Vector3d& p_W) const {
   return std::sqrt(best_sq);
 }
 
+bool OccupancyMap::NewOccupiedWithin(const Eigen::Vector3d& p_W, double radius_m) const {
+  if (!p_W.allFinite() || !(radius_m > 0.0) || impl_->new_keys.empty()) return false;
+  const octomap::OcTree& tree = *impl_->tree;
+  const double r_sq = radius_m * radius_m;
+  auto near = [&](const octomap::OcTreeKey& key) {
+    return (ToEigen(tree.keyToCoord(key)) - p_W).squaredNorm() < r_sq;
+  };
+  // One voxel of margin on every side of the cube, against rounding at its faces.
+  const double reach = std::ceil(radius_m / tree.getResolution()) + 1.0;
+  const double cube = std::pow(2.0 * reach + 1.0, 3.0);
+  octomap::OcTreeKey center;
+  if (static_cast<double>(impl_->new_keys.size()) <= cube ||
+      !tree.coordToKeyChecked(ToOcto(p_W), center)) {
+    for (const octomap::OcTreeKey& key : impl_->new_keys) {
+      if (near(key)) return true;
+    }
+    return false;
+  }
+  const int k = static_cast<int>(reach);
+  for (int dx = -k; dx <= k; ++dx) {
+    for (int dy = -k; dy <= k; ++dy) {
+      for (int dz = -k; dz <= k; ++dz) {
+        const int x = center[0] + dx, y = center[1] + dy, z = center[2] + dz;
+        if (x < 0 || y < 0 || z < 0 || x > 0xFFFF || y > 0xFFFF || z > 0xFFFF) continue;
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(x),
+                                     static_cast<octomap::key_type>(y),
+                                     static_cast<octomap::key_type>(z));
+        if (impl_->new_keys.count(key) != 0 && near(key)) return true;
+      }
+    }
+  }
+  return false;
+}
+
 bool OccupancyMap::InShadow(const Eigen::Vector3d& p_W) const {
   octomap::OcTreeKey key;
   if (!p_W.allFinite() || !impl_->tree->coordToKeyChecked(ToOcto(p_W), key)) return false;

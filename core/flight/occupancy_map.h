@@ -170,6 +170,10 @@ class OccupancyMap final : public DistanceField {
   /// Distance from p_W to the nearest new occupied voxel centre, metres; +infinity when there
   /// is none. Brute force over the new voxels.
   double DistanceToNewOccupied(const Eigen::Vector3d& p_W) const;
+  /// Whether a new occupied voxel centre lies closer than `radius_m` to p_W; the same answer as
+  /// DistanceToNewOccupied(p_W) < radius_m, but it looks up only the voxels of the cube around
+  /// p_W when that is cheaper than visiting every new voxel (a flight gathers thousands).
+  bool NewOccupiedWithin(const Eigen::Vector3d& p_W, double radius_m) const;
 
   /// Whether the voxel holding p_W is a shadow (see OccupancyMapOptions::shadow_depth_m).
   bool InShadow(const Eigen::Vector3d& p_W) const;

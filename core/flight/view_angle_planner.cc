@@ -177,7 +177,7 @@ std::vector<BlockedViewpoint> ViewAnglePlanner::UpdateBlockedViewpoints(
     result.id = v.id;
     result.nominal_cells = static_cast<int>(nominal.size());
     const bool inside = (map.IsOccupied(v.p_W) && !map.InReference(v.p_W)) ||
-                        map.DistanceToNewOccupied(v.p_W) < options_.blocked_clearance_m;
+                        map.NewOccupiedWithin(v.p_W, options_.blocked_clearance_m);
     const std::vector<int>* occluded = nullptr;
     if (inside) {
       result.reason = BlockReason::kInsideObstacle;

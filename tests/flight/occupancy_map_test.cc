@@ -248,6 +248,30 @@ TEST(OccupancyMapTest, DynamicObstacleIsNotBurnedIn) {
   EXPECT_GT(map->NewOccupiedCount(), 0);
 }
 
+// The cube lookup (many new voxels) and the walk over every new voxel (few) give the answer of
+// DistanceToNewOccupied, on points around an unforeseen wall of about 1,000 voxels.
+TEST(OccupancyMapTest, NewOccupiedWithinAgreesWithTheDistanceToNewVoxels) {
+  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  for (int i = 0; i < 2; ++i) map->InsertScan(ToSensor(WallPoints(3.0), T_WS), T_WS, {});
+  ASSERT_GT(map->NewOccupiedCount(), 729);  // More than the 9^3 cube of a 0.3 m radius.
+  EXPECT_FALSE(map->NewOccupiedWithin(Eigen::Vector3d(0.0, 0.0, 1.0), 0.5));
+  int near = 0;
+  for (double x = 2.0; x <= 3.6; x += 0.037) {
+    for (double y = -2.6; y <= 2.6; y += 0.31) {
+      for (double r : {0.05, 0.3, 0.75}) {
+        const Eigen::Vector3d p(x, y, 1.03);
+        const bool within = map->NewOccupiedWithin(p, r);
+        EXPECT_EQ(within, map->DistanceToNewOccupied(p) < r) << p.transpose() << " r " << r;
+        near += within;
+      }
+    }
+  }
+  EXPECT_GT(near, 100);
+  auto empty = MapWithReference(WallPoints(3.0));
+  EXPECT_FALSE(empty->NewOccupiedWithin(Eigen::Vector3d(2.9, 0.0, 1.0), 1.0));
+}
+
 TEST(OccupancyMapTest, DistanceNearKnownWall) {
   auto map = MapWithReference(WallPoints(3.0));
   // The wall's voxel centres are at x = 3.05 (voxel [3.0, 3.1)).
