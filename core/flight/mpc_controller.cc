@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <string>
@@ -734,6 +735,28 @@ MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
     if (!positions[k].allFinite() || !velocities[k].allFinite()) {
       return fall_back(Status(StatusCode::kInternal, "the rollout is not finite"),
                        "non-finite rollout", true);
+    }
+  }
+  // Walls are hard: the static hinge is a penalty, and a strong enough push from a person's
+  // safety zone can make it worth paying (the office flight once went through a thin wall at
+  // 1.1 m/s while a person walked at the drone). A solution that takes the drone closer than
+  // the collision distance to a static obstacle, or closer than it already is when it is
+  // there, is not used: the previous plan if it is still collision-free, else braking.
+  if (field != nullptr) {
+    const double now_m = field->Distance(state.p_W, nullptr);
+    const double allowed_m =
+        std::min(options_.collision_distance_m, std::isfinite(now_m) ? now_m : 0.0) - 1e-3;
+    double worst_m = std::numeric_limits<double>::infinity();
+    for (size_t k = 1; k < positions.size(); ++k) {
+      const double d = field->Distance(positions[k], nullptr);
+      worst_m = std::min(worst_m, std::isfinite(d) ? d : 0.0);
+    }
+    if (worst_m < allowed_m) {
+      char detail[160];
+      std::snprintf(detail, sizeof(detail),
+                    "the solution runs into a static obstacle (clearance %.3f m, %.3f m now)",
+                    worst_m, now_m);
+      return fall_back(Status::Infeasible(detail), "solution into a static obstacle", true);
     }
   }
   SetPlan(t_s, state.p_W, state.v_W, controls, yaws);

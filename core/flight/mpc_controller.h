@@ -112,9 +112,11 @@ struct MpcSetpoint {
 };
 
 enum class MpcOutcome {
-  kSolved,        ///< A fresh solution is in use.
-  kKeptPrevious,  ///< The solve failed or timed out; the previous plan is still collision-free.
-  kBraking,       ///< Fallback: maximum deceleration to a stop along the current velocity.
+  kSolved,  ///< A fresh solution is in use.
+  /// The solve failed, timed out or ran into a static obstacle; the previous plan is still
+  /// collision-free.
+  kKeptPrevious,
+  kBraking,  ///< Fallback: maximum deceleration to a stop along the current velocity.
 };
 
 const char* MpcOutcomeName(MpcOutcome outcome);
@@ -122,7 +124,12 @@ const char* MpcOutcomeName(MpcOutcome outcome);
 struct MpcSummary {
   /// OK when a fresh solution is in use; otherwise why not (kTimeout, kInternal for a solver
   /// failure or a non-finite value, kInvalidArgument for bad options/input, kInfeasible for
-  /// a solution that still collides).
+  /// a solution that still collides). A solution that comes closer than collision_distance_m
+  /// to a static obstacle, or closer than the vehicle already is, is never used (walls are
+  /// hard; the static hinge alone is a penalty): the outcome is then kKeptPrevious or
+  /// kBraking with the reason "solution into a static obstacle". A solution that only keeps
+  /// a dynamic collision is used (kSolved, status kInfeasible): braking does not help against
+  /// a person who walks into the drone.
   Status status;
   MpcOutcome outcome = MpcOutcome::kBraking;
   /// Why a fallback was taken; empty when solved.

@@ -324,6 +324,43 @@ TEST(MpcControllerTest, AFloatingTrackInANarrowCorridorDoesNotSendTheDroneDown) 
   EXPECT_GT(min_z, 0.6);
 }
 
+// A thin wall at x = 1.5 whose distance is right but whose gradient is zero, as the onboard
+// field's is inside thick obstacles and where it is capped: the optimizer gets no warning.
+class FlatGradientWall final : public DistanceField {
+ public:
+  double Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_W) const override {
+    if (grad_W != nullptr) grad_W->setZero();
+    return std::min(2.0, std::max(0.0, std::abs(p_W.x() - 1.5) - 0.05));
+  }
+};
+
+// Walls are hard. The static hinge is a soft penalty, and the push towards a wall can outweigh
+// it: in the office flight the pull of a resumed leg and a person's safety zone took the drone
+// into a wall at 1.1 m/s, on plans whose own check said they collide. Here the optimizer is
+// given no gradient at all, and the reference runs through the wall: the controller must keep
+// a plan that is still clear, or brake, and never send the drone into the wall.
+TEST(MpcControllerTest, NeverUsesASolutionThatRunsIntoAWall) {
+  MpcControllerOptions options = TestOptions();
+  MpcController mpc(options);
+  const FlatGradientWall field;
+  const Eigen::Vector3d start(0.0, 0.0, 1.0);
+  const Trace trace = RunLoop(
+      &mpc, KinematicState{start, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, 8.0,
+      [&](double t) { return LineReference(t, options, start, 1.0, 4.5); }, &field, NoObstacles);
+  double max_x = -std::numeric_limits<double>::infinity();
+  for (const MpcSetpoint& s : trace.setpoints) {
+    ASSERT_TRUE(AllFinite(s));
+    max_x = std::max(max_x, s.p_W.x());
+  }
+  EXPECT_LT(max_x, 1.45 - options.collision_distance_m + 1e-3);
+  int rejected = 0;
+  for (const MpcSummary& s : trace.summaries) {
+    rejected +=
+        s.outcome != MpcOutcome::kSolved && s.fallback_reason == "solution into a static obstacle";
+  }
+  EXPECT_GT(rejected, 0);
+}
+
 TEST(MpcControllerTest, KeepsClearOfAStaticPillarOnTheReference) {
   MpcControllerOptions options = TestOptions();
   MpcController mpc(options);
