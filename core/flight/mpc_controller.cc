@@ -420,6 +420,13 @@ PlanViolations CheckPlan(const MpcControllerOptions& options, double plan_start_
   return out;
 }
 
+void CopyViolations(const PlanViolations& v, MpcSummary* summary) {
+  summary->max_speed_excess_mps = v.max_speed_excess_mps;
+  summary->min_static_clearance_m = v.min_static_clearance_m;
+  summary->min_dynamic_margin = v.min_dynamic_margin;
+  summary->collision_free = v.collision_free;
+}
+
 bool ReferenceFinite(const std::vector<MpcReferencePoint>& reference) {
   for (const MpcReferencePoint& r : reference) {
     if (!r.p_W.allFinite() || !r.v_W.allFinite() || !std::isfinite(r.yaw_rad)) return false;
@@ -571,12 +578,9 @@ void MpcController::Brake(double t_s, const KinematicState& state,
 void MpcController::MeasurePlan(const DistanceField* field,
                                 const std::vector<DynamicObstacleTrack>& obstacles,
                                 double obstacles_time_s, MpcSummary* summary) const {
-  const PlanViolations v = CheckPlan(options_, plan_start_s_, plan_positions_, plan_velocities_,
-                                     obstacles_time_s, field, obstacles, obstacles_time_s);
-  summary->max_speed_excess_mps = v.max_speed_excess_mps;
-  summary->min_static_clearance_m = v.min_static_clearance_m;
-  summary->min_dynamic_margin = v.min_dynamic_margin;
-  summary->collision_free = v.collision_free;
+  CopyViolations(CheckPlan(options_, plan_start_s_, plan_positions_, plan_velocities_,
+                           obstacles_time_s, field, obstacles, obstacles_time_s),
+                 summary);
 }
 
 MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
@@ -737,31 +741,30 @@ MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
                        "non-finite rollout", true);
     }
   }
+  // The fresh plan's violations, measured once: for the wall check below and for the summary.
+  const PlanViolations fresh =
+      CheckPlan(options_, t_s, positions, velocities, t_s, field, obstacles, t_s);
   // Walls are hard: the static hinge is a penalty, and a strong enough push from a person's
   // safety zone can make it worth paying (the office flight once went through a thin wall at
   // 1.1 m/s while a person walked at the drone). A solution that takes the drone closer than
   // the collision distance to a static obstacle, or closer than it already is when it is
-  // there, is not used: the previous plan if it is still collision-free, else braking.
+  // there, is not used: the previous plan if it is still collision-free, else braking. (The
+  // minimum includes the current state, which alone never trips the check.)
   if (field != nullptr) {
     const double now_m = field->Distance(state.p_W, nullptr);
     const double allowed_m =
         std::min(options_.collision_distance_m, std::isfinite(now_m) ? now_m : 0.0) - 1e-3;
-    double worst_m = std::numeric_limits<double>::infinity();
-    for (size_t k = 1; k < positions.size(); ++k) {
-      const double d = field->Distance(positions[k], nullptr);
-      worst_m = std::min(worst_m, std::isfinite(d) ? d : 0.0);
-    }
-    if (worst_m < allowed_m) {
+    if (fresh.min_static_clearance_m < allowed_m) {
       char detail[160];
       std::snprintf(detail, sizeof(detail),
                     "the solution runs into a static obstacle (clearance %.3f m, %.3f m now)",
-                    worst_m, now_m);
+                    fresh.min_static_clearance_m, now_m);
       return fall_back(Status::Infeasible(detail), "solution into a static obstacle", true);
     }
   }
   SetPlan(t_s, state.p_W, state.v_W, controls, yaws);
   summary.outcome = MpcOutcome::kSolved;
-  MeasurePlan(field, obstacles, t_s, &summary);
+  CopyViolations(fresh, &summary);
   if (!summary.collision_free) {
     summary.status =
         Status::Infeasible("the solution keeps a collision: min static clearance " +
