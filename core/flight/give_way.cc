@@ -58,7 +58,16 @@ Status GiveWayOptions::Validate() const {
   }
   if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
   if (!positive(max_wait_s)) return bad("max_wait_s", "must be > 0");
-  if (!positive(velocity_filter_s)) return bad("velocity_filter_s", "must be > 0");
+  if (!(std::isfinite(uncertainty_growth_mps) && uncertainty_growth_mps >= 0.0)) {
+    return bad("uncertainty_growth_mps", "must be >= 0");
+  }
+  if (!positive(resume_horizon_s)) return bad("resume_horizon_s", "must be > 0");
+  if (!positive(evade_horizon_s)) return bad("evade_horizon_s", "must be > 0");
+  if (!positive(contact_distance_m)) return bad("contact_distance_m", "must be > 0");
+  if (!(std::isfinite(reaction_s) && reaction_s >= 0.0)) return bad("reaction_s", "must be >= 0");
+  if (!(std::isfinite(evade_gain_s) && evade_gain_s >= 0.0)) {
+    return bad("evade_gain_s", "must be >= 0");
+  }
   return Status::Ok();
 }
 
@@ -99,34 +108,42 @@ double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vec
 GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
                                     const std::function<Eigen::Vector3d(double)>& vehicle_at,
                                     const std::vector<DynamicObstacleTrack>& tracks,
-                                    const DistanceField* field) {
+                                    const DistanceField* field, double horizon_s,
+                                    double stopping_distance_m) {
   GiveWayConflict result;
   if (!options.enabled) return result;
   const double step = options.prediction_step_s;
+  const double horizon = horizon_s > 0.0 ? horizon_s : options.conflict_horizon_s;
+  const double stop_m = std::isfinite(stopping_distance_m) ? std::max(0.0, stopping_distance_m)
+                                                           : 0.0;
   for (size_t i = 0; i < tracks.size(); ++i) {
     const DynamicObstacleTrack& track = tracks[i];
     if (!Moving(options, track)) continue;
-    const std::vector<Eigen::Vector3d> path =
-        PredictTrackPath(track, field, options.conflict_horizon_s, step);
+    const std::vector<Eigen::Vector3d> path = PredictTrackPath(track, field, horizon, step);
     const double now = DistanceToTrackColumn(track, path.front(), vehicle_at(0.0));
+    // Distances are compared net of the conflict distance at their time: the uncertainty of
+    // the prediction grows with it.
     double best = now;
     double best_t = 0.0;
+    double best_net = now - options.trigger_distance_m - stop_m;
     // Past the wall stop the person is taken to stand at the last predicted centre.
-    const int steps = static_cast<int>(std::ceil(options.conflict_horizon_s / step - 1e-9));
+    const int steps = static_cast<int>(std::ceil(horizon / step - 1e-9));
     for (int k = 1; k <= steps; ++k) {
-      const double t = std::min(k * step, options.conflict_horizon_s);
+      const double t = std::min(k * step, horizon);
       const Eigen::Vector3d& c = path[std::min<size_t>(k, path.size() - 1)];
       const double d = DistanceToTrackColumn(track, c, vehicle_at(t));
-      if (d < best) {
+      const double net = d - options.trigger_distance_m - stop_m - options.uncertainty_growth_mps * t;
+      if (net < best_net) {
         best = d;
         best_t = t;
+        best_net = net;
       }
     }
     // Closing in: the approach gets nearer than now (a person walking away is no conflict).
     auto narrow = [&](const Eigen::Vector3d& p) {
       return field == nullptr || field->Distance(p, nullptr) < options.narrow_clearance_m;
     };
-    if (best < options.trigger_distance_m && best < now - 0.05 &&
+    if (best_net < 0.0 && best < now - 0.05 &&
         (narrow(vehicle_at(0.0)) || narrow(vehicle_at(best_t))) &&
         (!result.conflict || best < result.min_distance_m)) {
       result.conflict = true;
@@ -138,10 +155,37 @@ GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
   return result;
 }
 
+int BrakingRestViolation(const GiveWayOptions& options, const Eigen::Vector3d& p_W,
+                         const Eigen::Vector3d& v_W, double max_decel_mps2,
+                         const std::vector<DynamicObstacleTrack>& tracks) {
+  if (!p_W.allFinite() || !v_W.allFinite() || !(max_decel_mps2 > 0.0)) return -1;
+  const double speed = v_W.norm();
+  const double stop_s = speed / max_decel_mps2;
+  const double step = options.prediction_step_s;
+  const int steps = static_cast<int>(std::ceil((stop_s + options.reaction_s) / step - 1e-9));
+  for (size_t i = 0; i < tracks.size(); ++i) {
+    const DynamicObstacleTrack& track = tracks[i];
+    for (int k = 0; k <= steps; ++k) {
+      const double t = std::min(k * step, stop_s + options.reaction_s);
+      // On the braking path until rest, then at rest.
+      const double tb = std::min(t, stop_s);
+      const Eigen::Vector3d p = p_W + v_W * tb - 0.5 * max_decel_mps2 * tb * tb *
+                                                     (speed > 0.0 ? v_W / speed : v_W);
+      const double d = DistanceToTrackColumn(track, track.PredictCenter(t), p);
+      if (d < options.contact_distance_m + options.uncertainty_growth_mps * t) {
+        return static_cast<int>(i);
+      }
+    }
+  }
+  return -1;
+}
+
 namespace {
 
 // One refuge search, with refuges clear of the tracks' paths over sweep_s.
-RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
+// With `evade`, it also scores every reachable cell by its time to contact (see
+// GiveWayOptions::evade_horizon_s) and, when no refuge is found, returns the best one.
+RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool evade,
                           const Eigen::Vector3d& start_W,
                           const std::vector<DynamicObstacleTrack>& tracks,
                           const DistanceField& field, double clearance_m,
@@ -152,6 +196,7 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
     const DynamicObstacleTrack* track;
     std::vector<Eigen::Vector3d> timed;  // Centres at k * prediction_step_s: not to be met.
     std::vector<Eigen::Vector3d> sweep;  // Over sweep_s: a refuge keeps clear of it.
+    std::vector<Eigen::Vector3d> evade;  // Over evade_horizon_s, at prediction_step_s.
   };
   const double step = options.prediction_step_s;
   const double speed = options.refuge_speed_mps;
@@ -160,8 +205,32 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
   for (const DynamicObstacleTrack& track : tracks) {
     if (!Moving(options, track)) continue;
     swept.push_back({&track, PredictTrackPath(track, &field, timed_horizon_s, step),
-                     PredictTrackPath(track, &field, sweep_s, step)});
+                     PredictTrackPath(track, &field, sweep_s, step),
+                     evade ? PredictTrackPath(track, &field, options.evade_horizon_s, step)
+                           : std::vector<Eigen::Vector3d>()});
   }
+  // Earliest time at which a person's predicted path, with its growing uncertainty, comes
+  // within trigger_distance_m of p; evade_horizon_s when never. Past a prediction's end (a
+  // wall) the person stands where it ends.
+  const int evade_steps =
+      static_cast<int>(std::ceil(options.evade_horizon_s / step - 1e-9));
+  auto time_to_contact = [&](const Eigen::Vector3d& p) {
+    double ttc = options.evade_horizon_s;
+    for (const Swept& s : swept) {
+      if (s.evade.empty()) continue;
+      for (int k = 0; k <= evade_steps; ++k) {
+        const double t = std::min(k * step, options.evade_horizon_s);
+        if (t >= ttc) break;
+        const Eigen::Vector3d& c = s.evade[std::min<size_t>(k, s.evade.size() - 1)];
+        if (DistanceToTrackColumn(*s.track, c, p) <
+            options.trigger_distance_m + options.uncertainty_growth_mps * t) {
+          ttc = t;
+          break;
+        }
+      }
+    }
+    return ttc;
+  };
   auto is_refuge = [&](const Eigen::Vector3d& p) {
     for (const Swept& s : swept) {
       if (DistanceToPath(*s.track, s.sweep, p) < options.refuge_distance_m) return false;
@@ -222,6 +291,11 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
   push(0.0, start_idx);
   std::vector<uint8_t> state(cells, 0);  // Static test: 0 unknown, 1 free, 2 not.
   int64_t found = -1;
+  // Evasion: the best cell by time to contact net of the time to get there.
+  const double start_ttc = evade ? time_to_contact(start_W) : 0.0;
+  int64_t best_evade = -1;
+  double best_evade_score = start_ttc + options.evade_gain_s;
+  double best_evade_ttc = 0.0;
   while (!open.empty()) {
     std::pop_heap(open.begin(), open.end(), std::greater<Entry>());
     const auto [c, idx] = open.back();
@@ -233,6 +307,15 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
     if (idx != start_idx && is_refuge(point_of(ix, iy))) {
       found = idx;
       break;
+    }
+    if (evade && idx != start_idx) {
+      const double ttc = time_to_contact(point_of(ix, iy));
+      const double score = ttc - c / speed;
+      if (score > best_evade_score + 1e-9) {
+        best_evade_score = score;
+        best_evade = idx;
+        best_evade_ttc = ttc;
+      }
     }
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
@@ -250,6 +333,12 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s,
         push(nc, nidx);
       }
     }
+  }
+  result.start_time_to_contact_s = start_ttc;
+  if (found < 0 && best_evade >= 0) {
+    found = best_evade;
+    result.evade = true;
+    result.time_to_contact_s = best_evade_ttc;
   }
   if (found < 0) {
     result.status = Status::NotFound(
@@ -299,13 +388,13 @@ RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& st
                         const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
                         double clearance_m, const Eigen::Vector3d& bounds_min_W,
                         const Eigen::Vector3d& bounds_max_W) {
-  RefugeSearch result = SearchRefuge(options, options.sweep_s, start_W, tracks, field, clearance_m,
-                                     bounds_min_W, bounds_max_W);
+  RefugeSearch result = SearchRefuge(options, options.sweep_s, false, start_W, tracks, field,
+                                     clearance_m, bounds_min_W, bounds_max_W);
   if (result.status.ok()) return result;
   const int searched = result.cells_searched;
-  result = SearchRefuge(options, options.retreat_sweep_s, start_W, tracks, field, clearance_m,
-                        bounds_min_W, bounds_max_W);
-  result.retreat = result.status.ok() && !result.already_safe;
+  result = SearchRefuge(options, options.retreat_sweep_s, true, start_W, tracks, field,
+                        clearance_m, bounds_min_W, bounds_max_W);
+  result.retreat = result.status.ok() && !result.already_safe && !result.evade;
   result.cells_searched += searched;
   return result;
 }

@@ -57,12 +57,32 @@ struct GiveWayOptions {
   double search_radius_m = 6.0;
   /// Time step of the track predictions, seconds. Default 0.25 s.
   double prediction_step_s = 0.25;
-  /// Time constant of the low-pass filter the executor applies to each track's velocity
-  /// before giving way predicts with it, seconds. Default 1 s.
-  double velocity_filter_s = 1.0;
-  /// Longest wait at a refuge; the leg resumes after it whatever the tracks do, seconds.
-  /// Default 30 s.
+  /// Longest wait at a refuge for one viewpoint: after it the viewpoint is skipped with a
+  /// reason (and tried again at the end of the mission) instead of resuming into the person;
+  /// on the way home the leg is retried. Seconds. Default 30 s.
   double max_wait_s = 30.0;
+  /// Uncertainty of a person's prediction: the conflict distance grows by this rate with the
+  /// prediction's horizon (a person may turn or change pace), m/s. Default 0.1 m/s.
+  double uncertainty_growth_mps = 0.1;
+  /// Leaving a refuge (or starting a leg from one) is a reservation of the way: the whole leg
+  /// is checked for a conflict over this horizon, not only the next conflict_horizon_s, so the
+  /// drone enters a corridor only when its traversal is clear from both ends. Seconds.
+  /// Default 15 s.
+  double resume_horizon_s = 15.0;
+  /// When neither a refuge nor a retreat can be reached, the drone moves to the reachable
+  /// place that keeps it farthest in time from contact (the earliest time a person's predicted
+  /// path, with its uncertainty, comes within trigger_distance_m), scored over this horizon,
+  /// seconds; it holds only when no place is better than where it is by `evade_gain_s`.
+  /// Defaults 20 s and 1 s.
+  double evade_horizon_s = 20.0;
+  double evade_gain_s = 1.0;
+  /// Passive safety (a measure, not a trigger): were the drone to brake now at its maximum
+  /// deceleration, would it come to rest within `contact_distance_m` (plus the prediction's
+  /// uncertainty) of a person's predicted column at some time up to `reaction_s` after it
+  /// stopped? Such a tick counts as a violation in the summary. Defaults 0.3 m (the drone's
+  /// radius) and 1 s (a person needs about that to notice a hovering drone and step aside).
+  double contact_distance_m = 0.3;
+  double reaction_s = 1.0;
   /// When there is a conflict but no refuge (nor retreat) can be reached, hold the reference
   /// so that the drone brakes and the MPC keeps its distance from rest, for as long as the
   /// conflict is found. Default true. Before this, the drone flew on at cruise speed and left
@@ -100,12 +120,24 @@ struct GiveWayConflict {
 /// Checks every moving track against `vehicle_at(t)`, where the drone is expected to be `t`
 /// seconds from now (its reference trajectory, or where it holds). With a null `field` every
 /// place counts as narrow.
-/// Track velocities should be filtered (the executor low-passes them per track): the
-/// predictions here run for up to `sweep_s`.
+/// Track velocities should be filtered (the executor's TrackMemory low-passes them per
+/// track): the predictions here run for up to `sweep_s`.
+/// `horizon_s` <= 0 takes options.conflict_horizon_s. The conflict distance is
+/// trigger_distance_m + `stopping_distance_m` (the drone's own, v^2 / 2a) + the prediction's
+/// uncertainty (uncertainty_growth_mps times the time ahead).
 GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
                                     const std::function<Eigen::Vector3d(double)>& vehicle_at,
                                     const std::vector<DynamicObstacleTrack>& tracks,
-                                    const DistanceField* field);
+                                    const DistanceField* field, double horizon_s = 0.0,
+                                    double stopping_distance_m = 0.0);
+
+/// Whether braking now (from p_W at velocity v_W, decelerating at max_decel_mps2) would bring
+/// the drone to rest inside a person's predicted occupancy before `reaction_s` after it has
+/// stopped (see GiveWayOptions::contact_distance_m). Returns the index of the first such track,
+/// or -1.
+int BrakingRestViolation(const GiveWayOptions& options, const Eigen::Vector3d& p_W,
+                         const Eigen::Vector3d& v_W, double max_decel_mps2,
+                         const std::vector<DynamicObstacleTrack>& tracks);
 
 /// Result of FindRefuge.
 struct RefugeSearch {
@@ -113,6 +145,12 @@ struct RefugeSearch {
   Status status;
   bool already_safe = false;  ///< The start itself is a refuge: nothing to do.
   bool retreat = false;       ///< Found only with retreat_sweep_s (ahead of the person).
+  /// Neither a refuge nor a retreat: the reachable place farthest in time from contact
+  /// (see evade_horizon_s). `time_to_contact_s` is its score, `start_time_to_contact_s` the
+  /// start's.
+  bool evade = false;
+  double time_to_contact_s = 0.0;
+  double start_time_to_contact_s = 0.0;
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
   /// Grid path from the start to the refuge (start and refuge included), a guide for the
   /// static planner.
@@ -124,7 +162,8 @@ struct RefugeSearch {
 /// least `clearance_m` from static obstacles in `field`, inside [bounds_min_W, bounds_max_W],
 /// reached without meeting a moving track on the way (see refuge_speed_mps), and at
 /// least refuge_distance_m from every moving track's path over sweep_s (else, as a retreat,
-/// over retreat_sweep_s).
+/// over retreat_sweep_s; else, as an evasion, the reachable cell with the latest time to
+/// contact, when it beats the start by evade_gain_s).
 RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
                         const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
                         double clearance_m, const Eigen::Vector3d& bounds_min_W,

@@ -16,8 +16,6 @@ namespace vantage {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// Tracks older than this are dropped (perception lost them), seconds.
-constexpr double kTrackMaxAgeS = 1.0;
 // A viewpoint position closer than drone radius + this to any obstacle is blocked, metres.
 constexpr double kPositionBlockedExtraM = 0.1;
 // Spacing of the surface samples generated on the mission's segments, metres.
@@ -206,12 +204,18 @@ Status MissionExecutorOptions::Validate() const {
   if (!s.ok()) return Status::InvalidArgument("view_angle." + s.message());
   s = give_way.Validate();
   if (!s.ok()) return Status::InvalidArgument("give_way." + s.message());
+  s = tracks.Validate();
+  if (!s.ok()) return Status::InvalidArgument("tracks." + s.message());
   return Status::Ok();
 }
 
 MissionExecutor::MissionExecutor(const MissionExecutorOptions& options, const Mission& mission,
                                  std::unique_ptr<OccupancyMap> map, FlightLogWriter* log)
-    : options_(options), mission_(mission), map_(std::move(map)), log_(log) {
+    : options_(options),
+      mission_(mission),
+      map_(std::move(map)),
+      log_(log),
+      tracks_(options.tracks) {
   status_ = options_.Validate();
   const VehicleLimits& lim = mission_.limits;
   if (status_.ok()) status_ = mission_.camera.Validate();
@@ -700,13 +704,49 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
   return true;
 }
 
-void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason) {
+void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason,
+                                    bool blocked_by_people) {
   ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
   record.outcome = ViewpointOutcome::kSkipped;
   record.reason = reason;
   ++summary_.viewpoints_skipped;
   Event(t_s, FlightEventType::kSkipped, record.id, reason);
-  ++viewpoint_index_;
+  if (blocked_by_people) {
+    ++summary_.viewpoints_blocked_by_people;
+    if (!revisiting_ && options_.revisit_blocked) revisit_.push_back(viewpoint_index_);
+  }
+  AdvanceViewpoint(t_s);
+}
+
+void MissionExecutor::AdvanceViewpoint(double t_s) {
+  (void)t_s;
+  const int count = static_cast<int>(mission_.viewpoints.size());
+  if (!revisiting_) {
+    ++viewpoint_index_;
+    return;
+  }
+  ++revisit_pos_;
+  viewpoint_index_ = revisit_pos_ < revisit_.size() ? revisit_[revisit_pos_] : count;
+  if (viewpoint_index_ < count) PrepareRevisit();
+}
+
+void MissionExecutor::PrepareRevisit() {
+  ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
+  if (record.outcome == ViewpointOutcome::kSkipped) --summary_.viewpoints_skipped;
+  record.outcome = ViewpointOutcome::kPending;
+  record.reason.clear();
+}
+
+bool MissionExecutor::StartRevisit(double t_s) {
+  if (revisiting_ || revisit_.empty() || !options_.revisit_blocked) return false;
+  revisiting_ = true;
+  revisit_pos_ = 0;
+  viewpoint_index_ = revisit_[0];
+  PrepareRevisit();
+  Event(t_s, FlightEventType::kGiveWay, ViewpointId(),
+        Fmt("trying again the %.0f viewpoints that people blocked",
+            static_cast<double>(revisit_.size())));
+  return true;
 }
 
 void MissionExecutor::BeginNextViewpoint(double t_s, const VehicleState& state) {
@@ -734,6 +774,10 @@ void MissionExecutor::BeginNextViewpoint(double t_s, const VehicleState& state) 
                       options_.leg_timeout_factor * (goal_.p_W - state.p_W).norm() /
                           mission_.limits.max_speed_mps;
     PlanTo(t_s, state, goal_, "new goal");
+    return;
+  }
+  if (StartRevisit(t_s)) {
+    BeginNextViewpoint(t_s, state);
     return;
   }
   goal_ = Goal();
@@ -802,13 +846,12 @@ void MissionExecutor::LogCamera(double t_s, const VehicleState& state) {
 }
 
 std::vector<DynamicObstacleTrack> MissionExecutor::TracksAt(double t_s) const {
-  std::vector<DynamicObstacleTrack> tracks;
-  for (const DynamicObstacleTrack& track : tracks_) {
-    DynamicObstacleTrack p = track;
-    p.center_W = track.PredictCenter(t_s - tracks_time_s_);
-    tracks.push_back(p);
-  }
-  return tracks;
+  return tracks_.At(t_s, map_.get(), false);
+}
+
+double MissionExecutor::StoppingDistance(const VehicleState& state) const {
+  const double v = state.v_W.head<2>().norm();
+  return std::isfinite(v) ? v * v / (2.0 * mission_.limits.max_accel_mps2) : 0.0;
 }
 
 bool MissionExecutor::PlanRefuge(double t_s, const VehicleState& state, const RefugeSearch& refuge,
@@ -830,32 +873,62 @@ bool MissionExecutor::PlanRefuge(double t_s, const VehicleState& state, const Re
   return true;
 }
 
+double MissionExecutor::EndGiveWay(double t_s) {
+  giving_way_ = false;
+  const double waited = t_s - give_way_start_s_;
+  summary_.give_way_s += waited;
+  leg_deadline_s_ += waited;
+  return waited;
+}
+
+bool MissionExecutor::WayOnIsClear(double t_s, const VehicleState& state,
+                                   const std::vector<DynamicObstacleTrack>& tracks) {
+  UniformBSpline resume;
+  std::string failure;
+  if (!PlanTrajectory(t_s, state, goal_, &resume, &failure)) return true;  // Replanned later.
+  const GiveWayConflict c = FindGiveWayConflict(
+      options_.give_way,
+      [&](double tau) { return resume.Position(std::clamp(tau, 0.0, resume.duration_s())); },
+      tracks, map_.get(), options_.give_way.resume_horizon_s, 0.0);
+  return !c.conflict;
+}
+
 // Giving way (docs/flight-control.md): a person whose predicted path meets the drone's gets
-// the drone out of the way, to the nearest refuge off that path; the leg resumes once they
-// have gone by.
+// the drone out of the way, to the nearest refuge off that path (else a retreat ahead of them,
+// else the reachable place farthest in time from contact); the leg resumes once they have
+// gone by and the whole way on is clear, and the viewpoint is skipped (to be tried again at
+// the end) when that takes longer than give_way.max_wait_s.
 void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
   const GiveWayOptions& o = options_.give_way;
-  std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
-  for (DynamicObstacleTrack& t : tracks) {
-    const auto it = filtered_velocity_W_.find(t.track_id);
-    if (it != filtered_velocity_W_.end()) t.velocity_W = it->second;
-  }
+  const std::vector<DynamicObstacleTrack> tracks = tracks_.At(t_s, map_.get(), true);
   const bool holding = phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
   auto vehicle_at = [&](double tau) -> Eigen::Vector3d {
     if (holding || trajectory_.empty()) return state.p_W;
     const double rt = std::clamp(t_s - trajectory_start_s_ + tau, 0.0, trajectory_.duration_s());
     return trajectory_.Position(rt);
   };
+  auto new_refuge = [&](const RefugeSearch& refuge, const char* what) {
+    if (!refuge.status.ok() || refuge.already_safe || !PlanRefuge(t_s, state, refuge, nullptr)) {
+      return false;
+    }
+    give_way_refuge_W_ = refuge.p_W;
+    if (refuge.evade) ++summary_.evasions;
+    Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+          Fmt(what, refuge.p_W.x(), refuge.p_W.y()) +
+              (refuge.evade ? Fmt(" (evading: contact in %.1f s there, %.1f s here)",
+                                  refuge.time_to_contact_s, refuge.start_time_to_contact_s)
+                            : std::string()));
+    return true;
+  };
   if (giving_way_) {
     const DynamicObstacleTrack* track = nullptr;
     for (const DynamicObstacleTrack& t : tracks) {
       if (t.track_id == give_way_track_id_) track = &t;
     }
+    const double waited = t_s - give_way_start_s_;
     std::string why;
-    if (t_s - give_way_start_s_ > o.max_wait_s) {
-      why = Fmt("waited %.0f s (give_way.max_wait_s)", o.max_wait_s);
-    } else if (track == nullptr) {
-      why = "the track is gone";
+    if (track == nullptr) {
+      why = "the person's place was seen empty";
     } else {
       Eigen::Vector3d rel = state.p_W - track->center_W;
       rel.z() = 0.0;
@@ -864,49 +937,50 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
       if (away && DistanceToTrackColumn(*track, track->center_W, state.p_W) > o.trigger_distance_m)
         why = "the person has gone by";
     }
-    if (!why.empty() && why == std::string("the person has gone by")) {
-      // Only if the way on is clear of them: the leg is planned and checked before it is taken.
-      UniformBSpline resume;
-      std::string failure;
-      if (t_s < next_give_way_release_s_) {
+    // Only if the whole way on is clear of every person: the leg is planned and checked over
+    // resume_horizon_s before it is taken (a narrow corridor is entered only when its
+    // traversal is clear from both ends).
+    if (!why.empty()) {
+      if (t_s < next_give_way_release_s_ || !WayOnIsClear(t_s, state, tracks)) {
+        if (t_s >= next_give_way_release_s_) next_give_way_release_s_ = t_s + kGiveWayReleaseRetryS;
         why.clear();
-      } else if (PlanTrajectory(t_s, state, goal_, &resume, &failure)) {
-        const GiveWayConflict c = FindGiveWayConflict(
-            o,
-            [&](double tau) { return resume.Position(std::clamp(tau, 0.0, resume.duration_s())); },
-            tracks, map_.get());
-        if (c.conflict) why.clear();
       }
-      if (why.empty()) next_give_way_release_s_ = t_s + kGiveWayReleaseRetryS;
     }
-    if (why.empty()) {
-      // Still waiting; a refuge that has turned unsafe (the person turned, or another one
-      // comes) is left for a new one. The way there is the MPC's to keep clear.
-      const Eigen::Vector3d refuge_W = give_way_refuge_W_;
-      const GiveWayConflict c = FindGiveWayConflict(
-          o, [&](double) { return refuge_W; }, tracks, map_.get());
-      if (!c.conflict || c.track_index < 0) return;
-      const RefugeSearch refuge =
-          FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
-                     mission_.bounds_min_W, mission_.bounds_max_W);
-      if (refuge.status.ok() && !refuge.already_safe && PlanRefuge(t_s, state, refuge, nullptr)) {
-        give_way_track_id_ = tracks[c.track_index].track_id;
-        give_way_refuge_W_ = refuge.p_W;
-        Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
-              Fmt("to a new refuge (%.2f, %.2f)", refuge.p_W.x(), refuge.p_W.y()));
-      }
+    if (!why.empty()) {
+      const double w = EndGiveWay(t_s);
+      Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint, Fmt("resume after %.1f s: ", w) + why);
+      PlanTo(t_s, state, goal_, "resume after giving way");
       return;
     }
-    giving_way_ = false;
-    const double waited = t_s - give_way_start_s_;
-    summary_.give_way_s += waited;
-    leg_deadline_s_ += waited;
-    Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
-          Fmt("resume after %.1f s: ", waited) + why);
-    PlanTo(t_s, state, goal_, "resume after giving way");
+    if (waited > o.max_wait_s && phase_ == ExecutorPhase::kTransit && goal_.viewpoint.is_valid()) {
+      // The way stays blocked: skip the viewpoint with a reason (it is tried again at the end)
+      // and go on from the refuge; the next leg is checked like any other.
+      const double w = EndGiveWay(t_s);
+      SkipViewpoint(t_s, Fmt("blocked by people: gave way for %.0f s", w), true);
+      BeginNextViewpoint(t_s, state);
+      return;
+    }
+    // Still waiting; a refuge that has turned unsafe (the person turned, or another one
+    // comes) is left for a new one. The way there is the MPC's to keep clear.
+    // Hysteresis: the refuge is judged by the plain trigger distance (no stopping distance,
+    // no growing uncertainty), the measure it was chosen by, so that a refuge is kept until a
+    // person really comes for it.
+    const Eigen::Vector3d refuge_W = give_way_refuge_W_;
+    GiveWayOptions keep = o;
+    keep.uncertainty_growth_mps = 0.0;
+    const GiveWayConflict c = FindGiveWayConflict(
+        keep, [&](double) { return refuge_W; }, tracks, map_.get(), 0.0, 0.0);
+    if (!c.conflict || c.track_index < 0) return;
+    const RefugeSearch refuge =
+        FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
+                   mission_.bounds_min_W, mission_.bounds_max_W);
+    if (new_refuge(refuge, "to a new refuge (%.2f, %.2f)")) {
+      give_way_track_id_ = tracks[c.track_index].track_id;
+    }
     return;
   }
-  const GiveWayConflict c = FindGiveWayConflict(o, vehicle_at, tracks, map_.get());
+  const GiveWayConflict c =
+      FindGiveWayConflict(o, vehicle_at, tracks, map_.get(), 0.0, StoppingDistance(state));
   if (!c.conflict) return;
   const RefugeSearch refuge = FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
                                          mission_.bounds_min_W, mission_.bounds_max_W);
@@ -918,13 +992,14 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
   if (!failure.empty()) {
     // Logged once per distinct reason; the MPC keeps avoiding as best it can.
     if (failure != last_give_way_failure_) {
+      ++summary_.give_way_holds;
       Event(
           t_s, FlightEventType::kGiveWay, goal_.viewpoint,
           "cannot give way: " + failure + (o.hold_without_refuge ? "; holding the reference" : ""));
     }
     last_give_way_failure_ = failure;
-    // Flying on into the person at cruise speed leaves the MPC a last-moment dodge in a place
-    // too narrow for one: brake instead, and let the MPC keep its distance from rest.
+    // Nothing reachable is farther from contact than here: brake, and let the MPC keep its
+    // distance from rest.
     if (o.hold_without_refuge) give_way_hold_until_s_ = t_s + 2.0 / options_.check_rate_hz;
     return;
   }
@@ -934,12 +1009,17 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
   give_way_start_s_ = t_s;
   give_way_refuge_W_ = refuge.p_W;
   ++summary_.give_ways;
+  if (refuge.evade) ++summary_.evasions;
   if (holding) SetPhase(t_s, ExecutorPhase::kTransit);
   Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
         Fmt("track %.0f within %.2f m", give_way_track_id_, c.min_distance_m) +
             Fmt(" in %.1f s: to the refuge at (%.2f, ", c.time_s, refuge.p_W.x()) +
             Fmt("%.2f, %.2f)", refuge.p_W.y(), refuge.p_W.z()) +
-            (refuge.retreat ? " (a retreat: no place off the person's way within reach)" : ""));
+            (refuge.retreat ? " (a retreat: no place off the person's way within reach)" : "") +
+            (refuge.evade ? Fmt(" (evading: no refuge nor retreat; contact in %.1f s there, "
+                                "%.1f s here)",
+                                refuge.time_to_contact_s, refuge.start_time_to_contact_s)
+                          : std::string()));
 }
 
 FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, const char** source) {
@@ -1121,29 +1201,27 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     have_prev_position_ = true;
   }
 
-  // Obstacle tracks (kept with their time, predicted at constant velocity, dropped when old).
+  // Obstacle tracks: the report, plus the people perception stopped reporting, coasting until
+  // their place is seen empty (core/flight/track_memory.h).
   if (inputs.obstacles != nullptr) {
-    tracks_.clear();
+    std::vector<DynamicObstacleTrack> reported;
     for (const DynamicObstacleTrack& t : inputs.obstacles->tracks) {
-      if (FiniteTrack(t)) tracks_.push_back(t);
+      if (FiniteTrack(t)) reported.push_back(t);
     }
     const double new_time_s = std::isfinite(inputs.obstacles->t_s) ? inputs.obstacles->t_s : t_s;
-    // Low-passed velocities per track for giving way, whose predictions run for tens of
-    // seconds (a detector's velocity noise of 0.2 m/s turns them by tens of degrees).
-    const double dt_s = std::max(0.0, new_time_s - tracks_time_s_);
-    const double alpha = 1.0 - std::exp(-dt_s / options_.give_way.velocity_filter_s);
-    std::map<int, Eigen::Vector3d> filtered;
-    for (const DynamicObstacleTrack& t : tracks_) {
-      const auto it = filtered_velocity_W_.find(t.track_id);
-      filtered[t.track_id] =
-          it == filtered_velocity_W_.end()
-              ? t.velocity_W
-              : Eigen::Vector3d(it->second + alpha * (t.velocity_W - it->second));
-    }
-    filtered_velocity_W_ = std::move(filtered);
+    const int seen_before = tracks_.seen_empty_drops();
+    const int aged_before = tracks_.age_drops();
+    tracks_.Update(
+        new_time_s, reported, state.p_W,
+        [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return !map_->CastRay(a, b).hit; },
+        map_.get());
+    summary_.tracks_seen_empty += tracks_.seen_empty_drops() - seen_before;
+    summary_.tracks_forgotten += tracks_.age_drops() - aged_before;
     tracks_time_s_ = new_time_s;
+    have_tracks_ = true;
   }
-  if (!tracks_.empty() && t_s - tracks_time_s_ > kTrackMaxAgeS) tracks_.clear();
+  // No report at all for longer than a coast: perception itself is gone.
+  if (have_tracks_ && t_s - tracks_time_s_ > options_.tracks.max_coast_s) tracks_.Clear();
 
   // LiDAR scans.
   if (inputs.cloud != nullptr && inputs.cloud->T_WS.matrix().allFinite()) {
@@ -1201,6 +1279,12 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   } else if (options_.give_way.enabled && t_s >= next_give_way_s_) {
     next_give_way_s_ = NextTick(next_give_way_s_, t_s, 1.0 / options_.check_rate_hz);
     CheckGiveWay(t_s, state);
+    const std::vector<DynamicObstacleTrack> tracks = tracks_.At(t_s, map_.get(), true);
+    if (BrakingRestViolation(options_.give_way, state.p_W, state.v_W,
+                             mission_.limits.max_accel_mps2, tracks) >= 0) {
+      ++summary_.passive_safety_violations;
+      summary_.passive_safety_violation_s += 1.0 / options_.check_rate_hz;
+    }
   }
 
   const bool moving_phase = phase_ == ExecutorPhase::kTakeoff ||
@@ -1310,7 +1394,8 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
         if (record.outcome == ViewpointOutcome::kRelocated) ++summary_.viewpoints_relocated;
         Event(t_s, FlightEventType::kCaptured, record.id,
               std::to_string(capture_frames_) + " frames");
-        ++viewpoint_index_;
+        if (revisiting_) ++summary_.viewpoints_revisited;
+        AdvanceViewpoint(t_s);
         BeginNextViewpoint(t_s, state);
       }
       break;
@@ -1361,6 +1446,13 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"reference_wait_s", W::Number(s.reference_wait_s, 3)},
                      {"give_ways", W::Integer(s.give_ways)},
                      {"give_way_s", W::Number(s.give_way_s, 3)},
+                     {"evasions", W::Integer(s.evasions)},
+                     {"give_way_holds", W::Integer(s.give_way_holds)},
+                     {"blocked_by_people", W::Integer(s.viewpoints_blocked_by_people)},
+                     {"revisited", W::Integer(s.viewpoints_revisited)},
+                     {"tracks_seen_empty", W::Integer(s.tracks_seen_empty)},
+                     {"tracks_forgotten", W::Integer(s.tracks_forgotten)},
+                     {"passive_safety_violations", W::Integer(s.passive_safety_violations)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},

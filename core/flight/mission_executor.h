@@ -16,6 +16,7 @@
 #include "core/flight/give_way.h"
 #include "core/flight/mpc_controller.h"
 #include "core/flight/occupancy_map.h"
+#include "core/flight/track_memory.h"
 #include "core/flight/vehicle_interface.h"
 #include "core/flight/view_angle_planner.h"
 
@@ -87,6 +88,11 @@ struct MissionExecutorOptions {
   ViewAnglePlannerOptions view_angle;
   /// Giving way to people in narrow places (core/flight/give_way.h).
   GiveWayOptions give_way;
+  /// Memory of people that perception stops reporting (core/flight/track_memory.h).
+  TrackMemoryOptions tracks;
+  /// Viewpoints skipped because people kept the way blocked (give_way.max_wait_s) are tried
+  /// once more after the last viewpoint, before going home. Default true.
+  bool revisit_blocked = true;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -149,6 +155,23 @@ struct MissionExecutorSummary {
   /// Times the executor gave way to a person (flew to a refuge), and the seconds it spent so.
   int give_ways = 0;
   double give_way_s = 0.0;
+  /// Of the give ways: evasions (no refuge nor retreat: to the place farthest in time from
+  /// contact), and holds (not even that: the reference stopped).
+  int evasions = 0;
+  int give_way_holds = 0;
+  /// Viewpoints skipped because people blocked the way, and of those, the ones captured when
+  /// tried again at the end.
+  int viewpoints_blocked_by_people = 0;
+  int viewpoints_revisited = 0;
+  /// Tracks that perception stopped reporting and the executor kept (coasting) until their
+  /// place was seen empty, or forgot when too old.
+  int tracks_seen_empty = 0;
+  int tracks_forgotten = 0;
+  /// Check ticks (check_rate_hz) at which braking at once would have brought the drone to rest
+  /// inside a person's predicted occupancy (give_way.contact_distance_m, reaction_s), and their
+  /// time in seconds: the passive-safety measure of docs/flight-control.md.
+  int passive_safety_violations = 0;
+  double passive_safety_violation_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
   int scans_inserted = 0;
@@ -225,7 +248,13 @@ class MissionExecutor {
   void SetPhase(double t_s, ExecutorPhase phase);
   void Event(double t_s, FlightEventType type, ViewpointId id, const std::string& detail);
   void BeginNextViewpoint(double t_s, const VehicleState& state);
-  void SkipViewpoint(double t_s, const std::string& reason);
+  // Skips the current viewpoint; one that people kept blocked is tried again at the end.
+  void SkipViewpoint(double t_s, const std::string& reason, bool blocked_by_people = false);
+  // On to the next viewpoint index (the flight order, then the second round of revisits).
+  void AdvanceViewpoint(double t_s);
+  // Starts the second round over the viewpoints that people blocked; false when none is left.
+  bool StartRevisit(double t_s);
+  void PrepareRevisit();
   bool ResolveBlocked(double t_s, const VehicleState& state, Goal* goal, std::string* reason);
   bool PlanTo(double t_s, const VehicleState& state, const Goal& goal, const char* why);
   bool FindEscape(const Eigen::Vector3d& p_W, Eigen::Vector3d* free_W) const;
@@ -251,6 +280,13 @@ class MissionExecutor {
   void CheckGiveWay(double t_s, const VehicleState& state);
   bool PlanRefuge(double t_s, const VehicleState& state, const RefugeSearch& refuge,
                   std::string* failure);
+  // Ends a give-way episode (its time goes to the summary and the leg's deadline).
+  double EndGiveWay(double t_s);
+  // Whether the leg from `state` to the goal can be taken now: planned, and clear of every
+  // person's predicted path over give_way.resume_horizon_s (the reservation of the way).
+  bool WayOnIsClear(double t_s, const VehicleState& state,
+                    const std::vector<DynamicObstacleTrack>& tracks);
+  double StoppingDistance(const VehicleState& state) const;
   double LimitYaw(double target_yaw_rad, double dt_s);
 
   MissionExecutorOptions options_;
@@ -286,10 +322,15 @@ class MissionExecutor {
   bool state_dropout_ = false;
   double last_scan_time_s_ = -1.0;
   bool scan_dropout_ = false;
-  std::vector<DynamicObstacleTrack> tracks_;
-  // Per track id, the low-passed velocity that giving way predicts with.
-  std::map<int, Eigen::Vector3d> filtered_velocity_W_;
+  // Reported and coasting tracks of people; the time of the last report.
+  TrackMemory tracks_;
   double tracks_time_s_ = 0.0;
+  bool have_tracks_ = false;
+  // Viewpoint indices skipped because people blocked the way, to try once more at the end,
+  // and whether that second round has begun.
+  std::vector<int> revisit_;
+  bool revisiting_ = false;
+  size_t revisit_pos_ = 0;
   FlightSetpoint last_setpoint_;
   bool have_setpoint_ = false;
   double yaw_cmd_rad_ = 0.0;

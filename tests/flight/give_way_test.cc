@@ -6,25 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/flight/box_field.h"
+
 namespace vantage {
 namespace {
 
-// Exact distance to a union of axis-aligned boxes (0 inside), capped at 5 m.
-class BoxField final : public DistanceField {
- public:
-  void Add(const Eigen::Vector3d& min, const Eigen::Vector3d& max) { boxes_.push_back({min, max}); }
-  double Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_W) const override {
-    double best = 5.0;
-    for (const auto& [min, max] : boxes_) {
-      best = std::min(best, (min - p_W).cwiseMax(p_W - max).cwiseMax(0.0).norm());
-    }
-    if (grad_W != nullptr) grad_W->setZero();
-    return best;
-  }
-
- private:
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes_;
-};
+using testing::BoxField;
 
 // A corridor 1.4 m wide along x in [0, 12] (walls at |y| = 0.7, closed ends), optionally with
 // an alcove 1.5 m wide and 1.8 m deep on the north side at x = 6 .. 7.5.
@@ -177,8 +164,11 @@ TEST(GiveWayTest, ValidateNamesTheBrokenField) {
   o.search_radius_m = 1000.0;  // A grid of 25 million cells.
   EXPECT_NE(o.Validate().message().find("search_radius_m"), std::string::npos);
   o = GiveWayOptions();
-  o.velocity_filter_s = 0.0;
-  EXPECT_NE(o.Validate().message().find("velocity_filter_s"), std::string::npos);
+  o.uncertainty_growth_mps = -0.1;
+  EXPECT_NE(o.Validate().message().find("uncertainty_growth_mps"), std::string::npos);
+  o = GiveWayOptions();
+  o.evade_horizon_s = 0.0;
+  EXPECT_NE(o.Validate().message().find("evade_horizon_s"), std::string::npos);
   o = GiveWayOptions();
   o.refuge_speed_mps = 0.0;
   EXPECT_NE(o.Validate().message().find("refuge_speed_mps"), std::string::npos);

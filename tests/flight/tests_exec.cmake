@@ -3,6 +3,9 @@
 vantage_test(flight_mission_executor_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mission_executor_test.cc
   LIBS vantage_flight vantage_formats_json vantage_formats_maps)
+vantage_test(flight_track_memory_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/track_memory_test.cc
+  LIBS vantage_flight)
 vantage_test(flight_log_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/flight_log_test.cc
   LIBS vantage_flight)

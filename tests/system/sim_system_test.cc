@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/system/box_world.h"
 #include "tests/system/run_binary.h"
 
 namespace vantage {
@@ -27,39 +28,9 @@ using system_test::RunResult;
 
 RunResult RunVantage(const std::string& args) { return system_test::RunBinary(kVantage, args); }
 
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
-
-// An ASCII PLY mesh of axis-aligned boxes given as (min, max) corners.
-struct Box {
-  double x0, y0, z0, x1, y1, z1;
-};
-
-std::string BoxesPly(const std::vector<Box>& boxes) {
-  std::ostringstream v, f;
-  int base = 0;
-  for (const Box& b : boxes) {
-    for (int i = 0; i < 8; ++i) {
-      v << ((i & 1) ? b.x1 : b.x0) << ' ' << ((i & 2) ? b.y1 : b.y0) << ' '
-        << ((i & 4) ? b.z1 : b.z0) << '\n';
-    }
-    // Two triangles per face, wound outwards.
-    const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                              {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-    for (const auto& t : faces) {
-      f << "3 " << base + t[0] << ' ' << base + t[1] << ' ' << base + t[2] << '\n';
-    }
-    base += 8;
-  }
-  std::ostringstream out;
-  out << "ply\nformat ascii 1.0\nelement vertex " << base
-      << "\nproperty float x\nproperty float y\nproperty float z\nelement face "
-      << 12 * boxes.size() << "\nproperty list uchar int vertex_indices\nend_header\n"
-      << v.str() << f.str();
-  return out.str();
-}
+using system_test::Box;
+using system_test::BoxesPly;
+using system_test::WriteText;
 
 // A closed 8 m x 6 m room with 0.2 m walls, 2.5 m high (walls only, like the shared floor
 // plans), and the scenarios flown in it.

@@ -1,0 +1,188 @@
+#include "core/flight/track_memory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace vantage {
+namespace {
+
+// Whether the horizontal segment a-b passes through the footprint of `track` (a person
+// reported now hides what is behind them).
+bool SegmentCrossesFootprint(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                             const DynamicObstacleTrack& track) {
+  const Eigen::Vector2d half = track.half_size_m.head<2>().cwiseAbs();
+  const Eigen::Vector2d d = (b - a).head<2>();
+  const double length = d.norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(length / 0.05)));
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Vector2d p = a.head<2>() + d * (static_cast<double>(k) / n);
+    const Eigen::Vector2d rel = (p - track.center_W.head<2>()).cwiseAbs();
+    if (rel.x() <= half.x() && rel.y() <= half.y()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Status TrackMemoryOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  auto bad = [](const char* field, const char* what) {
+    return Status::InvalidArgument(std::string(field) + " " + what);
+  };
+  if (!positive(velocity_filter_s)) return bad("velocity_filter_s", "must be > 0");
+  if (!(std::isfinite(max_coast_s) && max_coast_s >= 0.0)) {
+    return bad("max_coast_s", "must be >= 0");
+  }
+  if (!(std::isfinite(growth_mps) && growth_mps >= 0.0)) return bad("growth_mps", "must be >= 0");
+  if (!(std::isfinite(max_growth_m) && max_growth_m >= 0.0)) {
+    return bad("max_growth_m", "must be >= 0");
+  }
+  if (!(std::isfinite(seen_empty_range_m) && seen_empty_range_m >= 0.0)) {
+    return bad("seen_empty_range_m", "must be >= 0");
+  }
+  if (!(std::isfinite(reidentify_distance_m) && reidentify_distance_m >= 0.0)) {
+    return bad("reidentify_distance_m", "must be >= 0");
+  }
+  if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
+  return Status::Ok();
+}
+
+TrackMemory::TrackMemory(const TrackMemoryOptions& options) : options_(options) {}
+
+int TrackMemory::coasting_count() const {
+  int n = 0;
+  for (const auto& [id, r] : tracks_) n += r.coasting ? 1 : 0;
+  return n;
+}
+
+DynamicObstacleTrack TrackMemory::Coasted(const RememberedTrack& r, double t_s,
+                                          const DistanceField* field) const {
+  DynamicObstacleTrack track = r.last;
+  const double age_s = std::max(0.0, t_s - r.last_seen_s);
+  const double growth_m = std::min(options_.max_growth_m, options_.growth_mps * age_s);
+  track.half_size_m.x() = std::abs(track.half_size_m.x()) + growth_m;
+  track.half_size_m.y() = std::abs(track.half_size_m.y()) + growth_m;
+  track.velocity_W = r.filtered_velocity_W;
+  // Walk the filtered velocity forward, stopping where the (reported) footprint would come
+  // nearer a wall than it was when last seen (people do not walk through walls; the "than
+  // then" keeps the person's own trace in the map from stopping them).
+  const double footprint_m =
+      std::min(std::abs(r.last.half_size_m.x()), std::abs(r.last.half_size_m.y()));
+  const double start_d =
+      field != nullptr ? field->Distance(r.last.center_W, nullptr) : 0.0;
+  Eigen::Vector3d c = r.last.center_W;
+  const int steps = static_cast<int>(std::ceil(age_s / options_.prediction_step_s - 1e-9));
+  bool stopped = false;
+  for (int k = 1; k <= steps; ++k) {
+    const double t = std::min(k * options_.prediction_step_s, age_s);
+    const Eigen::Vector3d next = r.last.center_W + r.filtered_velocity_W * t;
+    if (field != nullptr) {
+      const double d = field->Distance(next, nullptr);
+      if (std::isfinite(d) && d < footprint_m && d < start_d) {
+        stopped = true;
+        break;
+      }
+    }
+    c = next;
+  }
+  track.center_W = c;
+  if (stopped) track.velocity_W.setZero();
+  return track;
+}
+
+void TrackMemory::Update(
+    double t_s, const std::vector<DynamicObstacleTrack>& reported,
+    const Eigen::Vector3d& sensor_p_W,
+    const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& line_of_sight,
+    const DistanceField* field) {
+  if (!std::isfinite(t_s)) return;
+  // Coasting tracks that a reported one (under another id) is close to: the same person.
+  for (const DynamicObstacleTrack& r : reported) {
+    if (tracks_.count(r.track_id) != 0) continue;
+    for (auto it = tracks_.begin(); it != tracks_.end();) {
+      bool same = false;
+      if (it->second.coasting) {
+        const DynamicObstacleTrack c = Coasted(it->second, t_s, field);
+        const double growth_m = std::abs(c.half_size_m.x()) - std::abs(it->second.last.half_size_m.x());
+        same = (c.center_W - r.center_W).head<2>().norm() <=
+               options_.reidentify_distance_m + growth_m;
+      }
+      it = same ? tracks_.erase(it) : std::next(it);
+    }
+  }
+  std::map<int, bool> in_report;
+  for (const DynamicObstacleTrack& r : reported) {
+    in_report[r.track_id] = true;
+    auto it = tracks_.find(r.track_id);
+    if (it == tracks_.end()) {
+      RememberedTrack m;
+      m.last = r;
+      m.filtered_velocity_W = r.velocity_W;
+      m.last_seen_s = t_s;
+      tracks_[r.track_id] = m;
+      continue;
+    }
+    RememberedTrack& m = it->second;
+    // The filter's step is the time since the previous report of this track.
+    const double dt_s = std::max(0.0, t_s - m.last_seen_s);
+    const double alpha = 1.0 - std::exp(-dt_s / options_.velocity_filter_s);
+    m.filtered_velocity_W += alpha * (r.velocity_W - m.filtered_velocity_W);
+    m.last = r;
+    m.last_seen_s = t_s;
+    m.coasting = false;
+  }
+  for (auto it = tracks_.begin(); it != tracks_.end();) {
+    if (in_report.count(it->first) != 0) {
+      ++it;
+      continue;
+    }
+    RememberedTrack& m = it->second;
+    m.coasting = true;
+    if (t_s - m.last_seen_s > options_.max_coast_s) {
+      ++age_drops_;
+      it = tracks_.erase(it);
+      continue;
+    }
+    const Eigen::Vector3d c = Coasted(m, t_s, field).center_W;
+    bool seen_empty = (c - sensor_p_W).head<2>().norm() <= options_.seen_empty_range_m &&
+                      sensor_p_W.allFinite();
+    if (seen_empty && line_of_sight) {
+      const Eigen::Vector3d target(c.x(), c.y(), sensor_p_W.z());
+      seen_empty = line_of_sight(sensor_p_W, target);
+    }
+    for (const DynamicObstacleTrack& r : reported) {
+      if (!seen_empty) break;
+      if (SegmentCrossesFootprint(sensor_p_W, c, r)) seen_empty = false;
+    }
+    if (seen_empty) {
+      ++seen_empty_drops_;
+      it = tracks_.erase(it);
+      continue;
+    }
+    ++it;
+  }
+  last_update_s_ = t_s;
+  have_update_ = true;
+}
+
+std::vector<DynamicObstacleTrack> TrackMemory::At(double t_s, const DistanceField* field,
+                                                  bool filtered) const {
+  std::vector<DynamicObstacleTrack> out;
+  out.reserve(tracks_.size());
+  for (const auto& [id, m] : tracks_) {
+    if (m.coasting) {
+      DynamicObstacleTrack c = Coasted(m, t_s, field);
+      if (!filtered && c.velocity_W.squaredNorm() > 0.0) c.velocity_W = m.last.velocity_W;
+      out.push_back(c);
+      continue;
+    }
+    DynamicObstacleTrack p = m.last;
+    p.center_W = m.last.PredictCenter(t_s - m.last_seen_s);
+    if (filtered) p.velocity_W = m.filtered_velocity_W;
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace vantage
