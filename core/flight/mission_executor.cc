@@ -28,6 +28,12 @@ constexpr double kEscapeMarginM = 0.02;
 constexpr double kEscapeSpeedMps = 0.3;
 // While giving way, a clear way on is looked for at most this often, seconds.
 constexpr double kGiveWayReleaseRetryS = 1.0;
+// The way home waits this many times give_way.max_wait_s for people before landing where the
+// drone is (a refuge).
+constexpr double kHomeWaitFactor = 4.0;
+// At most this many viewpoints in a row are deferred to the end because the way there was
+// not clear of people; then the drone waits for the way to the next one.
+constexpr int kMaxDeferralsInRow = 3;
 
 // Points on a `step_m` grid around center_W within radius_m, the centre excluded, nearest first
 // (ties in a fixed order: x outermost, then y, then z). Relocation and escape search these.
@@ -770,10 +776,21 @@ void MissionExecutor::BeginNextViewpoint(double t_s, const VehicleState& state) 
     new_voxels_seen_ = map_->NewOccupiedCount();
     SetPhase(t_s, ExecutorPhase::kTransit);
     leg_start_s_ = t_s;
+    leg_give_way_s_ = 0.0;
     leg_deadline_s_ = t_s + options_.leg_timeout_extra_s +
                       options_.leg_timeout_factor * (goal_.p_W - state.p_W).norm() /
                           mission_.limits.max_speed_mps;
     PlanTo(t_s, state, goal_, "new goal");
+    if (!ReserveLeg(t_s, state)) {
+      // Not clear of people: a few viewpoints in a row may be deferred to the end (the next
+      // ones may lead elsewhere, into a room); then the drone waits for the way.
+      if (!revisiting_ && options_.revisit_blocked && deferrals_in_row_ < kMaxDeferralsInRow) {
+        giving_way_ = false;
+        ++deferrals_in_row_;
+        SkipViewpoint(t_s, "deferred: the way there was not clear of people", true);
+        continue;
+      }
+    }
     return;
   }
   if (StartRevisit(t_s)) {
@@ -785,10 +802,12 @@ void MissionExecutor::BeginNextViewpoint(double t_s, const VehicleState& state) 
     goal_.p_W = mission_.start_p_W;
     goal_.yaw_rad = mission_.start_yaw_rad;
     SetPhase(t_s, ExecutorPhase::kReturnHome);
+    leg_give_way_s_ = 0.0;
     leg_deadline_s_ = t_s + options_.leg_timeout_extra_s +
                       options_.leg_timeout_factor * (goal_.p_W - state.p_W).norm() /
                           mission_.limits.max_speed_mps;
     PlanTo(t_s, state, goal_, "return home");
+    ReserveLeg(t_s, state);
     return;
   }
   StartLanding(t_s, state);
@@ -878,6 +897,7 @@ double MissionExecutor::EndGiveWay(double t_s) {
   const double waited = t_s - give_way_start_s_;
   summary_.give_way_s += waited;
   leg_deadline_s_ += waited;
+  leg_give_way_s_ += waited;
   return waited;
 }
 
@@ -889,8 +909,41 @@ bool MissionExecutor::WayOnIsClear(double t_s, const VehicleState& state,
   const GiveWayConflict c = FindGiveWayConflict(
       options_.give_way,
       [&](double tau) { return resume.Position(std::clamp(tau, 0.0, resume.duration_s())); },
-      tracks, map_.get(), options_.give_way.resume_horizon_s, 0.0);
+      tracks, map_.get(), options_.give_way.resume_horizon_s,
+      // As strict as the checks in flight will be, at cruise speed.
+      0.5 * mission_.limits.max_speed_mps * mission_.limits.max_speed_mps /
+          mission_.limits.max_accel_mps2);
   return !c.conflict;
+}
+
+bool MissionExecutor::TrajectoryIsClear(const std::vector<DynamicObstacleTrack>& tracks) const {
+  if (trajectory_.empty()) return true;
+  const UniformBSpline& leg = trajectory_;
+  const GiveWayConflict c = FindGiveWayConflict(
+      options_.give_way,
+      [&](double tau) { return leg.Position(std::clamp(tau, 0.0, leg.duration_s())); }, tracks,
+      map_.get(), options_.give_way.resume_horizon_s,
+      0.5 * mission_.limits.max_speed_mps * mission_.limits.max_speed_mps /
+          mission_.limits.max_accel_mps2);
+  return !c.conflict;
+}
+
+bool MissionExecutor::ReserveLeg(double t_s, const VehicleState& state) {
+  if (!options_.give_way.enabled || tracks_.size() == 0 || trajectory_.empty() || escaping_) {
+    return true;
+  }
+  if (TrajectoryIsClear(tracks_.At(t_s, map_.get(), true))) return true;
+  // Wait here, tracking the spot with the MPC, until the way is clear (CheckGiveWay).
+  trajectory_ = UniformBSpline();
+  giving_way_ = true;
+  give_way_track_id_ = -1;
+  give_way_start_s_ = t_s;
+  give_way_refuge_W_ = state.p_W;
+  next_give_way_release_s_ = t_s + kGiveWayReleaseRetryS;
+  ++summary_.give_ways;
+  Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+        "waiting: the way there is not clear of people over give_way.resume_horizon_s");
+  return false;
 }
 
 // Giving way (docs/flight-control.md): a person whose predicted path meets the drone's gets
@@ -927,7 +980,9 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
     }
     const double waited = t_s - give_way_start_s_;
     std::string why;
-    if (track == nullptr) {
+    if (give_way_track_id_ < 0) {
+      why = "the way is clear";  // Waiting at the start of a leg: WayOnIsClear decides.
+    } else if (track == nullptr) {
       why = "the person's place was seen empty";
     } else {
       Eigen::Vector3d rel = state.p_W - track->center_W;
@@ -952,12 +1007,25 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
       PlanTo(t_s, state, goal_, "resume after giving way");
       return;
     }
-    if (waited > o.max_wait_s && phase_ == ExecutorPhase::kTransit && goal_.viewpoint.is_valid()) {
+    const double leg_waited = waited + leg_give_way_s_;
+    // Skips happen at the refuge, never on the way there (the person is still coming).
+    const bool at_refuge = trajectory_.empty() ||
+                           t_s - trajectory_start_s_ >= trajectory_.duration_s();
+    if (leg_waited > o.max_wait_s && at_refuge && phase_ == ExecutorPhase::kTransit &&
+        goal_.viewpoint.is_valid()) {
       // The way stays blocked: skip the viewpoint with a reason (it is tried again at the end)
       // and go on from the refuge; the next leg is checked like any other.
-      const double w = EndGiveWay(t_s);
-      SkipViewpoint(t_s, Fmt("blocked by people: gave way for %.0f s", w), true);
+      EndGiveWay(t_s);
+      SkipViewpoint(t_s, Fmt("blocked by people: gave way for %.0f s", leg_waited), true);
       BeginNextViewpoint(t_s, state);
+      return;
+    }
+    if (leg_waited > kHomeWaitFactor * o.max_wait_s && phase_ == ExecutorPhase::kReturnHome) {
+      EndGiveWay(t_s);
+      Event(t_s, FlightEventType::kFallback, ViewpointId(),
+            Fmt("the way home stayed blocked by people for %.0f s: landing at the refuge",
+                leg_waited));
+      StartLanding(t_s, state);
       return;
     }
     // Still waiting; a refuge that has turned unsafe (the person turned, or another one
@@ -1052,7 +1120,7 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
     std::vector<MpcReferencePoint> reference;
     if (trajectory_.empty()) {
       MpcReferencePoint hold;
-      hold.p_W = goal_.p_W;
+      hold.p_W = giving_way_ ? give_way_refuge_W_ : goal_.p_W;
       hold.yaw_rad = yaw_cmd_rad_;
       reference.assign(n + 1, hold);
     } else {
@@ -1351,7 +1419,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   if (phase_ == ExecutorPhase::kDone) {
     sp = Hover(t_s, goal_.p_W, yaw_cmd_rad_);
     source = "hover";
-  } else if (moving_phase && trajectory_.empty()) {
+  } else if (moving_phase && trajectory_.empty() && !giving_way_) {
     fallback_why_ = "no trajectory: braking";
     sp = Brake(t_s, state);
     source = "brake";
@@ -1395,6 +1463,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
         Event(t_s, FlightEventType::kCaptured, record.id,
               std::to_string(capture_frames_) + " frames");
         if (revisiting_) ++summary_.viewpoints_revisited;
+        deferrals_in_row_ = 0;
         AdvanceViewpoint(t_s);
         BeginNextViewpoint(t_s, state);
       }

@@ -286,6 +286,11 @@ class MissionExecutor {
   // person's predicted path over give_way.resume_horizon_s (the reservation of the way).
   bool WayOnIsClear(double t_s, const VehicleState& state,
                     const std::vector<DynamicObstacleTrack>& tracks);
+  // The same check for the trajectory in use, at the start of a leg.
+  bool TrajectoryIsClear(const std::vector<DynamicObstacleTrack>& tracks) const;
+  // At the start of a leg: true when the leg may be flown now; otherwise the drone waits
+  // where it is (giving way with no particular person) until the way is clear.
+  bool ReserveLeg(double t_s, const VehicleState& state);
   double StoppingDistance(const VehicleState& state) const;
   double LimitYaw(double target_yaw_rad, double dt_s);
 
@@ -349,6 +354,10 @@ class MissionExecutor {
   bool giving_way_ = false;
   int give_way_track_id_ = -1;
   double give_way_start_s_ = 0.0;
+  // Seconds given way on the current leg in earlier episodes (the wait budget is per leg).
+  double leg_give_way_s_ = 0.0;
+  // Viewpoints deferred in a row because the way there was not clear of people.
+  int deferrals_in_row_ = 0;
   Eigen::Vector3d give_way_refuge_W_ = Eigen::Vector3d::Zero();
   double next_give_way_s_ = 0.0;
   double next_give_way_release_s_ = 0.0;

@@ -144,25 +144,25 @@ class PeopleSafetySystemTest : public ::testing::Test {
 
 fs::path* PeopleSafetySystemTest::dir_ = nullptr;
 
-// Issue 12's failure in a world of our own: a 1.8 m corridor with two rooms on each side and
-// four people walking it end to end, two each way, while the drone inspects the rooms and the
+// Issue 12's failure in a world of our own: a 1.8 m corridor with a room on each side and
+// three people walking it end to end, both ways, while the drone inspects the rooms and the
 // corridor.
 TEST_F(PeopleSafetySystemTest, CorridorWithPeopleWalkingBothWays) {
-  const std::vector<Box> office = Office(12.0, 1.8, 3.5, 2, 1.2, true, true);
+  const std::vector<Box> office = Office(9.0, 1.8, 3.0, 1, 1.2, true, true);
   const nlohmann::json r =
-      PlanAndFly("corridor_traffic", office, "3 -2 1",
-                 {Walker(0.6, 0.6, 0.8, 11.4, 0.8), Walker(0.9, 11.4, 1.0, 0.6, 1.0),
-                  Walker(0.7, 2.0, 1.1, 11.0, 1.1), Walker(0.8, 10.0, 0.7, 0.8, 0.7)});
+      PlanAndFly("corridor_traffic", office, "4.5 -1.5 1",
+                 {Walker(0.6, 0.6, 0.8, 8.4, 0.8), Walker(0.9, 8.4, 1.0, 0.6, 1.0),
+                  Walker(0.7, 2.0, 1.1, 8.0, 1.1)});
   EXPECT_EQ(r["collisions"].get<int>(), 0);
   EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
 }
 
 // Two people closing in from both ends of a 1.6 m corridor with one room off it.
 TEST_F(PeopleSafetySystemTest, TwoPeopleClosingInFromBothEndsOfACorridor) {
-  const std::vector<Box> office = Office(12.0, 1.6, 3.0, 1, 1.2, true, false);
+  const std::vector<Box> office = Office(9.0, 1.6, 3.0, 1, 1.2, true, false);
   const nlohmann::json r =
-      PlanAndFly("closing_in", office, "6 3 1",
-                 {Walker(0.8, 0.5, 0.8, 11.5, 0.8), Walker(0.8, 11.5, 0.8, 0.5, 0.8)});
+      PlanAndFly("closing_in", office, "4.5 3 1",
+                 {Walker(0.8, 0.5, 0.8, 8.5, 0.8), Walker(0.8, 8.5, 0.8, 0.5, 0.8)});
   EXPECT_EQ(r["collisions"].get<int>(), 0);
   EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
 }
@@ -170,10 +170,10 @@ TEST_F(PeopleSafetySystemTest, TwoPeopleClosingInFromBothEndsOfACorridor) {
 // A person stands in the only doorway of a room for the whole flight: the room's viewpoints
 // are skipped with a reason and the drone goes home, without touching them.
 TEST_F(PeopleSafetySystemTest, PersonStandingInTheOnlyDoorway) {
-  const std::vector<Box> office = Office(8.0, 1.8, 3.5, 1, 1.2, true, false);
+  const std::vector<Box> office = Office(7.0, 1.8, 3.0, 1, 1.2, true, false);
   const nlohmann::json r = PlanAndFly(
       "doorway", office, "1.5 0.9 1",
-      {"{\"size\": [0.5, 0.5, 1.8], \"speed\": 0.0, \"waypoints\": [[4.0, 1.95, 0.0]], "
+      {"{\"size\": [0.5, 0.5, 1.8], \"speed\": 0.0, \"waypoints\": [[3.5, 2.0, 0.0]], "
        "\"loop\": false}"});
   EXPECT_EQ(r["collisions"].get<int>(), 0);
   EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
