@@ -11,5 +11,6 @@ using CommandRunner = std::function<int()>;
 CommandRunner AddPlanCommand(CLI::App& app);
 CommandRunner AddSimCommand(CLI::App& app);
 CommandRunner AddRenderCommand(CLI::App& app);
+CommandRunner AddScenarioCommand(CLI::App& app);
 
 }  // namespace vantage

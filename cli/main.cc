@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   commands.push_back(vantage::AddPlanCommand(app));
   commands.push_back(vantage::AddSimCommand(app));
   commands.push_back(vantage::AddRenderCommand(app));
+  commands.push_back(vantage::AddScenarioCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -176,7 +176,7 @@ Scenario ScenarioFromJson(const std::string& json_text, const std::string& file,
     const std::string where = "dynamic_obstacles[" + std::to_string(i) + "]";
     const Json& o = dynamics[i];
     if (!o.is_object()) throw InputError(file, where + " must be an object");
-    RejectUnknownKeys(o, {"size", "speed", "waypoints", "loop"}, where, file);
+    RejectUnknownKeys(o, {"size", "speed", "waypoints", "loop", "dwell_s"}, where, file);
     MovingBox m;
     m.size_m = Size(Require(o, "size", where, file), where + ".size", file);
     m.speed_mps = NonNegative(Require(o, "speed", where, file), where + ".speed", file);
@@ -189,6 +189,16 @@ Scenario ScenarioFromJson(const std::string& json_text, const std::string& file,
           internal::ReadVec3(wps[k], where + ".waypoints[" + std::to_string(k) + "]", file));
     }
     m.loop = Bool(Require(o, "loop", where, file), where + ".loop", file);
+    if (const auto dwell = o.find("dwell_s"); dwell != o.end()) {
+      if (!dwell->is_array() || dwell->size() != wps.size()) {
+        throw InputError(file, where + ".dwell_s must be an array with one standing time [s] per " +
+                                   "waypoint (" + std::to_string(wps.size()) + " here)");
+      }
+      for (size_t k = 0; k < dwell->size(); ++k) {
+        m.dwell_s.push_back(
+            NonNegative((*dwell)[k], where + ".dwell_s[" + std::to_string(k) + "]", file));
+      }
+    }
     const double d = PathDistance(m, s.start_W);
     if (d < options.drone_radius_m) {
       throw InputError(file, where + " passes " + Fixed(d, 3) + " m from the start, closer than " +
@@ -321,6 +331,114 @@ WorldDescription WorldFromMap(const SurfaceMap& map, const Scenario& scenario,
   d.open_sky = scenario.ceiling_mode == CeilingMode::kOpenSky;
   if (scenario.ceiling_mode == CeilingMode::kHeight) d.ceiling_z_m = scenario.ceiling_z_m;
   return d;
+}
+
+std::string ScenarioToJson(const Scenario& s) {
+  using internal::Vec;
+  Json j;
+  j["format"] = kScenarioFormat;
+  j["version"] = kScenarioVersion;
+  j["name"] = s.name;
+  j["reference_map"] = s.reference_map;
+  j["start"] = Vec(s.start_W);
+  Json statics = Json::array();
+  for (const OrientedBox& b : s.static_obstacles) {
+    Json o;
+    o["center"] = Vec(b.center_W);
+    o["size"] = Vec(b.size_m);
+    o["yaw"] = Round(b.yaw_rad, internal::kAngleDecimals);
+    statics.push_back(o);
+  }
+  j["static_obstacles"] = statics;
+  Json dynamics = Json::array();
+  for (const MovingBox& m : s.dynamic_obstacles) {
+    Json o;
+    o["size"] = Vec(m.size_m);
+    o["speed"] = Round(m.speed_mps, internal::kLengthDecimals);
+    Json wps = Json::array();
+    for (const Eigen::Vector3d& w : m.waypoints_W) wps.push_back(Vec(w));
+    o["waypoints"] = wps;
+    o["loop"] = m.loop;
+    if (!m.dwell_s.empty()) {
+      Json dwell = Json::array();
+      for (double d : m.dwell_s) dwell.push_back(Round(d, 3));
+      o["dwell_s"] = dwell;
+    }
+    dynamics.push_back(o);
+  }
+  j["dynamic_obstacles"] = dynamics;
+  if (s.ceiling_mode == CeilingMode::kOpenSky) j["ceiling"] = nullptr;
+  if (s.ceiling_mode == CeilingMode::kHeight) {
+    j["ceiling"] = Round(s.ceiling_z_m, internal::kLengthDecimals);
+  }
+  if (s.seed != 1) j["seed"] = s.seed;
+  // Sensor and vehicle settings: only the keys that differ from the defaults.
+  const LidarOptions lidar0;
+  Json l = Json::object();
+  if (s.lidar.horizontal_beams != lidar0.horizontal_beams)
+    l["horizontal_beams"] = s.lidar.horizontal_beams;
+  if (s.lidar.vertical_beams != lidar0.vertical_beams) l["vertical_beams"] = s.lidar.vertical_beams;
+  if (s.lidar.min_elevation_rad != lidar0.min_elevation_rad)
+    l["min_elevation_rad"] = Round(s.lidar.min_elevation_rad, 9);
+  if (s.lidar.max_elevation_rad != lidar0.max_elevation_rad)
+    l["max_elevation_rad"] = Round(s.lidar.max_elevation_rad, 9);
+  if (s.lidar.min_range_m != lidar0.min_range_m) l["min_range_m"] = Round(s.lidar.min_range_m, 6);
+  if (s.lidar.max_range_m != lidar0.max_range_m) l["max_range_m"] = Round(s.lidar.max_range_m, 6);
+  if (s.lidar.rate_hz != lidar0.rate_hz) l["rate_hz"] = Round(s.lidar.rate_hz, 6);
+  if (s.lidar.range_noise_m != lidar0.range_noise_m)
+    l["range_noise_m"] = Round(s.lidar.range_noise_m, 6);
+  if (s.lidar.threads != lidar0.threads) l["threads"] = s.lidar.threads;
+  if (!l.empty()) j["lidar"] = l;
+  const PerceptionOptions perception0;
+  Json p = Json::object();
+  if (s.perception.range_m != perception0.range_m) p["range_m"] = Round(s.perception.range_m, 6);
+  if (s.perception.position_noise_m != perception0.position_noise_m)
+    p["position_noise_m"] = Round(s.perception.position_noise_m, 6);
+  if (s.perception.velocity_noise_mps != perception0.velocity_noise_mps)
+    p["velocity_noise_mps"] = Round(s.perception.velocity_noise_mps, 6);
+  if (s.perception.require_line_of_sight != perception0.require_line_of_sight)
+    p["line_of_sight"] = s.perception.require_line_of_sight;
+  if (!p.empty()) j["perception"] = p;
+  const VehicleModelOptions vehicle0;
+  Json v = Json::object();
+  if (s.vehicle.lag_s != vehicle0.lag_s) v["lag_s"] = Round(s.vehicle.lag_s, 6);
+  if (s.vehicle.max_speed_mps != vehicle0.max_speed_mps)
+    v["max_speed_mps"] = Round(s.vehicle.max_speed_mps, 6);
+  if (s.vehicle.max_accel_mps2 != vehicle0.max_accel_mps2)
+    v["max_accel_mps2"] = Round(s.vehicle.max_accel_mps2, 6);
+  if (s.vehicle.odometry_position_noise_m != vehicle0.odometry_position_noise_m)
+    v["odometry_position_noise_m"] = Round(s.vehicle.odometry_position_noise_m, 6);
+  if (s.vehicle.odometry_velocity_noise_mps != vehicle0.odometry_velocity_noise_mps)
+    v["odometry_velocity_noise_mps"] = Round(s.vehicle.odometry_velocity_noise_mps, 6);
+  if (s.vehicle.odometry_yaw_noise_rad != vehicle0.odometry_yaw_noise_rad)
+    v["odometry_yaw_noise_rad"] = Round(s.vehicle.odometry_yaw_noise_rad, 6);
+  if (!v.empty()) j["vehicle"] = v;
+  return internal::PrettyDump(j);
+}
+
+std::string GeneratedWorldToJson(const GeneratedWorld& w, const std::string& map_file,
+                                 const std::string& scenario_file, const std::string& static_file) {
+  using internal::Vec;
+  Json j;
+  j["format"] = "vantage.generated_world";
+  j["version"] = 1;
+  j["kind"] = WorldKindName(w.kind);
+  j["seed"] = w.seed;
+  j["draws"] = w.attempts;
+  j["files"] = Json{{"map", map_file}, {"scenario", scenario_file}, {"static", static_file}};
+  j["start"] = Vec(w.scenario.start_W);
+  if (w.scenario.ceiling_mode == CeilingMode::kHeight) {
+    j["ceiling"] = Round(w.scenario.ceiling_z_m, internal::kLengthDecimals);
+  }
+  j["bounds_min"] = Vec(w.min_W);
+  j["bounds_max"] = Vec(w.max_W);
+  j["mesh"] = Json{{"vertices", w.mesh.vertices_W.size()},
+                   {"triangles", w.mesh.triangles.size()},
+                   {"area_m2", Round(w.mesh.Area(), 2)}};
+  Json params = Json::object();
+  for (const WorldParameter& p : w.parameters) params[p.name] = p.value;
+  j["parameters"] = params;
+  return internal::PrettyDump(j);
 }
 
 std::string SimReportToJson(const SimReport& r, const SimRunInfo& info) {

@@ -7,6 +7,7 @@
 #include "core/sim/report.h"
 #include "core/sim/scenario.h"
 #include "core/sim/world.h"
+#include "core/sim/world_generator.h"
 #include "formats/map_reader.h"
 
 namespace vantage {
@@ -25,10 +26,25 @@ struct ScenarioCheckOptions {
 /// Parses a scenario (docs/scenario-format.md). `file` names the input in error messages and
 /// is the base for the relative reference_map path. Throws InputError(file, ...) for malformed
 /// JSON, a wrong "format", an unknown "version", a missing or unknown key, a wrong type, a
-/// non-finite number, a size that is not positive, a negative speed, an empty waypoint list, an
-/// obstacle within drone_radius_m of the start, or a missing map file.
+/// non-finite number, a size that is not positive, a negative speed, an empty waypoint list, a
+/// "dwell_s" that is not one standing time >= 0 per waypoint, an obstacle within drone_radius_m
+/// of the start, or a missing map file.
 Scenario ScenarioFromJson(const std::string& json_text, const std::string& file,
                           const ScenarioCheckOptions& options = {});
+
+/// The scenario as JSON text that ScenarioFromJson reads back: the required keys in the order
+/// of docs/scenario-format.md, "dwell_s" only for persons that have it, "ceiling" unless it is
+/// the top of the map, "seed" unless 1, and of "lidar", "perception" and "vehicle" only the
+/// settings that differ from their defaults. Lengths are rounded to 0.1 mm, angles to 1e-5 rad,
+/// speeds to 1e-4 m/s and standing times to 1 ms, so the same scenario gives the same bytes.
+std::string ScenarioToJson(const Scenario& scenario);
+
+/// world.json of `vantage scenario generate` (format "vantage.generated_world", version 1):
+/// kind, seed, draws used, the scenario and static-baseline file names, the start, the ceiling,
+/// the mesh's bounds, vertex and triangle counts and area, and every drawn parameter of
+/// GeneratedWorld::parameters in order. Deterministic (no timestamps).
+std::string GeneratedWorldToJson(const GeneratedWorld& world, const std::string& map_file,
+                                 const std::string& scenario_file, const std::string& static_file);
 
 /// Reads and parses a scenario file; throws InputError(path, ...) as ScenarioFromJson.
 Scenario ReadScenario(const std::string& path, const ScenarioCheckOptions& options = {});

@@ -8,9 +8,7 @@
 // Usage: vantage_generate_samples OUTPUT_DIR
 
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -20,96 +18,21 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/geometry/triangle_mesh.h"
+#include "formats/ply_writer.h"
+
 namespace vantage {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// A triangle mesh under construction. Triangles wind counter-clockwise seen from the side
-/// their normal (b - a) x (c - a) points to.
-struct Mesh {
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<Eigen::Vector3i> triangles;
+/// A mesh and the comment lines of its PLY header.
+struct Mesh : TriangleMesh {
   std::vector<std::string> comments;
-
-  int AddVertex(const Eigen::Vector3d& p) {
-    vertices.push_back(p);
-    return static_cast<int>(vertices.size()) - 1;
-  }
-
-  /// Adds triangle (a, b, c), flipped if needed so that its normal has a positive component
-  /// along `facing` (the side the surface is seen from).
-  void AddTriangle(int a, int b, int c, const Eigen::Vector3d& facing) {
-    const Eigen::Vector3d n = (vertices[b] - vertices[a]).cross(vertices[c] - vertices[a]);
-    if (n.dot(facing) >= 0.0) {
-      triangles.emplace_back(a, b, c);
-    } else {
-      triangles.emplace_back(a, c, b);
-    }
-  }
-
-  /// A closed box with outward normals: 8 vertices, 12 triangles. `yaw_rad` turns it about
-  /// the vertical axis through its centre.
-  void AddBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw_rad = 0.0) {
-    const Eigen::Matrix3d rotation = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).matrix();
-    int corner[8];
-    for (int i = 0; i < 8; ++i) {
-      const Eigen::Vector3d local(((i & 1) ? 0.5 : -0.5) * size.x(),
-                                  ((i & 2) ? 0.5 : -0.5) * size.y(),
-                                  ((i & 4) ? 0.5 : -0.5) * size.z());
-      corner[i] = AddVertex(centre + rotation * local);
-    }
-    // Each face: four corners in cyclic order and its outward axis.
-    const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                             {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
-    const Eigen::Vector3d outward[6] = {-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitX(),
-                                        -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY(),
-                                        -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()};
-    for (int f = 0; f < 6; ++f) {
-      const Eigen::Vector3d facing = rotation * outward[f];
-      AddTriangle(corner[faces[f][0]], corner[faces[f][1]], corner[faces[f][2]], facing);
-      AddTriangle(corner[faces[f][0]], corner[faces[f][2]], corner[faces[f][3]], facing);
-    }
-  }
-
-  /// A box given by its axis-aligned corners.
-  void AddAlignedBox(const Eigen::Vector3d& min_corner, const Eigen::Vector3d& max_corner) {
-    AddBox(0.5 * (min_corner + max_corner), max_corner - min_corner);
-  }
-
-  /// A closed vertical cylinder (a prism with `sides` faces) standing on z = z0, with caps.
-  void AddCylinder(const Eigen::Vector2d& centre_xy, double radius_m, double z0, double z1,
-                   int sides) {
-    std::vector<int> bottom(sides), top(sides);
-    for (int i = 0; i < sides; ++i) {
-      const double angle = 2.0 * kPi * i / sides;
-      const Eigen::Vector2d p =
-          centre_xy + radius_m * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-      bottom[i] = AddVertex(Eigen::Vector3d(p.x(), p.y(), z0));
-      top[i] = AddVertex(Eigen::Vector3d(p.x(), p.y(), z1));
-    }
-    const int bottom_centre = AddVertex(Eigen::Vector3d(centre_xy.x(), centre_xy.y(), z0));
-    const int top_centre = AddVertex(Eigen::Vector3d(centre_xy.x(), centre_xy.y(), z1));
-    for (int i = 0; i < sides; ++i) {
-      const int j = (i + 1) % sides;
-      const double mid = 2.0 * kPi * (i + 0.5) / sides;
-      const Eigen::Vector3d radial(std::cos(mid), std::sin(mid), 0.0);
-      AddTriangle(bottom[i], bottom[j], top[j], radial);
-      AddTriangle(bottom[i], top[j], top[i], radial);
-      AddTriangle(bottom_centre, bottom[j], bottom[i], -Eigen::Vector3d::UnitZ());
-      AddTriangle(top_centre, top[i], top[j], Eigen::Vector3d::UnitZ());
-    }
-  }
 };
 
 // ---------------------------------------------------------------------------------------------
 // Tunnel with a 90-degree bend
-
-/// A point of the tunnel axis at floor level and its unit direction of travel.
-struct AxisSample {
-  Eigen::Vector2d p;
-  Eigen::Vector2d t;
-};
 
 Mesh MakeTunnelBend() {
   constexpr double kHalfWidth = 2.0;    // 4.0 m wide
@@ -151,42 +74,15 @@ Mesh MakeTunnelBend() {
     profile.emplace_back(kArchRadius * std::cos(angle),
                          kWallHeight + kArchRadius * std::sin(angle));
   }
-  const int ring_size = static_cast<int>(profile.size());
   const Eigen::Vector2d axis_point(0.0, 0.5 * (kWallHeight + kArchRadius));  // inside the loop
 
   Mesh mesh;
-  auto to_world = [](const AxisSample& s, const Eigen::Vector2d& q) {
-    const Eigen::Vector2d left(-s.t.y(), s.t.x());
-    const Eigen::Vector2d xy = s.p + q.x() * left;
-    return Eigen::Vector3d(xy.x(), xy.y(), q.y());
-  };
-  std::vector<std::vector<int>> rings;
-  for (const AxisSample& s : axis) {
-    std::vector<int> ring;
-    for (const Eigen::Vector2d& q : profile) ring.push_back(mesh.AddVertex(to_world(s, q)));
-    rings.push_back(ring);
-  }
   // Inner surface: every normal points towards the tunnel axis.
-  for (size_t r = 0; r + 1 < rings.size(); ++r) {
-    for (int k = 0; k < ring_size; ++k) {
-      const int next = (k + 1) % ring_size;
-      const int a = rings[r][k], b = rings[r][next], c = rings[r + 1][next], d = rings[r + 1][k];
-      const Eigen::Vector3d centroid =
-          0.25 * (mesh.vertices[a] + mesh.vertices[b] + mesh.vertices[c] + mesh.vertices[d]);
-      const AxisSample mid{0.5 * (axis[r].p + axis[r + 1].p),
-                           (axis[r].t + axis[r + 1].t).normalized()};
-      const Eigen::Vector3d inward = to_world(mid, axis_point) - centroid;
-      mesh.AddTriangle(a, b, c, inward);
-      mesh.AddTriangle(a, c, d, inward);
-    }
-  }
+  const std::vector<std::vector<int>> rings = mesh.AddSweptProfile(axis, profile, axis_point);
   // End cap at the far end, seen from inside the tunnel (normal against the travel).
   const AxisSample& last = axis.back();
-  const int cap_centre = mesh.AddVertex(to_world(last, axis_point));
-  const Eigen::Vector3d back(-last.t.x(), -last.t.y(), 0.0);
-  for (int k = 0; k < ring_size; ++k) {
-    mesh.AddTriangle(cap_centre, rings.back()[k], rings.back()[(k + 1) % ring_size], back);
-  }
+  mesh.AddCap(rings.back(), ProfilePointAt(last, axis_point),
+              Eigen::Vector3d(-last.t.x(), -last.t.y(), 0.0));
 
   mesh.comments = {
       "vantage sample tunnel_bend: horseshoe tunnel 4.0 m wide, 3.75 m high",
@@ -289,9 +185,9 @@ Cloud SampleHallInterior(const Mesh& mesh, double density_per_m2, const Eigen::V
   constexpr double kEps = 1e-6;
   constexpr double kWall = 0.2;  // perimeter wall thickness of MakeColumnHall
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d& a = mesh.vertices[t[0]];
-    const Eigen::Vector3d& b = mesh.vertices[t[1]];
-    const Eigen::Vector3d& c = mesh.vertices[t[2]];
+    const Eigen::Vector3d& a = mesh.vertices_W[t[0]];
+    const Eigen::Vector3d& b = mesh.vertices_W[t[1]];
+    const Eigen::Vector3d& c = mesh.vertices_W[t[2]];
     const Eigen::Vector3d cross = (b - a).cross(c - a);
     const Eigen::Vector3d n = cross.normalized();
     const Eigen::Vector3d centroid = (a + b + c) / 3.0;
@@ -324,29 +220,6 @@ Cloud SampleHallInterior(const Mesh& mesh, double density_per_m2, const Eigen::V
 
 // ---------------------------------------------------------------------------------------------
 
-template <typename T>
-void AppendLittleEndian(std::string* bytes, T value) {
-  char raw[sizeof(T)];
-  std::memcpy(raw, &value, sizeof(T));  // x86-64 and ARM64 are little-endian
-  bytes->append(raw, sizeof(T));
-}
-
-/// Rounds to micrometres and turns -0 into 0, so that rounding noise never reaches the file.
-float Snap(double value) {
-  double snapped = std::round(value * 1e6) / 1e6;
-  if (snapped == 0.0) snapped = 0.0;
-  return static_cast<float>(snapped);
-}
-
-/// The start of a binary PLY header up to the x, y, z vertex properties.
-std::string PlyHeaderStart(const std::vector<std::string>& comments, size_t vertex_count) {
-  std::string header = "ply\nformat binary_little_endian 1.0\n";
-  for (const std::string& comment : comments) header += "comment " + comment + "\n";
-  header += "element vertex " + std::to_string(vertex_count) + "\n";
-  header += "property float x\nproperty float y\nproperty float z\n";
-  return header;
-}
-
 bool WriteBytes(const std::string& bytes, const std::string& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -354,45 +227,29 @@ bool WriteBytes(const std::string& bytes, const std::string& path) {
 }
 
 bool WritePly(const Mesh& mesh, const std::string& path) {
-  std::string bytes = PlyHeaderStart(mesh.comments, mesh.vertices.size());
-  bytes += "element face " + std::to_string(mesh.triangles.size()) + "\n";
-  bytes += "property list uchar int vertex_indices\nend_header\n";
-  for (const Eigen::Vector3d& v : mesh.vertices) {
-    for (int axis = 0; axis < 3; ++axis) AppendLittleEndian(&bytes, Snap(v[axis]));
-  }
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    AppendLittleEndian(&bytes, uint8_t{3});
-    for (int k = 0; k < 3; ++k) AppendLittleEndian(&bytes, static_cast<int32_t>(t[k]));
-  }
-  return WriteBytes(bytes, path);
+  return WriteBytes(MeshToBinaryPly(mesh.vertices_W, mesh.triangles, mesh.comments), path);
 }
 
 bool WriteCloudPly(const Cloud& cloud, const std::string& path) {
-  std::string bytes = PlyHeaderStart(cloud.comments, cloud.points.size());
-  bytes += "property float nx\nproperty float ny\nproperty float nz\nend_header\n";
-  for (size_t i = 0; i < cloud.points.size(); ++i) {
-    for (int axis = 0; axis < 3; ++axis) AppendLittleEndian(&bytes, Snap(cloud.points[i][axis]));
-    for (int axis = 0; axis < 3; ++axis) AppendLittleEndian(&bytes, Snap(cloud.normals[i][axis]));
-  }
-  return WriteBytes(bytes, path);
+  return WriteBytes(CloudToBinaryPly(cloud.points, cloud.normals, cloud.comments), path);
 }
 
 void PrintSummary(const std::string& name, const Mesh& mesh) {
-  Eigen::Vector3d lo = mesh.vertices.front(), hi = mesh.vertices.front();
+  Eigen::Vector3d lo = mesh.vertices_W.front(), hi = mesh.vertices_W.front();
   double area = 0.0;
-  for (const Eigen::Vector3d& v : mesh.vertices) {
+  for (const Eigen::Vector3d& v : mesh.vertices_W) {
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]])
-                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]])
+    area += 0.5 * (mesh.vertices_W[t[1]] - mesh.vertices_W[t[0]])
+                      .cross(mesh.vertices_W[t[2]] - mesh.vertices_W[t[0]])
                       .norm();
   }
   std::printf(
       "%s: %zu vertices, %zu triangles, area %.2f m^2, box [%.3f %.3f %.3f] .. "
       "[%.3f %.3f %.3f]\n",
-      name.c_str(), mesh.vertices.size(), mesh.triangles.size(), area, lo.x(), lo.y(), lo.z(),
+      name.c_str(), mesh.vertices_W.size(), mesh.triangles.size(), area, lo.x(), lo.y(), lo.z(),
       hi.x(), hi.y(), hi.z());
 }
 

@@ -70,6 +70,69 @@ void PointAlong(const MovingBox& box, int legs, const LengthOf& length_of, doubl
   *dir = Eigen::Vector3d::Zero();
 }
 
+// MovingState for a box with stops (MovingBoxDwells): walks the visits of one period, standing
+// dwell_s[k] at each. Ping-pong visits w0, w1, ..., wn, w(n-1), ..., w1; a loop visits w0 ... wn.
+// Requires total > 0 and speed > 0. Allocates nothing.
+template <typename LengthOf>
+void DwellState(const MovingBox& box, const LengthOf& length_of, double t_s, Eigen::Vector3d* p,
+                Eigen::Vector3d* v) {
+  const int n = static_cast<int>(box.waypoints_W.size());
+  const int visits = box.loop ? n : 2 * (n - 1);
+  *p = box.waypoints_W[0];
+  *v = Eigen::Vector3d::Zero();
+  // Visit j: its waypoint, the next waypoint and the leg between them.
+  auto visit = [&](int j, int* at, int* to, double* length) {
+    if (box.loop) {
+      *at = j;
+      *to = (j + 1) % n;
+      *length = length_of(j);
+    } else if (j < n - 1) {
+      *at = j;
+      *to = j + 1;
+      *length = length_of(j);
+    } else {
+      *at = 2 * (n - 1) - j;
+      *to = *at - 1;
+      *length = length_of(*to);
+    }
+  };
+  double period = 0.0;
+  for (int j = 0; j < visits; ++j) {
+    int at, to;
+    double length;
+    visit(j, &at, &to, &length);
+    period += box.dwell_s[static_cast<size_t>(at)] + length / box.speed_mps;
+  }
+  double phase = t_s > 0.0 ? std::fmod(t_s, period) : 0.0;
+  for (int j = 0; j < visits; ++j) {
+    int at, to;
+    double length;
+    visit(j, &at, &to, &length);
+    const Eigen::Vector3d& a = box.waypoints_W[static_cast<size_t>(at)];
+    const Eigen::Vector3d& b = box.waypoints_W[static_cast<size_t>(to)];
+    const double dwell = box.dwell_s[static_cast<size_t>(at)];
+    if (phase < dwell || (t_s <= 0.0 && dwell > 0.0)) {
+      *p = a;
+      *v = Eigen::Vector3d::Zero();
+      return;
+    }
+    phase -= dwell;
+    const double walk_s = length / box.speed_mps;
+    if (phase < walk_s || j + 1 == visits) {
+      if (length <= 0.0) {
+        *p = a;
+        *v = Eigen::Vector3d::Zero();
+      } else {
+        const double f = std::clamp(phase / walk_s, 0.0, 1.0);
+        *p = a + f * (b - a);
+        *v = (b - a) / length * box.speed_mps;
+      }
+      return;
+    }
+    phase -= walk_s;
+  }
+}
+
 // Base centre and velocity of `box` at t_s; `total` is the sum of the leg lengths in leg order.
 // Allocates nothing.
 template <typename LengthOf>
@@ -78,6 +141,10 @@ void MovingState(const MovingBox& box, int legs, const LengthOf& length_of, doub
   *v = Eigen::Vector3d::Zero();
   if (box.waypoints_W.empty()) {
     *p = Eigen::Vector3d::Zero();
+    return;
+  }
+  if (total > 0.0 && box.speed_mps > 0.0 && MovingBoxDwells(box)) {
+    DwellState(box, length_of, t_s, p, v);
     return;
   }
   if (total <= 0.0 || box.speed_mps <= 0.0 || t_s <= 0.0) {
@@ -192,6 +259,13 @@ inline Eigen::Vector3d DirToBoxFrame(double c, double s, const Eigen::Vector3d& 
 }
 
 }  // namespace
+
+bool MovingBoxDwells(const MovingBox& box) {
+  for (double d : box.dwell_s) {
+    if (d > 0.0) return true;
+  }
+  return false;
+}
 
 World::BoxFrame World::FrameOf(const OrientedBox& box) {
   BoxFrame f;
@@ -334,6 +408,14 @@ Status WorldDescription::Validate() const {
     if (m.waypoints_W.empty()) return Status::InvalidArgument(name + ".waypoints_W is empty");
     for (const auto& w : m.waypoints_W) {
       if (!w.allFinite()) return Status::InvalidArgument(name + ".waypoints_W is not finite");
+    }
+    if (!m.dwell_s.empty() && m.dwell_s.size() != m.waypoints_W.size()) {
+      return Status::InvalidArgument(name + ".dwell_s must be empty or hold one entry per waypoint");
+    }
+    for (double dwell : m.dwell_s) {
+      if (!(dwell >= 0.0) || !std::isfinite(dwell)) {
+        return Status::InvalidArgument(name + ".dwell_s entries must be finite and >= 0");
+      }
     }
   }
   if (ceiling_z_m && !std::isfinite(*ceiling_z_m)) {

@@ -24,6 +24,8 @@ struct OrientedBox {
 /// at waypoints_W[0] at t = 0. With `loop` false it walks back and forth (w0 -> ... -> wn ->
 /// ... -> w0 -> ...); with `loop` true it cycles (w0 -> ... -> wn -> w0 -> ...). The box stays
 /// axis-aligned (the simulated persons are square in plan, so their heading does not matter).
+/// With `dwell_s` it stops at the waypoints: at t = 0 it stands at w0 for dwell_s[0], and on
+/// every arrival at w_k (in either direction) it stands for dwell_s[k] before walking on.
 struct MovingBox {
   /// Full side lengths [m].
   Eigen::Vector3d size_m = Eigen::Vector3d(0.5, 0.5, 1.8);
@@ -32,12 +34,19 @@ struct MovingBox {
   /// Base-centre waypoints [m, W]; at least one.
   std::vector<Eigen::Vector3d> waypoints_W;
   bool loop = false;
+  /// Standing time at each waypoint [s]: empty (default) for no stops, else one entry >= 0 per
+  /// waypoint. With fewer than two distinct waypoints or zero speed the box stands at w0 anyway.
+  std::vector<double> dwell_s;
 };
+
+/// Whether `box` stops anywhere (a positive dwell_s entry).
+bool MovingBoxDwells(const MovingBox& box);
 
 /// Base centre [m, W] of `box` at time `t_s`; with fewer than two distinct waypoints or zero speed
 /// the box stands still at waypoints_W[0].
 Eigen::Vector3d MovingBoxBaseAt(const MovingBox& box, double t_s);
-/// Velocity [m/s, W] of `box` at time `t_s` (the velocity of the leg it is on).
+/// Velocity [m/s, W] of `box` at time `t_s` (the velocity of the leg it is on; zero while it
+/// stands at a waypoint).
 Eigen::Vector3d MovingBoxVelocityAt(const MovingBox& box, double t_s);
 /// Centre of the box volume (base centre raised by half the height) [m, W].
 Eigen::Vector3d MovingBoxCenterAt(const MovingBox& box, double t_s);

@@ -103,6 +103,67 @@ TEST(ScenarioJsonTest, RefusesMalformedScenarios) {
   EXPECT_NE(ErrorOf(Valid(R"(, "ceiling": 0.5)")).find("above the start"), std::string::npos);
 }
 
+TEST(ScenarioJsonTest, DwellTimesAreOptionalPerWaypoint) {
+  const std::string t = Valid();
+  const std::string loop = R"("loop": false)";
+  Scenario s = ScenarioFromJson(
+      std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [0, 12.5])"), kFile);
+  ASSERT_EQ(s.dynamic_obstacles[0].dwell_s.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.dynamic_obstacles[0].dwell_s[1], 12.5);
+  EXPECT_TRUE(ScenarioFromJson(t, kFile).dynamic_obstacles[0].dwell_s.empty());
+  std::string msg =
+      ErrorOf(std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1])"));
+  EXPECT_NE(msg.find("dynamic_obstacles[0].dwell_s must be an array with one standing time"),
+            std::string::npos)
+      << msg;
+  msg = ErrorOf(std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": 3)"));
+  EXPECT_NE(msg.find("dwell_s must be an array"), std::string::npos) << msg;
+  msg = ErrorOf(
+      std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1, -2])"));
+  EXPECT_NE(msg.find("dynamic_obstacles[0].dwell_s[1] must be >= 0"), std::string::npos) << msg;
+  msg = ErrorOf(
+      std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1, "a"])"));
+  EXPECT_NE(msg.find("dwell_s[1] must be a number"), std::string::npos) << msg;
+}
+
+TEST(ScenarioJsonTest, WriterRoundTripsAndIsDeterministic) {
+  Scenario s = ScenarioFromJson(Valid(R"(, "ceiling": 2.75, "seed": 7,
+      "lidar": {"horizontal_beams": 120}, "vehicle": {"lag_s": 0.2})"),
+                                kFile);
+  s.dynamic_obstacles[0].dwell_s = {3.0, 0.0};
+  MovingBox loop;
+  loop.size_m = {0.5, 0.5, 1.75};
+  loop.speed_mps = 1.25;
+  loop.waypoints_W = {{1, 4, 0}, {3, 4, 0}, {3, 6, 0}};
+  loop.loop = true;
+  s.dynamic_obstacles.push_back(loop);
+  const std::string text = ScenarioToJson(s);
+  EXPECT_EQ(text, ScenarioToJson(s));
+  const Scenario r = ScenarioFromJson(text, kFile);
+  EXPECT_EQ(ScenarioToJson(r), text);
+  EXPECT_EQ(r.name, s.name);
+  EXPECT_TRUE(r.start_W.isApprox(s.start_W));
+  ASSERT_EQ(r.static_obstacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.static_obstacles[0].yaw_rad, 0.1);
+  ASSERT_EQ(r.dynamic_obstacles.size(), 2u);
+  EXPECT_EQ(r.dynamic_obstacles[0].dwell_s, (std::vector<double>{3.0, 0.0}));
+  EXPECT_TRUE(r.dynamic_obstacles[1].loop);
+  EXPECT_TRUE(r.dynamic_obstacles[1].dwell_s.empty());
+  EXPECT_DOUBLE_EQ(r.dynamic_obstacles[1].speed_mps, 1.25);
+  EXPECT_EQ(r.ceiling_mode, CeilingMode::kHeight);
+  EXPECT_DOUBLE_EQ(r.ceiling_z_m, 2.75);
+  EXPECT_EQ(r.seed, 7u);
+  EXPECT_EQ(r.lidar.horizontal_beams, 120);
+  EXPECT_DOUBLE_EQ(r.vehicle.lag_s, 0.2);
+  // Defaults stay out of the file; an open sky is written as null.
+  EXPECT_EQ(text.find("perception"), std::string::npos);
+  EXPECT_EQ(text.find("vertical_beams"), std::string::npos);
+  s.ceiling_mode = CeilingMode::kOpenSky;
+  EXPECT_NE(ScenarioToJson(s).find("\"ceiling\": null"), std::string::npos);
+  s.ceiling_mode = CeilingMode::kTopOfMap;
+  EXPECT_EQ(ScenarioToJson(s).find("ceiling"), std::string::npos);
+}
+
 TEST(ScenarioJsonTest, RefusesObstaclesAtTheStart) {
   const std::string t = Valid();
   // A box whose face is 0.2 m from the start (radius 0.3 m).

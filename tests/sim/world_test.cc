@@ -387,5 +387,84 @@ TEST(MovingBoxTest, SingleWaypointOrZeroSpeedStandsStill) {
   EXPECT_TRUE(MovingBoxBaseAt(m, 100.0).isApprox(Eigen::Vector3d(1, 2, 0)));
 }
 
+TEST(MovingBoxTest, PingPongStandsAtEveryWaypointOnEveryArrival) {
+  MovingBox m;
+  m.speed_mps = 1.0;
+  m.waypoints_W = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}};
+  m.dwell_s = {1.0, 0.5, 2.0};
+  ASSERT_TRUE(MovingBoxDwells(m));
+  // Stands at w0 from t = 0 to 1, walks 2 s to w1, stands 0.5 s, walks 1 s to w2 (t = 4.5),
+  // stands 2 s, walks back 1 s to w1 (t = 7.5), stands 0.5 s, walks 2 s to w0 (t = 10): period
+  // 10 s, and the next stand at w0 begins.
+  EXPECT_TRUE(MovingBoxBaseAt(m, 0.0).isApprox(Eigen::Vector3d(0, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 0.0).isZero());
+  EXPECT_TRUE(MovingBoxBaseAt(m, 0.9).isApprox(Eigen::Vector3d(0, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 0.9).isZero());
+  EXPECT_TRUE(MovingBoxBaseAt(m, 2.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 2.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 3.2).isApprox(Eigen::Vector3d(2, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 3.2).isZero());
+  EXPECT_TRUE(MovingBoxBaseAt(m, 4.0).isApprox(Eigen::Vector3d(2, 0.5, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 6.0).isApprox(Eigen::Vector3d(2, 1, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 6.0).isZero());
+  EXPECT_TRUE(MovingBoxBaseAt(m, 7.0).isApprox(Eigen::Vector3d(2, 0.5, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 7.0).isApprox(Eigen::Vector3d(0, -1, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 7.8).isApprox(Eigen::Vector3d(2, 0, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 9.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 9.0).isApprox(Eigen::Vector3d(-1, 0, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 10.5).isApprox(Eigen::Vector3d(0, 0, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 12.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(MovingBoxCenterAt(m, 12.0).isApprox(Eigen::Vector3d(1, 0, 0.9)));
+}
+
+TEST(MovingBoxTest, LoopStandsAtEachWaypointOncePerLap) {
+  MovingBox m;
+  m.speed_mps = 1.0;
+  m.waypoints_W = {{0, 0, 0}, {3, 0, 0}, {3, 4, 0}};  // Legs 3, 4 and 5 m.
+  m.loop = true;
+  m.dwell_s = {0.0, 2.0, 0.0};
+  // Walks 3 s, stands 2 s at (3, 0), walks 4 s and 5 s: period 14 s.
+  EXPECT_TRUE(MovingBoxBaseAt(m, 1.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 0.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 4.0).isApprox(Eigen::Vector3d(3, 0, 0)));
+  EXPECT_TRUE(MovingBoxVelocityAt(m, 4.0).isZero());
+  EXPECT_TRUE(MovingBoxBaseAt(m, 7.0).isApprox(Eigen::Vector3d(3, 2, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 11.5).isApprox(Eigen::Vector3d(1.5, 2, 0)));
+  EXPECT_TRUE(MovingBoxBaseAt(m, 15.0).isApprox(Eigen::Vector3d(1, 0, 0)));
+}
+
+TEST(MovingBoxTest, ZeroDwellsWalkExactlyAsWithout) {
+  MovingBox a;
+  a.speed_mps = 0.7;
+  a.waypoints_W = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}};
+  MovingBox b = a;
+  b.dwell_s = {0.0, 0.0, 0.0};
+  EXPECT_FALSE(MovingBoxDwells(b));
+  for (double t = 0.0; t < 20.0; t += 0.37) {
+    EXPECT_EQ(MovingBoxBaseAt(a, t), MovingBoxBaseAt(b, t));
+    EXPECT_EQ(MovingBoxVelocityAt(a, t), MovingBoxVelocityAt(b, t));
+  }
+}
+
+TEST(MovingBoxTest, WorldPlacesAStandingPersonWhereItStands) {
+  WorldDescription d = testing::Room();
+  MovingBox person;
+  person.speed_mps = 1.0;
+  person.waypoints_W = {{5.0, 1.0, 0.0}, {5.0, 5.0, 0.0}};
+  person.dwell_s = {0.0, 10.0};
+  d.moving_boxes.push_back(person);
+  World world;
+  ASSERT_TRUE(World::Build(d, &world).ok());
+  // Arrives at (5, 5) at t = 4 s and stands there until t = 14 s.
+  for (double t : {4.5, 9.0, 13.9}) {
+    EXPECT_NEAR(world.Distance({5.0, 5.0, 2.3}, t, kLayerMovingBoxes).distance_m, 0.5, 1e-9);
+  }
+  EXPECT_NEAR(world.Distance({5.0, 4.0, 0.9}, 15.0, kLayerMovingBoxes).distance_m, 0.0, 1e-9);
+  d.moving_boxes[0].dwell_s = {1.0};
+  EXPECT_NE(World::Build(d, &world).message().find("dwell_s"), std::string::npos);
+  d.moving_boxes[0].dwell_s = {1.0, -1.0};
+  EXPECT_NE(World::Build(d, &world).message().find("dwell_s"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace vantage
