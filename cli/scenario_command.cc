@@ -114,7 +114,15 @@ CommandRunner AddScenarioCommand(CLI::App& app) {
   gen->add_option("--kind", args->kind, "office, tunnel or hall")
       ->required()
       ->check(CLI::IsMember({"office", "tunnel", "hall"}));
-  gen->add_option("--seed", args->seed, "The case (an integer >= 0)")->required();
+  gen->add_option("--seed", args->seed, "The case (an integer >= 0)")
+      ->required()
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            const bool digits = !text.empty() && text.size() <= 19 &&
+                                text.find_first_not_of("0123456789") == std::string::npos;
+            return digits ? "" : "must be an integer from 0 to 9999999999999999999, got " + text;
+          },
+          "SEED"));
   gen->add_option("-o,--output", args->output_dir, "Folder to write (created if absent)")
       ->required();
   gen->add_option("--boxes", args->boxes, "Number of unforeseen boxes (default: drawn 0-8)")

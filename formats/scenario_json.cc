@@ -425,6 +425,7 @@ std::string GeneratedWorldToJson(const GeneratedWorld& w, const std::string& map
   j["kind"] = WorldKindName(w.kind);
   j["seed"] = w.seed;
   j["draws"] = w.attempts;
+  j["refused_draws"] = w.refused_draws;
   j["files"] = Json{{"map", map_file}, {"scenario", scenario_file}, {"static", static_file}};
   j["start"] = Vec(w.scenario.start_W);
   if (w.scenario.ceiling_mode == CeilingMode::kHeight) {

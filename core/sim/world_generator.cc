@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <random>
 
 namespace vantage {
@@ -95,8 +96,9 @@ std::string Fmt(double v, int decimals = 3) {
 // 2-D geometry
 
 Eigen::Vector2d ToRect(const Rect& r, const Eigen::Vector2d& p) {
-  const double c = std::cos(r.yaw_rad), s = std::sin(r.yaw_rad);
   const Eigen::Vector2d d = p - r.center_W;
+  if (r.yaw_rad == 0.0) return d;  // walls: no trigonometry per query
+  const double c = std::cos(r.yaw_rad), s = std::sin(r.yaw_rad);
   return Eigen::Vector2d(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
 }
 
@@ -368,69 +370,105 @@ std::vector<char> Fill(const std::vector<float>& clearance, int nx, int ny, int 
   return reached;
 }
 
+// The grid of the flood fills. The clearance without boxes and the fills without boxes are
+// computed once per layout; Check() adds the boxes near them only.
+class ReachGrid {
+ public:
+  ReachGrid(const FloorPlan& plan, const Eigen::Vector2d& start, const WorldGeneratorOptions& o)
+      : plan_(plan),
+        cell_(o.grid_cell_m),
+        drone_r_(o.reach_clearance_m - 0.5 * o.grid_cell_m),
+        passage_r_(0.5 * o.min_passage_m),
+        min_passage_m_(o.min_passage_m) {
+    cap_ = std::max(drone_r_, passage_r_) + 0.1;
+    const ClearanceField field(plan, {}, cap_);
+    nx_ = std::max(1, static_cast<int>(std::ceil((plan.max_W.x() - plan.min_W.x()) / cell_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil((plan.max_W.y() - plan.min_W.y()) / cell_)));
+    without_.resize(static_cast<size_t>(nx_) * ny_);
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        without_[static_cast<size_t>(j) * nx_ + i] = static_cast<float>(field.At(Center(i, j), false));
+      }
+    }
+    const int si = static_cast<int>((start.x() - plan.min_W.x()) / cell_);
+    const int sj = static_cast<int>((start.y() - plan.min_W.y()) / cell_);
+    start_ = (si >= 0 && sj >= 0 && si < nx_ && sj < ny_) ? sj * nx_ + si : -1;
+    ref_drone_ = Fill(without_, nx_, ny_, start_, drone_r_);
+    ref_pass_ = Fill(without_, nx_, ny_, start_, passage_r_);
+  }
+
+  Reachability Check(const std::vector<Rect>& boxes) const {
+    Reachability result;
+    std::vector<float> with = without_;
+    for (const Rect& b : boxes) {
+      const double e = b.half_m.norm() + cap_;
+      const int i0 = std::max(0, static_cast<int>((b.center_W.x() - e - plan_.min_W.x()) / cell_));
+      const int i1 = std::min(nx_ - 1, static_cast<int>((b.center_W.x() + e - plan_.min_W.x()) / cell_));
+      const int j0 = std::max(0, static_cast<int>((b.center_W.y() - e - plan_.min_W.y()) / cell_));
+      const int j1 = std::min(ny_ - 1, static_cast<int>((b.center_W.y() + e - plan_.min_W.y()) / cell_));
+      for (int j = j0; j <= j1; ++j) {
+        for (int i = i0; i <= i1; ++i) {
+          float& c = with[static_cast<size_t>(j) * nx_ + i];
+          c = std::min(c, static_cast<float>(RectDistance(b, Center(i, j))));
+        }
+      }
+    }
+    const std::vector<char> box_drone = Fill(with, nx_, ny_, start_, drone_r_);
+    const std::vector<char> box_pass = Fill(with, nx_, ny_, start_, passage_r_);
+    const double cell_area = cell_ * cell_;
+    for (const Region& region : plan_.regions) {
+      int ref = 0, reached = 0, cut = 0, cut_pass = 0;
+      const int i0 = std::max(0, static_cast<int>((region.min_W.x() - plan_.min_W.x()) / cell_));
+      const int i1 = std::min(nx_ - 1, static_cast<int>((region.max_W.x() - plan_.min_W.x()) / cell_));
+      const int j0 = std::max(0, static_cast<int>((region.min_W.y() - plan_.min_W.y()) / cell_));
+      const int j1 = std::min(ny_ - 1, static_cast<int>((region.max_W.y() - plan_.min_W.y()) / cell_));
+      for (int j = j0; j <= j1; ++j) {
+        for (int i = i0; i <= i1; ++i) {
+          const size_t k = static_cast<size_t>(j) * nx_ + i;
+          if (ref_drone_[k]) {
+            ++ref;
+            if (box_drone[k]) ++reached;
+            if (!box_drone[k] && with[k] >= drone_r_) ++cut;
+          }
+          if (region.min_passage_m > 0.0 && ref_pass_[k] && !box_pass[k] && with[k] >= passage_r_) {
+            ++cut_pass;
+          }
+        }
+      }
+      result.cut_off_area_m2 += cut * cell_area;
+      if (ref == 0) {
+        if (result.failure.empty()) {
+          result.failure = region.name + " cannot be reached from the start even without boxes";
+        }
+        ++result.unreachable_regions;
+      } else if (reached == 0) {
+        ++result.unreachable_regions;
+        if (result.failure.empty()) result.failure = "a box seals " + region.name + " off";
+      } else if (cut * cell_area > kPocketArea && result.failure.empty()) {
+        result.failure = "boxes cut " + Fmt(cut * cell_area, 2) + " m^2 of " + region.name +
+                         " off from the start";
+      } else if (cut_pass * cell_area > kPassagePocketArea && result.failure.empty()) {
+        result.failure = "a box leaves a passage narrower than " + Fmt(min_passage_m_, 2) +
+                         " m in " + region.name;
+      }
+    }
+    return result;
+  }
+
+ private:
+  Eigen::Vector2d Center(int i, int j) const {
+    return plan_.min_W + cell_ * Eigen::Vector2d(i + 0.5, j + 0.5);
+  }
+  const FloorPlan& plan_;
+  double cell_, drone_r_, passage_r_, min_passage_m_, cap_ = 1.0;
+  int nx_ = 1, ny_ = 1, start_ = -1;
+  std::vector<float> without_;
+  std::vector<char> ref_drone_, ref_pass_;
+};
+
 Reachability CheckReachability(const FloorPlan& plan, const std::vector<Rect>& boxes,
                                const Eigen::Vector2d& start, const WorldGeneratorOptions& o) {
-  Reachability result;
-  const double cell = o.grid_cell_m;
-  // The fill at reach_clearance_m, less half a cell for the grid's own error.
-  const double drone_r = o.reach_clearance_m - 0.5 * cell;
-  const double passage_r = 0.5 * o.min_passage_m;
-  const ClearanceField field(plan, boxes, std::max(drone_r, passage_r) + 0.1);
-  const int nx = std::max(1, static_cast<int>(std::ceil((plan.max_W.x() - plan.min_W.x()) / cell)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((plan.max_W.y() - plan.min_W.y()) / cell)));
-  std::vector<float> with(static_cast<size_t>(nx) * ny), without(with.size());
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      const Eigen::Vector2d p = plan.min_W + cell * Eigen::Vector2d(i + 0.5, j + 0.5);
-      with[static_cast<size_t>(j) * nx + i] = static_cast<float>(field.At(p, true));
-      without[static_cast<size_t>(j) * nx + i] = static_cast<float>(field.At(p, false));
-    }
-  }
-  const int si = static_cast<int>((start.x() - plan.min_W.x()) / cell);
-  const int sj = static_cast<int>((start.y() - plan.min_W.y()) / cell);
-  const int s = (si >= 0 && sj >= 0 && si < nx && sj < ny) ? sj * nx + si : -1;
-  const std::vector<char> ref_drone = Fill(without, nx, ny, s, drone_r);
-  const std::vector<char> box_drone = Fill(with, nx, ny, s, drone_r);
-  const std::vector<char> ref_pass = Fill(without, nx, ny, s, passage_r);
-  const std::vector<char> box_pass = Fill(with, nx, ny, s, passage_r);
-  const double cell_area = cell * cell;
-  for (const Region& region : plan.regions) {
-    int ref = 0, reached = 0, cut = 0, cut_pass = 0;
-    const int i0 = std::max(0, static_cast<int>((region.min_W.x() - plan.min_W.x()) / cell));
-    const int i1 = std::min(nx - 1, static_cast<int>((region.max_W.x() - plan.min_W.x()) / cell));
-    const int j0 = std::max(0, static_cast<int>((region.min_W.y() - plan.min_W.y()) / cell));
-    const int j1 = std::min(ny - 1, static_cast<int>((region.max_W.y() - plan.min_W.y()) / cell));
-    for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) {
-        const size_t k = static_cast<size_t>(j) * nx + i;
-        if (ref_drone[k]) {
-          ++ref;
-          if (box_drone[k]) ++reached;
-          if (!box_drone[k] && with[k] >= drone_r) ++cut;
-        }
-        if (region.min_passage_m > 0.0 && ref_pass[k] && !box_pass[k] && with[k] >= passage_r) {
-          ++cut_pass;
-        }
-      }
-    }
-    result.cut_off_area_m2 += cut * cell_area;
-    if (ref == 0) {
-      if (result.failure.empty()) {
-        result.failure = region.name + " cannot be reached from the start even without boxes";
-      }
-      ++result.unreachable_regions;
-    } else if (reached == 0) {
-      ++result.unreachable_regions;
-      if (result.failure.empty()) result.failure = "a box seals " + region.name + " off";
-    } else if (cut * cell_area > kPocketArea && result.failure.empty()) {
-      result.failure = "boxes cut " + Fmt(cut * cell_area, 2) + " m^2 of " + region.name +
-                       " off from the start";
-    } else if (cut_pass * cell_area > kPassagePocketArea && result.failure.empty()) {
-      result.failure = "a box leaves a passage narrower than " + Fmt(o.min_passage_m, 2) +
-                       " m in " + region.name;
-    }
-  }
-  return result;
+  return ReachGrid(plan, start, o).Check(boxes);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -446,6 +484,9 @@ struct Draft {
   std::vector<MovingBox> people;
   std::vector<WorldParameter> parameters;
   std::string failure;
+  /// Built on first use, once the layout and the start are final (and, for people, the boxes).
+  std::unique_ptr<ReachGrid> reach;
+  std::unique_ptr<ClearanceField> person_field;
 
   void Param(const std::string& name, const std::string& value) {
     parameters.push_back({name, value});
@@ -466,17 +507,19 @@ Eigen::Vector3d Floor(const Eigen::Vector2d& p) {
 double Dwell(Draw& draw, double lo, double hi) { return std::round(draw.Real(lo, hi) * 10.0) / 10.0; }
 
 // Accepts a person whose path keeps clear of walls, boxes and the start.
-bool PersonFits(const MovingBox& m, const Draft& d, const WorldGeneratorOptions& o) {
-  std::vector<Rect> boxes;
-  for (const OrientedBox& b : d.boxes) boxes.push_back(RectOf(b));
-  const ClearanceField field(d.plan, boxes, 1.0);
-  const PathCheck c = CheckPath(m, field, d.start_W.head<2>(), o.path_step_m);
+bool PersonFits(const MovingBox& m, Draft& d, const WorldGeneratorOptions& o) {
+  if (!d.person_field) {
+    std::vector<Rect> boxes;
+    for (const OrientedBox& b : d.boxes) boxes.push_back(RectOf(b));
+    d.person_field = std::make_unique<ClearanceField>(d.plan, boxes, 1.0);
+  }
+  const PathCheck c = CheckPath(m, *d.person_field, d.start_W.head<2>(), o.path_step_m);
   return c.clearance_m >= kPersonMargin &&
          c.start_m >= o.drone_radius_m + o.start_person_margin_m;
 }
 
 // Accepts a box clear of the walls, the other boxes and the start.
-bool BoxFits(const Rect& r, const Draft& d, const WorldGeneratorOptions& o) {
+bool BoxFits(const Rect& r, Draft& d, const WorldGeneratorOptions& o) {
   if ((r.center_W.array() < d.plan.min_W.array()).any() ||
       (r.center_W.array() > d.plan.max_W.array()).any()) {
     return false;
@@ -485,7 +528,13 @@ bool BoxFits(const Rect& r, const Draft& d, const WorldGeneratorOptions& o) {
   for (const OrientedBox& b : d.boxes) {
     if (RectRectDistance(r, RectOf(b)) < kBoxBoxGap) return false;
   }
-  return RectDistance(r, d.start_W.head<2>()) >= o.drone_radius_m + o.start_wall_margin_m;
+  if (RectDistance(r, d.start_W.head<2>()) < o.drone_radius_m + o.start_wall_margin_m) return false;
+  // Every region stays reachable with this box in place (cheaper here than a whole redraw).
+  std::vector<Rect> boxes;
+  for (const OrientedBox& b : d.boxes) boxes.push_back(RectOf(b));
+  boxes.push_back(r);
+  if (!d.reach) d.reach = std::make_unique<ReachGrid>(d.plan, d.start_W.head<2>(), o);
+  return d.reach->Check(boxes).failure.empty();
 }
 
 std::string DescribePerson(const std::string& behaviour, const MovingBox& m) {
@@ -1629,6 +1678,7 @@ Scenario StaticScenario(const Scenario& scenario) {
 Status GenerateWorld(const WorldGeneratorOptions& options, GeneratedWorld* world) {
   if (Status st = options.Validate(); !st.ok()) return st;
   std::string last_failure;
+  std::vector<std::string> refused;
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
     Draw draw(SubSeed(options.kind, options.seed, attempt));
     Draft d;
@@ -1646,6 +1696,7 @@ Status GenerateWorld(const WorldGeneratorOptions& options, GeneratedWorld* world
     }
     if (!ok) {
       last_failure = d.failure;
+      refused.push_back(last_failure);
       continue;
     }
     GeneratedWorld w;
@@ -1666,8 +1717,10 @@ Status GenerateWorld(const WorldGeneratorOptions& options, GeneratedWorld* world
     const WorldSanity sanity = CheckGeneratedWorld(w, options);
     if (!sanity.failure.empty()) {
       last_failure = sanity.failure;
+      refused.push_back(last_failure);
       continue;
     }
+    w.refused_draws = refused;
     w.min_W = w.mesh.vertices_W.front();
     w.max_W = w.mesh.vertices_W.front();
     for (const Eigen::Vector3d& v : w.mesh.vertices_W) {

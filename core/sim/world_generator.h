@@ -114,6 +114,8 @@ struct GeneratedWorld {
   uint64_t seed = 1;
   /// Sub-seed draws used: 1 when the first draw passed every sanity check.
   int attempts = 0;
+  /// Why each earlier draw was refused, in order (attempts - 1 entries).
+  std::vector<std::string> refused_draws;
   TriangleMesh mesh;
   /// Comment lines for the mesh file header.
   std::vector<std::string> mesh_comments;
