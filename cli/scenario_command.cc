@@ -100,13 +100,14 @@ CommandRunner AddScenarioCommand(CLI::App& app) {
       "Draw a world nobody tuned for and check it for sanity: a reference mesh (map.ply), a\n"
       "scenario v1 with unforeseen boxes and walking people (scenario.json), the same world\n"
       "without them for the static baseline (static.json) and what was drawn (world.json).\n"
-      "The same --kind, --seed and overrides give the same bytes. Ranges (docs/world-generator.md):\n"
-      "  office  15-40 m long; rooms 3-6 m deep on one or both sides of one or two corridors\n"
-      "          1.6-3.0 m wide; doors 0.9-1.6 m; walls 0.10-0.20 m thick, 2.5-3.5 m high\n"
+      "The same --kind, --seed and overrides give the same bytes. Ranges "
+      "(docs/world-generator.md):\n"
+      "  office  15-40 m long, at most 380 m2; rooms 3-6 m deep on one or both sides of one or\n"
+      "          two corridors 1.6-3.0 m wide; doors 0.9-1.6 m; walls 0.10-0.20 x 2.5-3.5 m\n"
       "  tunnel  3-10 m wide, 20-50 m long (35 when wider than 7 m), straight or 1-3 bends of\n"
       "          30-120 deg; side walls 2-3 m, arched or flat roof; closed at both ends\n"
-      "  hall    15-35 x 10-25 m, walls 3-5 m high, a grid of square or round columns 3.5-6.5 m\n"
-      "          apart\n"
+      "  hall    15-30 x 10-20 m (at most 450 m2), walls 3-5 m high, a grid of square or round\n"
+      "          columns 4.5-7.5 m apart\n"
       "  boxes   0-8: by walls, in corridors (a 1.2 m passage stays), in doorways (a room with\n"
       "          another door may lose one, else 1.0 m stays), by columns, in the open\n"
       "  people  0-10, 0.5 x 0.5 x 1.7-1.9 m, 0.3-1.5 m/s: along corridors, through doors (some\n"
@@ -132,8 +133,7 @@ CommandRunner AddScenarioCommand(CLI::App& app) {
   gen->add_option("--size-m", args->size_m,
                   "Main size [m]: office length 15-40, tunnel axis length 15-60, hall length "
                   "12-40 (default: drawn)");
-  gen->add_option("--max-draws", args->max_attempts,
-                  "Draws tried before giving up (default 64)")
+  gen->add_option("--max-draws", args->max_attempts, "Draws tried before giving up (default 64)")
       ->check(CLI::Range(1, 100000));
   gen->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   return [gen, args]() -> int { return gen->parsed() ? RunGenerate(*args) : -1; };

@@ -116,9 +116,8 @@ void TriangleMesh::AddCap(const std::vector<int>& ring, const Eigen::Vector3d& c
 double TriangleMesh::Area() const {
   double area = 0.0;
   for (const Eigen::Vector3i& t : triangles) {
-    area += 0.5 * (vertices_W[t[1]] - vertices_W[t[0]])
-                      .cross(vertices_W[t[2]] - vertices_W[t[0]])
-                      .norm();
+    area += 0.5 *
+            (vertices_W[t[1]] - vertices_W[t[0]]).cross(vertices_W[t[2]] - vertices_W[t[0]]).norm();
   }
   return area;
 }

@@ -410,7 +410,8 @@ Status WorldDescription::Validate() const {
       if (!w.allFinite()) return Status::InvalidArgument(name + ".waypoints_W is not finite");
     }
     if (!m.dwell_s.empty() && m.dwell_s.size() != m.waypoints_W.size()) {
-      return Status::InvalidArgument(name + ".dwell_s must be empty or hold one entry per waypoint");
+      return Status::InvalidArgument(name +
+                                     ".dwell_s must be empty or hold one entry per waypoint");
     }
     for (double dwell : m.dwell_s) {
       if (!(dwell >= 0.0) || !std::isfinite(dwell)) {

@@ -35,6 +35,8 @@ constexpr int kItemTries = 40;
 // (0.3 m radius + 0.2 m margin) on its 0.2 m grid needs about 1.1 m. Doors between rooms are
 // drawn from 0.9 m.
 constexpr double kMainDoorMin = 1.2;
+// Largest hall floor [m^2], for the same reason (every column adds about ten viewpoints).
+constexpr double kMaxHallArea = 450.0;
 // Largest office floor [m^2]: keeps missions near 100-400 viewpoints with default options.
 constexpr double kMaxOfficeArea = 380.0;
 
@@ -83,7 +85,8 @@ uint64_t SplitMix(uint64_t x) {
 }
 
 uint64_t SubSeed(WorldKind kind, uint64_t seed, int attempt) {
-  return SplitMix(SplitMix(seed * 4 + static_cast<uint64_t>(kind)) + static_cast<uint64_t>(attempt));
+  return SplitMix(SplitMix(seed * 4 + static_cast<uint64_t>(kind)) +
+                  static_cast<uint64_t>(attempt));
 }
 
 std::string Fmt(double v, int decimals = 3) {
@@ -161,8 +164,8 @@ Rect RectOf(const OrientedBox& b) {
 
 OrientedBox BoxOf(const Rect& r, double height_m) {
   OrientedBox b;
-  b.center_W = Eigen::Vector3d(Draw::Mm(r.center_W.x()), Draw::Mm(r.center_W.y()),
-                               Draw::Mm(0.5 * height_m));
+  b.center_W =
+      Eigen::Vector3d(Draw::Mm(r.center_W.x()), Draw::Mm(r.center_W.y()), Draw::Mm(0.5 * height_m));
   b.size_m = Eigen::Vector3d(Draw::Mm(2.0 * r.half_m.x()), Draw::Mm(2.0 * r.half_m.y()),
                              Draw::Mm(height_m));
   b.yaw_rad = std::round(r.yaw_rad * 1e4) / 1e4;
@@ -190,7 +193,8 @@ class ClearanceField {
       const int j0 = std::clamp(static_cast<int>((a.y() - lo_.y()) / kBucket), 0, ny_ - 1);
       const int j1 = std::clamp(static_cast<int>((b.y() - lo_.y()) / kBucket), 0, ny_ - 1);
       for (int j = j0; j <= j1; ++j) {
-        for (int i = i0; i <= i1; ++i) buckets_[static_cast<size_t>(j) * nx_ + i].push_back({type, index});
+        for (int i = i0; i <= i1; ++i)
+          buckets_[static_cast<size_t>(j) * nx_ + i].push_back({type, index});
       }
     };
     auto add_rect = [&](int type, int index, const Rect& r) {
@@ -198,7 +202,8 @@ class ClearanceField {
       add(type, index, r.center_W - Eigen::Vector2d::Constant(e),
           r.center_W + Eigen::Vector2d::Constant(e));
     };
-    for (size_t i = 0; i < plan.walls.size(); ++i) add_rect(kWall, static_cast<int>(i), plan.walls[i]);
+    for (size_t i = 0; i < plan.walls.size(); ++i)
+      add_rect(kWall, static_cast<int>(i), plan.walls[i]);
     for (size_t i = 0; i < boxes.size(); ++i) add_rect(kBox, static_cast<int>(i), boxes[i]);
     for (size_t i = 0; i < plan.columns.size(); ++i) {
       const Circle& c = plan.columns[i];
@@ -387,7 +392,8 @@ class ReachGrid {
     without_.resize(static_cast<size_t>(nx_) * ny_);
     for (int j = 0; j < ny_; ++j) {
       for (int i = 0; i < nx_; ++i) {
-        without_[static_cast<size_t>(j) * nx_ + i] = static_cast<float>(field.At(Center(i, j), false));
+        without_[static_cast<size_t>(j) * nx_ + i] =
+            static_cast<float>(field.At(Center(i, j), false));
       }
     }
     const int si = static_cast<int>((start.x() - plan.min_W.x()) / cell_);
@@ -403,9 +409,11 @@ class ReachGrid {
     for (const Rect& b : boxes) {
       const double e = b.half_m.norm() + cap_;
       const int i0 = std::max(0, static_cast<int>((b.center_W.x() - e - plan_.min_W.x()) / cell_));
-      const int i1 = std::min(nx_ - 1, static_cast<int>((b.center_W.x() + e - plan_.min_W.x()) / cell_));
+      const int i1 =
+          std::min(nx_ - 1, static_cast<int>((b.center_W.x() + e - plan_.min_W.x()) / cell_));
       const int j0 = std::max(0, static_cast<int>((b.center_W.y() - e - plan_.min_W.y()) / cell_));
-      const int j1 = std::min(ny_ - 1, static_cast<int>((b.center_W.y() + e - plan_.min_W.y()) / cell_));
+      const int j1 =
+          std::min(ny_ - 1, static_cast<int>((b.center_W.y() + e - plan_.min_W.y()) / cell_));
       for (int j = j0; j <= j1; ++j) {
         for (int i = i0; i <= i1; ++i) {
           float& c = with[static_cast<size_t>(j) * nx_ + i];
@@ -419,9 +427,11 @@ class ReachGrid {
     for (const Region& region : plan_.regions) {
       int ref = 0, reached = 0, cut = 0, cut_pass = 0;
       const int i0 = std::max(0, static_cast<int>((region.min_W.x() - plan_.min_W.x()) / cell_));
-      const int i1 = std::min(nx_ - 1, static_cast<int>((region.max_W.x() - plan_.min_W.x()) / cell_));
+      const int i1 =
+          std::min(nx_ - 1, static_cast<int>((region.max_W.x() - plan_.min_W.x()) / cell_));
       const int j0 = std::max(0, static_cast<int>((region.min_W.y() - plan_.min_W.y()) / cell_));
-      const int j1 = std::min(ny_ - 1, static_cast<int>((region.max_W.y() - plan_.min_W.y()) / cell_));
+      const int j1 =
+          std::min(ny_ - 1, static_cast<int>((region.max_W.y() - plan_.min_W.y()) / cell_));
       for (int j = j0; j <= j1; ++j) {
         for (int i = i0; i <= i1; ++i) {
           const size_t k = static_cast<size_t>(j) * nx_ + i;
@@ -504,7 +514,9 @@ Eigen::Vector3d Floor(const Eigen::Vector2d& p) {
   return Eigen::Vector3d(Draw::Mm(p.x()), Draw::Mm(p.y()), 0.0);
 }
 
-double Dwell(Draw& draw, double lo, double hi) { return std::round(draw.Real(lo, hi) * 10.0) / 10.0; }
+double Dwell(Draw& draw, double lo, double hi) {
+  return std::round(draw.Real(lo, hi) * 10.0) / 10.0;
+}
 
 // Accepts a person whose path keeps clear of walls, boxes and the start.
 bool PersonFits(const MovingBox& m, Draft& d, const WorldGeneratorOptions& o) {
@@ -514,8 +526,7 @@ bool PersonFits(const MovingBox& m, Draft& d, const WorldGeneratorOptions& o) {
     d.person_field = std::make_unique<ClearanceField>(d.plan, boxes, 1.0);
   }
   const PathCheck c = CheckPath(m, *d.person_field, d.start_W.head<2>(), o.path_step_m);
-  return c.clearance_m >= kPersonMargin &&
-         c.start_m >= o.drone_radius_m + o.start_person_margin_m;
+  return c.clearance_m >= kPersonMargin && c.start_m >= o.drone_radius_m + o.start_person_margin_m;
 }
 
 // Accepts a box clear of the walls, the other boxes and the start.
@@ -540,8 +551,8 @@ bool BoxFits(const Rect& r, Draft& d, const WorldGeneratorOptions& o) {
 std::string DescribePerson(const std::string& behaviour, const MovingBox& m) {
   double dwell = 0.0;
   for (double t : m.dwell_s) dwell = std::max(dwell, t);
-  return behaviour + ", " + Fmt(m.speed_mps, 2) + " m/s, " +
-         std::to_string(m.waypoints_W.size()) + " waypoints" + (m.loop ? ", loop" : "") +
+  return behaviour + ", " + Fmt(m.speed_mps, 2) + " m/s, " + std::to_string(m.waypoints_W.size()) +
+         " waypoints" + (m.loop ? ", loop" : "") +
          (dwell > 0.0 ? ", stands up to " + Fmt(dwell, 1) + " s" : "");
 }
 
@@ -625,8 +636,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   // Layout from south to north.
   // Layouts whose narrowest version fits the floor area: one side, both sides, two corridors.
   const double budget_y = kMaxOfficeArea / length;
-  const double two_ok = budget_y >= 4 * 3.0 + 2 * 1.6 + 7 * t && length >= 20.0 ? 0.3 : 0.0;
-  const double both_ok = budget_y >= 2 * 3.0 + 1.6 + 4 * t ? 0.5 : 0.0;
+  const double two_ok = budget_y >= 4 * 3.0 + 2 * 1.6 + 7 * t ? 0.6 : 0.0;
+  const double both_ok = budget_y >= 2 * 3.0 + 1.6 + 4 * t ? 0.45 : 0.0;
   const int layout = draw.Pick({0.25, both_ok, two_ok});
   std::vector<Band> bands;
   auto rooms_band = [&](int door_side) {
@@ -701,12 +712,12 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   for (size_t b = 0; b < bands.size(); ++b) {
     if (!bands[b].corridor) continue;
     band_corridor[b] = static_cast<int>(corridors.size());
-    corridors.push_back({Eigen::Vector2d(t, bands[b].y0), Eigen::Vector2d(length - t, bands[b].y1),
-                         true});
+    corridors.push_back(
+        {Eigen::Vector2d(t, bands[b].y0), Eigen::Vector2d(length - t, bands[b].y1), true});
   }
   if (layout == 2) {
-    corridors.push_back({Eigen::Vector2d(xc, bands[2].y0), Eigen::Vector2d(xc + wc, bands[3].y1),
-                         false});
+    corridors.push_back(
+        {Eigen::Vector2d(xc, bands[2].y0), Eigen::Vector2d(xc + wc, bands[3].y1), false});
   }
   // Rooms and their main doors. gaps[k] collects the door gaps in the wall north of band k.
   std::vector<Room> rooms;
@@ -819,9 +830,9 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   }
   // Regions.
   for (size_t c = 0; c < corridors.size(); ++c) {
-    plan.regions.push_back({(corridors[c].along_x ? "corridor " : "connecting corridor ") +
-                                std::to_string(c + 1),
-                            corridors[c].lo, corridors[c].hi, o.min_passage_m});
+    plan.regions.push_back(
+        {(corridors[c].along_x ? "corridor " : "connecting corridor ") + std::to_string(c + 1),
+         corridors[c].lo, corridors[c].hi, o.min_passage_m});
   }
   for (size_t r = 0; r < rooms.size(); ++r) {
     plan.regions.push_back({"room " + std::to_string(r + 1), rooms[r].lo, rooms[r].hi, 0.0});
@@ -835,10 +846,9 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
 
   // Mesh: every wall a closed box.
   for (const Rect& w : plan.walls) {
-    d->mesh.AddAlignedBox(Eigen::Vector3d(w.center_W.x() - w.half_m.x(),
-                                          w.center_W.y() - w.half_m.y(), 0.0),
-                          Eigen::Vector3d(w.center_W.x() + w.half_m.x(),
-                                          w.center_W.y() + w.half_m.y(), h));
+    d->mesh.AddAlignedBox(
+        Eigen::Vector3d(w.center_W.x() - w.half_m.x(), w.center_W.y() - w.half_m.y(), 0.0),
+        Eigen::Vector3d(w.center_W.x() + w.half_m.x(), w.center_W.y() + w.half_m.y(), h));
   }
   int extra_doors = 0;
   double door_min = kInf, door_max = 0.0;
@@ -847,7 +857,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
     door_max = std::max(door_max, door.width_m);
     if (door.other_room >= 0) ++extra_doors;
   }
-  const char* layout_names[] = {"rooms on one side of a corridor", "rooms on both sides of a corridor",
+  const char* layout_names[] = {"rooms on one side of a corridor",
+                                "rooms on both sides of a corridor",
                                 "two corridors with rooms on both sides and a connecting corridor"};
   d->Param("size_x_m", Fmt(length));
   d->Param("size_y_m", Fmt(width));
@@ -858,8 +869,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   for (double w : corridor_widths) widths += (widths.empty() ? "" : ", ") + Fmt(w);
   d->Param("corridor_widths_m", widths);
   d->Param("rooms", std::to_string(rooms.size()));
-  d->Param("doors", std::to_string(doors.size()) + " (" + std::to_string(extra_doors) +
-                        " between rooms)");
+  d->Param("doors",
+           std::to_string(doors.size()) + " (" + std::to_string(extra_doors) + " between rooms)");
   d->Param("door_widths_m", Fmt(door_min) + " .. " + Fmt(door_max));
   d->comments.push_back("vantage generated office: " + Fmt(length, 2) + " x " + Fmt(width, 2) +
                         " m, walls " + Fmt(t, 3) + " m thick and " + Fmt(h, 2) + " m high");
@@ -884,11 +895,13 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         Eigen::Vector2d lo, hi;
         double max_depth = 1.0;
         if (in_room) {
-          const Room& room = rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
+          const Room& room =
+              rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
           lo = room.lo;
           hi = room.hi;
         } else {
-          const Corridor& c = corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
+          const Corridor& c =
+              corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
           lo = c.lo;
           hi = c.hi;
           const double across = c.along_x ? hi.y() - lo.y() : hi.x() - lo.x();
@@ -903,16 +916,22 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         if (span_hi - span_lo < along + 0.1) continue;
         const double c_along = draw.Real(span_lo + 0.5 * along, span_hi - 0.5 * along);
         double c_across;
-        if (side == 0) c_across = lo.y() + gap + 0.5 * depth;
-        else if (side == 1) c_across = hi.y() - gap - 0.5 * depth;
-        else if (side == 2) c_across = lo.x() + gap + 0.5 * depth;
-        else c_across = hi.x() - gap - 0.5 * depth;
-        r.center_W = x_wall ? Eigen::Vector2d(c_along, c_across) : Eigen::Vector2d(c_across, c_along);
+        if (side == 0)
+          c_across = lo.y() + gap + 0.5 * depth;
+        else if (side == 1)
+          c_across = hi.y() - gap - 0.5 * depth;
+        else if (side == 2)
+          c_across = lo.x() + gap + 0.5 * depth;
+        else
+          c_across = hi.x() - gap - 0.5 * depth;
+        r.center_W =
+            x_wall ? Eigen::Vector2d(c_along, c_across) : Eigen::Vector2d(c_across, c_along);
         r.half_m = 0.5 * (x_wall ? Eigen::Vector2d(along, depth) : Eigen::Vector2d(depth, along));
         what = in_room ? "by a room wall" : "by a corridor wall";
       } else if (kind == 1) {
         // Standing in a corridor, leaving min_passage_m on one side.
-        const Corridor& c = corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
+        const Corridor& c =
+            corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
         const double across_span = c.along_x ? c.hi.y() - c.lo.y() : c.hi.x() - c.lo.x();
         const double max_across = std::min(1.0, across_span - o.min_passage_m - 0.35);
         if (max_across < 0.3) continue;
@@ -924,19 +943,22 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         const double c_along = draw.Real(a_lo + 0.5 * along + 0.5, a_hi - 0.5 * along - 0.5);
         const double lo_across = c.along_x ? c.lo.y() : c.lo.x();
         const double hi_across = c.along_x ? c.hi.y() : c.hi.x();
-        const double c_across = near_low ? lo_across + offset + 0.5 * across
-                                         : hi_across - offset - 0.5 * across;
-        r.center_W = c.along_x ? Eigen::Vector2d(c_along, c_across) : Eigen::Vector2d(c_across, c_along);
-        r.half_m = 0.5 * (c.along_x ? Eigen::Vector2d(along, across) : Eigen::Vector2d(across, along));
+        const double c_across =
+            near_low ? lo_across + offset + 0.5 * across : hi_across - offset - 0.5 * across;
+        r.center_W =
+            c.along_x ? Eigen::Vector2d(c_along, c_across) : Eigen::Vector2d(c_across, c_along);
+        r.half_m =
+            0.5 * (c.along_x ? Eigen::Vector2d(along, across) : Eigen::Vector2d(across, along));
         if (draw.Chance(0.4)) r.yaw_rad = draw.Real(-0.3, 0.3);
         what = "in a corridor";
       } else {
         // In a doorway: blocks a door of a room that has another door, else leaves >= 1.0 m.
         if (doors.empty()) continue;
-        const Door& door = doors[static_cast<size_t>(draw.Int(0, static_cast<int>(doors.size()) - 1))];
-        const bool other_way = rooms[static_cast<size_t>(door.room)].doors.size() >= 2 &&
-                               (door.other_room < 0 ||
-                                rooms[static_cast<size_t>(door.other_room)].doors.size() >= 2);
+        const Door& door =
+            doors[static_cast<size_t>(draw.Int(0, static_cast<int>(doors.size()) - 1))];
+        const bool other_way =
+            rooms[static_cast<size_t>(door.room)].doors.size() >= 2 &&
+            (door.other_room < 0 || rooms[static_cast<size_t>(door.other_room)].doors.size() >= 2);
         const double wall_t = door.wall_hi - door.wall_lo;
         double along, depth, c_along, c_across;
         const double door_c_along = door.in_x_wall ? door.center_W.x() : door.center_W.y();
@@ -964,7 +986,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         }
         r.center_W = door.in_x_wall ? Eigen::Vector2d(c_along, c_across)
                                     : Eigen::Vector2d(c_across, c_along);
-        r.half_m = 0.5 * (door.in_x_wall ? Eigen::Vector2d(along, depth) : Eigen::Vector2d(depth, along));
+        r.half_m =
+            0.5 * (door.in_x_wall ? Eigen::Vector2d(along, depth) : Eigen::Vector2d(depth, along));
       }
       r.center_W = r.center_W.unaryExpr([](double v) { return Draw::Mm(v); });
       r.half_m = r.half_m.unaryExpr([](double v) { return Draw::Mm(v); });
@@ -978,7 +1001,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       return false;
     }
   }
-  for (size_t i = 0; i < box_kinds.size(); ++i) d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
+  for (size_t i = 0; i < box_kinds.size(); ++i)
+    d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
 
   // People.
   const int person_count = o.people ? *o.people : draw.Int(0, 10);
@@ -1015,7 +1039,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       std::vector<double> dwell;
       if (kind == 0) {
         // Along a corridor, perhaps changing sides, standing a while at the ends.
-        const Corridor& c = corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
+        const Corridor& c =
+            corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
         const Eigen::Vector2d a = corridor_point(c, 0.45), b = corridor_point(c, 0.45);
         if ((a - b).norm() < 3.0) continue;
         wps = {a, b};
@@ -1024,7 +1049,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         what = "walks along a corridor";
       } else if (kind == 1) {
         // From the corridor through a door into the room and back; may stop in the doorway.
-        const Door& door = doors[static_cast<size_t>(draw.Int(0, static_cast<int>(doors.size()) - 1))];
+        const Door& door =
+            doors[static_cast<size_t>(draw.Int(0, static_cast<int>(doors.size()) - 1))];
         if (door.corridor < 0) continue;
         const Corridor& c = corridors[static_cast<size_t>(door.corridor)];
         Eigen::Vector2d inside, outside;
@@ -1040,7 +1066,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
                      : "walks through a door into a room";
       } else if (kind == 2) {
         // Across a room.
-        const Room& room = rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
+        const Room& room =
+            rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
         const Eigen::Vector2d a = room_point(room, 0.5), b = room_point(room, 0.5);
         if ((a - b).norm() < 1.5) continue;
         wps = {a, b};
@@ -1055,10 +1082,12 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         }
         m.loop = true;
         if (!pairs.empty() && draw.Chance(0.6)) {
-          const Door& mid = doors[static_cast<size_t>(pairs[static_cast<size_t>(
-              draw.Int(0, static_cast<int>(pairs.size()) - 1))])];
-          const Door& da = doors[static_cast<size_t>(rooms[static_cast<size_t>(mid.room)].doors[0])];
-          const Door& db = doors[static_cast<size_t>(rooms[static_cast<size_t>(mid.other_room)].doors[0])];
+          const Door& mid = doors[static_cast<size_t>(
+              pairs[static_cast<size_t>(draw.Int(0, static_cast<int>(pairs.size()) - 1))])];
+          const Door& da =
+              doors[static_cast<size_t>(rooms[static_cast<size_t>(mid.room)].doors[0])];
+          const Door& db =
+              doors[static_cast<size_t>(rooms[static_cast<size_t>(mid.other_room)].doors[0])];
           if (da.corridor < 0 || db.corridor < 0) continue;
           Eigen::Vector2d a_in, a_out, b_in, b_out, m_a, m_b;
           door_sides(da, &a_in, &a_out);
@@ -1070,7 +1099,8 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
           if (draw.Chance(0.4)) dwell[4] = Dwell(draw, 2.0, 10.0);
           what = "walks a loop through two rooms and the corridor";
         } else {
-          const Room& room = rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
+          const Room& room =
+              rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
           const double inset = draw.Real(0.6, 1.2);
           const Eigen::Vector2d lo = room.lo + Eigen::Vector2d::Constant(inset);
           const Eigen::Vector2d hi = room.hi - Eigen::Vector2d::Constant(inset);
@@ -1084,11 +1114,13 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         const bool in_corridor = draw.Chance(0.5);
         Eigen::Vector2d a, b;
         if (in_corridor) {
-          const Corridor& c = corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
+          const Corridor& c =
+              corridors[static_cast<size_t>(draw.Int(0, static_cast<int>(corridors.size()) - 1))];
           a = corridor_point(c, 0.45);
           b = corridor_point(c, 0.45);
         } else {
-          const Room& room = rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
+          const Room& room =
+              rooms[static_cast<size_t>(draw.Int(0, static_cast<int>(rooms.size()) - 1))];
           a = room_point(room, 0.5);
           b = room_point(room, 0.5);
         }
@@ -1134,8 +1166,7 @@ bool DrawTunnel(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   const double wall_h = draw.Real(2.0, 3.0);
   const bool flat = draw.Chance(0.2);
   const double rise = flat ? 0.0 : Draw::Mm(draw.Real(0.4, 1.0) * 0.5 * width);
-  const double length =
-      o.size_m ? Draw::Mm(*o.size_m) : draw.Real(20.0, width > 7.0 ? 35.0 : 50.0);
+  const double length = o.size_m ? Draw::Mm(*o.size_m) : draw.Real(20.0, width > 7.0 ? 35.0 : 50.0);
   const bool straight = draw.Chance(0.3);
   // Axis: straight pieces and circular bends, from (0, 0) heading +x.
   struct Piece {
@@ -1190,8 +1221,9 @@ bool DrawTunnel(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       const double sign = piece.turn_rad > 0 ? 1.0 : -1.0;
       const Eigen::Vector2d centre =
           p + sign * radius * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
-      const int n = std::max(2, static_cast<int>(std::ceil(std::max(
-                                    std::abs(piece.turn_rad) / (3.75 * kPi / 180.0), piece.length / 0.5))));
+      const int n =
+          std::max(2, static_cast<int>(std::ceil(std::max(
+                          std::abs(piece.turn_rad) / (3.75 * kPi / 180.0), piece.length / 0.5))));
       const double h0 = heading;
       for (int i = 1; i <= n; ++i) {
         const double h = h0 + piece.turn_rad * i / n;
@@ -1219,7 +1251,8 @@ bool DrawTunnel(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   const int floor_parts = std::max(2, static_cast<int>(std::ceil(width / 2.0)));
   for (int i = 0; i <= floor_parts; ++i) profile.emplace_back(-hw + width * i / floor_parts, 0.0);
   if (flat) {
-    for (int i = 0; i <= floor_parts; ++i) profile.emplace_back(hw - width * i / floor_parts, wall_h);
+    for (int i = 0; i <= floor_parts; ++i)
+      profile.emplace_back(hw - width * i / floor_parts, wall_h);
   } else {
     const int arch = 16;
     for (int k = 0; k <= arch; ++k) {
@@ -1298,7 +1331,8 @@ bool DrawTunnel(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       return false;
     }
   }
-  for (size_t i = 0; i < box_kinds.size(); ++i) d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
+  for (size_t i = 0; i < box_kinds.size(); ++i)
+    d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
 
   const int person_count = o.people ? *o.people : draw.Int(0, 10);
   const double lane = hw - 0.5;  // largest lateral offset of a walking person
@@ -1376,8 +1410,10 @@ bool DrawTunnel(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
 // Hall
 
 bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
-  const double lx = o.size_m ? Draw::Mm(*o.size_m) : draw.Real(15.0, 35.0);
-  const double ly = draw.Real(10.0, std::min(25.0, std::max(10.5, lx)));
+  const double lx = o.size_m ? Draw::Mm(*o.size_m) : draw.Real(15.0, 30.0);
+  // At most kMaxHallArea: the width shrinks for long halls (not below 10 m).
+  const double ly = Draw::Mm(std::max(
+      10.0, std::min(draw.Real(10.0, std::min(20.0, std::max(10.5, lx))), kMaxHallArea / lx)));
   const double t = draw.Real(0.2, 0.3);
   const double h = draw.Real(3.0, 5.0);
   FloorPlan& plan = d->plan;
@@ -1388,7 +1424,7 @@ bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   plan.walls.push_back(AlignedRect(0.0, t, t, ly - t));
   plan.walls.push_back(AlignedRect(lx - t, t, lx, ly - t));
   // Columns on a grid, at least 2 m from the walls.
-  const double sx = draw.Real(3.5, 6.5), sy = draw.Real(3.5, 6.5);
+  const double sx = draw.Real(4.5, 7.5), sy = draw.Real(4.5, 7.5);
   const int nx = std::max(1, static_cast<int>(std::floor((lx - 2.0 * (t + 2.0)) / sx)) + 1);
   const int ny = std::max(1, static_cast<int>(std::floor((ly - 2.0 * (t + 2.0)) / sy)) + 1);
   const double x0 = Draw::Mm(0.5 * (lx - (nx - 1) * sx)), y0 = Draw::Mm(0.5 * (ly - (ny - 1) * sy));
@@ -1413,8 +1449,8 @@ bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
                    Eigen::Vector3d(2.0 * w.half_m.x(), 2.0 * w.half_m.y(), h));
   }
   for (const Circle& c : plan.columns) d->mesh.AddCylinder(c.center_W, c.radius_m, 0.0, h, sides);
-  plan.regions.push_back({"the hall", Eigen::Vector2d(t, t), Eigen::Vector2d(lx - t, ly - t),
-                          o.min_passage_m});
+  plan.regions.push_back(
+      {"the hall", Eigen::Vector2d(t, t), Eigen::Vector2d(lx - t, ly - t), o.min_passage_m});
   // Start near the middle of the west wall, between column rows.
   double start_y = 0.5 * ly;
   if (ny >= 2) start_y = y0 + sy * (std::floor((ny - 1) / 2.0) + 0.5);
@@ -1427,10 +1463,11 @@ bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
   d->Param("columns", std::to_string(nx * ny) + " " + (round ? "round r " : "square ") + Fmt(size) +
                           " m, " + std::to_string(nx) + " x " + std::to_string(ny) + " spaced " +
                           Fmt(sx) + " x " + Fmt(sy) + " m");
-  d->comments.push_back("vantage generated hall: " + Fmt(lx, 2) + " x " + Fmt(ly, 2) + " m, walls " +
-                        Fmt(t, 2) + " m thick and " + Fmt(h, 2) + " m high");
-  d->comments.push_back(std::to_string(nx * ny) + (round ? " round columns r " : " square columns ") +
-                        Fmt(size, 2) + " m on a " + Fmt(sx, 2) + " x " + Fmt(sy, 2) + " m grid");
+  d->comments.push_back("vantage generated hall: " + Fmt(lx, 2) + " x " + Fmt(ly, 2) +
+                        " m, walls " + Fmt(t, 2) + " m thick and " + Fmt(h, 2) + " m high");
+  d->comments.push_back(std::to_string(nx * ny) +
+                        (round ? " round columns r " : " square columns ") + Fmt(size, 2) +
+                        " m on a " + Fmt(sx, 2) + " x " + Fmt(sy, 2) + " m grid");
   d->comments.push_back("closed solids with outward normals; no floor or ceiling");
 
   const Eigen::Vector2d in_lo(t, t), in_hi(lx - t, ly - t);
@@ -1453,12 +1490,14 @@ bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         const int side = draw.Int(0, 3);
         const double gap = draw.Real(0.02, 0.2);
         if (side < 2) {
-          r.center_W = Eigen::Vector2d(draw.Real(in_lo.x() + 0.5 * a, in_hi.x() - 0.5 * a),
-                                       side == 0 ? in_lo.y() + gap + 0.5 * b : in_hi.y() - gap - 0.5 * b);
+          r.center_W =
+              Eigen::Vector2d(draw.Real(in_lo.x() + 0.5 * a, in_hi.x() - 0.5 * a),
+                              side == 0 ? in_lo.y() + gap + 0.5 * b : in_hi.y() - gap - 0.5 * b);
         } else {
           std::swap(r.half_m.x(), r.half_m.y());
-          r.center_W = Eigen::Vector2d(side == 2 ? in_lo.x() + gap + 0.5 * b : in_hi.x() - gap - 0.5 * b,
-                                       draw.Real(in_lo.y() + 0.5 * a, in_hi.y() - 0.5 * a));
+          r.center_W =
+              Eigen::Vector2d(side == 2 ? in_lo.x() + gap + 0.5 * b : in_hi.x() - gap - 0.5 * b,
+                              draw.Real(in_lo.y() + 0.5 * a, in_hi.y() - 0.5 * a));
         }
         what = "by a wall";
       } else if (kind == 1) {
@@ -1486,7 +1525,8 @@ bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       return false;
     }
   }
-  for (size_t i = 0; i < box_kinds.size(); ++i) d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
+  for (size_t i = 0; i < box_kinds.size(); ++i)
+    d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
 
   const int person_count = o.people ? *o.people : draw.Int(0, 10);
   for (int n = 0; n < person_count; ++n) {
@@ -1594,7 +1634,7 @@ Status WorldGeneratorOptions::Validate() const {
     const double lo = kind == WorldKind::kOffice ? 15.0 : kind == WorldKind::kTunnel ? 15.0 : 12.0;
     const double hi = kind == WorldKind::kOffice ? 40.0 : kind == WorldKind::kTunnel ? 60.0 : 40.0;
     if (!(*size_m >= lo && *size_m <= hi)) {
-      return Status::InvalidArgument("size_m for a " + std::string(WorldKindName(kind)) +
+      return Status::InvalidArgument("size_m of kind " + std::string(WorldKindName(kind)) +
                                      " must be between " + Fmt(lo, 0) + " and " + Fmt(hi, 0) +
                                      " m, got " + Fmt(*size_m, 3));
     }
@@ -1617,7 +1657,8 @@ Status WorldGeneratorOptions::Validate() const {
   }
   if (!(min_passage_m >= 2.0 * drone_radius_m && min_passage_m <= 1.5)) {
     return Status::InvalidArgument(
-        "min_passage_m must be between twice drone_radius_m and 1.5 m (narrowest corridor is 1.6 m)");
+        "min_passage_m must be between twice drone_radius_m and 1.5 m (narrowest corridor is 1.6 "
+        "m)");
   }
   if (!positive(path_step_m) || path_step_m > 0.05) {
     return Status::InvalidArgument("path_step_m must be in (0, 0.05] m");
@@ -1645,7 +1686,8 @@ WorldSanity CheckGeneratedWorld(const GeneratedWorld& world, const WorldGenerato
   }
   sanity.box_wall_clearance_m = kInf;
   for (size_t i = 0; i < boxes.size(); ++i) {
-    sanity.box_wall_clearance_m = std::min(sanity.box_wall_clearance_m, BoxWallDistance(plan, boxes[i]));
+    sanity.box_wall_clearance_m =
+        std::min(sanity.box_wall_clearance_m, BoxWallDistance(plan, boxes[i]));
   }
   if (sanity.box_wall_clearance_m < kBoxWallGap) fail("a box touches or cuts a wall");
   sanity.person_clearance_m = kInf;
@@ -1742,8 +1784,8 @@ Status GenerateWorld(const WorldGeneratorOptions& options, GeneratedWorld* world
   }
   return Status::Infeasible("no sane " + std::string(WorldKindName(options.kind)) + " for seed " +
                             std::to_string(options.seed) + " in " +
-                            std::to_string(options.max_attempts) + " draws; the last failed: " +
-                            last_failure);
+                            std::to_string(options.max_attempts) +
+                            " draws; the last failed: " + last_failure);
 }
 
 }  // namespace vantage

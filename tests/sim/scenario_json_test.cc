@@ -118,11 +118,11 @@ TEST(ScenarioJsonTest, DwellTimesAreOptionalPerWaypoint) {
       << msg;
   msg = ErrorOf(std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": 3)"));
   EXPECT_NE(msg.find("dwell_s must be an array"), std::string::npos) << msg;
-  msg = ErrorOf(
-      std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1, -2])"));
+  msg =
+      ErrorOf(std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1, -2])"));
   EXPECT_NE(msg.find("dynamic_obstacles[0].dwell_s[1] must be >= 0"), std::string::npos) << msg;
-  msg = ErrorOf(
-      std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1, "a"])"));
+  msg =
+      ErrorOf(std::string(t).replace(t.find(loop), loop.size(), loop + R"(, "dwell_s": [1, "a"])"));
   EXPECT_NE(msg.find("dwell_s[1] must be a number"), std::string::npos) << msg;
 }
 

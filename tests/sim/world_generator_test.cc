@@ -144,10 +144,12 @@ TEST(WorldGeneratorTest, RangesHoldOverManySeeds) {
         ++seen[Param(w, "shape") == "straight" ? "straight" : "curved"];
       } else {
         EXPECT_GE(size.x(), 15.0 - 1e-6);
-        EXPECT_LE(size.x(), 35.0 + 1e-6);
+        EXPECT_LE(size.x(), 30.0 + 1e-6);
         EXPECT_GE(size.y(), 10.0 - 1e-6);
-        EXPECT_LE(size.y(), 25.0 + 1e-6);
-        EXPECT_FALSE(w.plan.walls.size() <= 4 && w.plan.columns.empty()) << "a hall without columns";
+        EXPECT_LE(size.y(), 20.0 + 1e-6);
+        EXPECT_LE(size.x() * size.y(), 450.0 + 1.0);
+        EXPECT_FALSE(w.plan.walls.size() <= 4 && w.plan.columns.empty())
+            << "a hall without columns";
       }
     }
     // Both ends of the count ranges and of the speeds occur.
@@ -161,26 +163,27 @@ TEST(WorldGeneratorTest, RangesHoldOverManySeeds) {
     EXPECT_GT(seen["dwells"], 0);
     EXPECT_GT(seen["loop"], 0);
     if (kind == WorldKind::kOffice) {
-      for (const char* b : {"walks along a corridor", "walks through a door into a room",
-                            "walks through a door into a room and stops in the doorway",
-                            "walks across a room", "walks a loop through two rooms and the corridor",
-                            "walks a loop around a room",
-                            "stands in a corridor for a long while", "rooms on one side of a corridor",
-                            "rooms on both sides of a corridor",
-                            "two corridors with rooms on both sides and a connecting corridor",
-                            "box by a room wall", "box by a corridor wall", "box in a corridor",
-                            "box in a doorway", "box blocking a door (the room has another)"}) {
+      for (const char* b :
+           {"walks along a corridor", "walks through a door into a room",
+            "walks through a door into a room and stops in the doorway", "walks across a room",
+            "walks a loop through two rooms and the corridor", "walks a loop around a room",
+            "stands in a corridor for a long while", "rooms on one side of a corridor",
+            "rooms on both sides of a corridor",
+            "two corridors with rooms on both sides and a connecting corridor",
+            "box by a room wall", "box by a corridor wall", "box in a corridor", "box in a doorway",
+            "box blocking a door (the room has another)"}) {
         EXPECT_GT(seen[b], 0) << b;
       }
     } else if (kind == WorldKind::kTunnel) {
-      for (const char* b : {"straight", "curved", "walks along the tunnel", "crosses the tunnel from wall to wall",
-                            "walks a loop", "box by the tunnel wall", "box standing in the tunnel"}) {
+      for (const char* b :
+           {"straight", "curved", "walks along the tunnel", "crosses the tunnel from wall to wall",
+            "walks a loop", "box by the tunnel wall", "box standing in the tunnel"}) {
         EXPECT_GT(seen[b], 0) << b;
       }
     } else {
-      for (const char* b : {"walks across the hall", "walks a loop around columns",
-                            "walks along a wall", "box by a wall", "box by a column",
-                            "box standing in the hall"}) {
+      for (const char* b :
+           {"walks across the hall", "walks a loop around columns", "walks along a wall",
+            "box by a wall", "box by a column", "box standing in the hall"}) {
         EXPECT_GT(seen[b], 0) << b;
       }
     }
@@ -209,8 +212,9 @@ TEST(WorldGeneratorTest, StartAndPeopleAreClearOfTheMeshAndTheBoxes) {
       for (const OrientedBox& b : s.static_obstacles) {
         // The box's corners and centre at mid-height are not inside a wall or column: the map is
         // farther than 1 cm from the box's vertical axis.
-        EXPECT_GT(world.Distance(Eigen::Vector3d(b.center_W.x(), b.center_W.y(), 0.5 * b.size_m.z()),
-                                 0.0, kLayerReferenceMap)
+        EXPECT_GT(world
+                      .Distance(Eigen::Vector3d(b.center_W.x(), b.center_W.y(), 0.5 * b.size_m.z()),
+                                0.0, kLayerReferenceMap)
                       .distance_m,
                   0.01);
       }
@@ -228,9 +232,11 @@ TEST(WorldGeneratorTest, StartAndPeopleAreClearOfTheMeshAndTheBoxes) {
           for (int k = 0; k <= steps; ++k) {
             const Eigen::Vector3d base = a + (b - a) * (static_cast<double>(k) / steps);
             for (double z : {0.3, 1.0, 1.6}) {
-              nearest_map = std::min(nearest_map, world.Distance(base + Eigen::Vector3d(0, 0, z), 0.0,
-                                                                 kLayerReferenceMap | kLayerStaticBoxes)
-                                                      .distance_m);
+              nearest_map =
+                  std::min(nearest_map, world
+                                            .Distance(base + Eigen::Vector3d(0, 0, z), 0.0,
+                                                      kLayerReferenceMap | kLayerStaticBoxes)
+                                            .distance_m);
             }
             OrientedBox box;
             box.center_W = base + Eigen::Vector3d(0, 0, 0.5 * m.size_m.z());
@@ -272,8 +278,8 @@ TEST(WorldGeneratorTest, MeshIsClosedAndConsistentlyWound) {
       double volume6 = 0.0;
       for (const Eigen::Vector3i& t : w.mesh.triangles) {
         for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
-        volume6 += w.mesh.vertices_W[t[0]].dot(
-            w.mesh.vertices_W[t[1]].cross(w.mesh.vertices_W[t[2]]));
+        volume6 +=
+            w.mesh.vertices_W[t[0]].dot(w.mesh.vertices_W[t[1]].cross(w.mesh.vertices_W[t[2]]));
       }
       int unmatched = 0;
       for (const auto& [e, n] : edges) {
@@ -333,7 +339,7 @@ TEST(WorldGeneratorTest, ValidateNamesTheBrokenField) {
   o = WorldGeneratorOptions();
   o.kind = WorldKind::kOffice;
   o.size_m = 50.0;
-  EXPECT_NE(o.Validate().message().find("size_m for a office must be between 15 and 40"),
+  EXPECT_NE(o.Validate().message().find("size_m of kind office must be between 15 and 40"),
             std::string::npos)
       << o.Validate().message();
   o = WorldGeneratorOptions();
@@ -359,7 +365,7 @@ GeneratedWorld CorridorAndRoom() {
     return r;
   };
   // 10 x 6.2 m; corridor y 0.1..2.1, wall y 2.1..2.2 with a 1.4 m door at x 4.3..5.7, room above.
-  p.walls = {rect(0, 0, 10, 0.1), rect(0, 6.1, 10, 6.2), rect(0, 0.1, 0.1, 6.1),
+  p.walls = {rect(0, 0, 10, 0.1),     rect(0, 6.1, 10, 6.2),    rect(0, 0.1, 0.1, 6.1),
              rect(9.9, 0.1, 10, 6.1), rect(0.1, 2.1, 4.3, 2.2), rect(5.7, 2.1, 9.9, 2.2)};
   p.min_W = Eigen::Vector2d(0, 0);
   p.max_W = Eigen::Vector2d(10, 6.2);

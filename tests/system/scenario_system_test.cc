@@ -76,10 +76,9 @@ TEST_P(ScenarioGenerateTest, GeneratesReadsBackAndPlans) {
 
   // Planned with default options from the scenario's start.
   const std::string mission = (a / "mission.json").string();
-  const RunResult plan =
-      RunVantage("plan " + (a / "map.ply").string() + " --start " +
-                 std::to_string(s.start_W.x()) + " " + std::to_string(s.start_W.y()) + " " +
-                 std::to_string(s.start_W.z()) + " -q -o " + mission);
+  const RunResult plan = RunVantage(
+      "plan " + (a / "map.ply").string() + " --start " + std::to_string(s.start_W.x()) + " " +
+      std::to_string(s.start_W.y()) + " " + std::to_string(s.start_W.z()) + " -q -o " + mission);
   ASSERT_EQ(plan.exit_code, 0) << plan.output;
   const Mission m = MissionFromJson(ReadFileToString(mission), mission);
   EXPECT_GE(m.viewpoints.size(), 40u);
@@ -91,7 +90,9 @@ INSTANTIATE_TEST_SUITE_P(Kinds, ScenarioGenerateTest,
                          ::testing::Values(GenerateCase{"office", "15"},
                                            GenerateCase{"tunnel", "20"},
                                            GenerateCase{"hall", "15"}),
-                         [](const ::testing::TestParamInfo<GenerateCase>& p) { return p.param.kind; });
+                         [](const ::testing::TestParamInfo<GenerateCase>& p) {
+                           return p.param.kind;
+                         });
 
 TEST(ScenarioGenerateErrorsTest, BadArgumentsExitWithTwoAndWriteNothing) {
   const fs::path dir = TempDir("bad");
