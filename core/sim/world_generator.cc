@@ -1504,7 +1504,8 @@ bool DrawHall(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
         const int i = draw.Int(0, nx - 1), j = draw.Int(0, ny - 1);
         const Eigen::Vector2d c(x0 + i * sx, y0 + j * sy);
         const double angle = draw.Real(0.0, 2.0 * kPi);
-        const double reach = 0.5 * size + 0.05 + 0.5 * r.half_m.norm() * 2.0;
+        const double column_half = round ? size : 0.5 * size;  // radius or half side
+        const double reach = column_half + 0.05 + r.half_m.norm();
         r.center_W = c + reach * Eigen::Vector2d(std::cos(angle), std::sin(angle));
         what = "by a column";
       } else {

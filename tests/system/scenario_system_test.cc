@@ -2,6 +2,7 @@
 // and map readers, plans the world with `vantage plan` and default options from the scenario's
 // start, and checks that bad arguments exit with code 2 and leave nothing behind.
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ struct GenerateCase {
   std::string kind;
   std::string size;  // --size-m, small to keep the plan quick
 };
+
+void PrintTo(const GenerateCase& c, std::ostream* os) { *os << c.kind << " --size-m " << c.size; }
 
 class ScenarioGenerateTest : public ::testing::TestWithParam<GenerateCase> {};
 
