@@ -354,6 +354,24 @@ TEST(WorldGeneratorTest, ValidateNamesTheBrokenField) {
   EXPECT_FALSE(WorldKindFromName("castle").has_value());
 }
 
+TEST(WorldGeneratorTest, GivesUpWithTheLastReasonAfterMaxAttempts) {
+  // The office start is 0.9-1.5 m from the corridor's end wall, so a 2 m start margin can never
+  // be met: every draw is refused by the final check.
+  WorldGeneratorOptions o;
+  o.kind = WorldKind::kOffice;
+  o.seed = 3;
+  o.boxes = 0;
+  o.start_wall_margin_m = 2.0;
+  o.max_attempts = 3;
+  GeneratedWorld w;
+  const Status s = GenerateWorld(o, &w);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kInfeasible);
+  EXPECT_NE(s.message().find("no sane office for seed 3 in 3 draws; the last failed: the start is"),
+            std::string::npos)
+      << s.message();
+}
+
 // The sanity checks themselves: a hand-made corridor with one room behind a door.
 GeneratedWorld CorridorAndRoom() {
   GeneratedWorld w;
