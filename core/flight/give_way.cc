@@ -83,12 +83,35 @@ std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
   // the prediction: a wall ahead, not the person's own trace.
   const double start_d = field != nullptr ? field->Distance(track.center_W, nullptr) : 0.0;
   const int steps = static_cast<int>(std::ceil(horizon_s / step_s - 1e-9));
+  // People walk along walls, not into them: where the next step would bring the footprint
+  // nearer a wall than it is now, the horizontal part of the velocity towards the wall is
+  // dropped (a corridor's side wall turns the walk along the corridor; velocity noise across
+  // it would otherwise stop the prediction after a few metres) and the prediction stops only
+  // when nothing is left of it, or when the field gives no gradient.
+  Eigen::Vector3d c = track.center_W;
+  Eigen::Vector3d v = track.velocity_W;
+  v.z() = 0.0;
+  const double speed = v.norm();
   for (int k = 1; k <= steps; ++k) {
-    const Eigen::Vector3d c = track.PredictCenter(std::min(k * step_s, horizon_s));
+    const double dt = std::min(k * step_s, horizon_s) - std::min((k - 1) * step_s, horizon_s);
+    Eigen::Vector3d next = c + v * dt;
     if (field != nullptr) {
-      const double d = field->Distance(c, nullptr);
-      if (std::isfinite(d) && d < footprint_m && d < start_d) break;  // Stops at the wall.
+      const double d = field->Distance(next, nullptr);
+      if (std::isfinite(d) && d < footprint_m && d < start_d) {
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        field->Distance(c, &g);
+        g.z() = 0.0;
+        if (!g.allFinite() || g.norm() < 1e-6) break;  // Stops at the wall.
+        g.normalize();
+        const double into = v.dot(g);
+        if (into < 0.0) v -= into * g;
+        if (v.norm() < 0.2 * speed || v.norm() < 1e-6) break;
+        next = c + v * dt;
+        const double d2 = field->Distance(next, nullptr);
+        if (std::isfinite(d2) && d2 < footprint_m && d2 < start_d && d2 < d - 1e-9) break;
+      }
     }
+    c = next;
     path.push_back(c);
   }
   return path;

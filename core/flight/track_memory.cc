@@ -7,6 +7,9 @@
 namespace vantage {
 namespace {
 
+// A coasting person turns back at most this often (at walls) before they are taken to stand.
+constexpr int kMaxTurns = 4;
+
 // Whether the horizontal segment a-b passes through the footprint of `track` (a person
 // reported now hides what is behind them).
 bool SegmentCrossesFootprint(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -71,23 +74,32 @@ DynamicObstacleTrack TrackMemory::Coasted(const RememberedTrack& r, double t_s,
       std::min(std::abs(r.last.half_size_m.x()), std::abs(r.last.half_size_m.y()));
   const double start_d =
       field != nullptr ? field->Distance(r.last.center_W, nullptr) : 0.0;
+  // A person who reaches a wall they walk towards (the end of a corridor, a dead end) is taken
+  // to turn back, not to stand there: unseen, they may be coming back.
   Eigen::Vector3d c = r.last.center_W;
+  Eigen::Vector3d v = r.filtered_velocity_W;
+  v.z() = 0.0;
   const int steps = static_cast<int>(std::ceil(age_s / options_.prediction_step_s - 1e-9));
-  bool stopped = false;
+  int turns = 0;
   for (int k = 1; k <= steps; ++k) {
-    const double t = std::min(k * options_.prediction_step_s, age_s);
-    const Eigen::Vector3d next = r.last.center_W + r.filtered_velocity_W * t;
+    const double dt = std::min(k * options_.prediction_step_s, age_s) -
+                      std::min((k - 1) * options_.prediction_step_s, age_s);
+    const Eigen::Vector3d next = c + v * dt;
     if (field != nullptr) {
       const double d = field->Distance(next, nullptr);
       if (std::isfinite(d) && d < footprint_m && d < start_d) {
-        stopped = true;
-        break;
+        if (++turns > kMaxTurns) {
+          v.setZero();
+          break;
+        }
+        v = -v;
+        continue;
       }
     }
     c = next;
   }
   track.center_W = c;
-  if (stopped) track.velocity_W.setZero();
+  track.velocity_W = v;
   return track;
 }
 
@@ -172,9 +184,7 @@ std::vector<DynamicObstacleTrack> TrackMemory::At(double t_s, const DistanceFiel
   out.reserve(tracks_.size());
   for (const auto& [id, m] : tracks_) {
     if (m.coasting) {
-      DynamicObstacleTrack c = Coasted(m, t_s, field);
-      if (!filtered && c.velocity_W.squaredNorm() > 0.0) c.velocity_W = m.last.velocity_W;
-      out.push_back(c);
+      out.push_back(Coasted(m, t_s, field));  // Coasting: the filtered velocity either way.
       continue;
     }
     DynamicObstacleTrack p = m.last;

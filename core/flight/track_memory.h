@@ -15,8 +15,9 @@ namespace vantage {
 /// Settings of the executor's memory of people (docs/flight-control.md, "Tracks that
 /// disappear"). A track that perception stops reporting is not a person who has gone: people
 /// step behind each other, behind a box or round a corner. It is kept, coasting at its
-/// low-passed velocity (stopped at walls), with a footprint that grows with the time it has
-/// not been seen, until its place is seen empty or it is too old to mean anything.
+/// low-passed velocity (turning back where it would walk into a wall, as people do at the end
+/// of a corridor), with a footprint that grows with the time it has not been seen, until its
+/// place is seen empty or it is too old to mean anything.
 struct TrackMemoryOptions {
   /// Time constant of the low-pass filter on each track's velocity, seconds. Default 1 s.
   double velocity_filter_s = 1.0;
@@ -34,8 +35,8 @@ struct TrackMemoryOptions {
   /// A reported track (any id) whose centre is within this distance of a coasting track's
   /// predicted centre (plus its growth) is the same person seen again. Default 1 m.
   double reidentify_distance_m = 1.0;
-  /// Coasting predictions stop where the footprint would enter a wall; they are evaluated at
-  /// this step, seconds. Default 0.25 s.
+  /// Coasting predictions turn back where the footprint would enter a wall (at most four
+  /// times, then they stand); they are evaluated at this step, seconds. Default 0.25 s.
   double prediction_step_s = 0.25;
 
   /// OK, or names the first field that is out of range.
@@ -70,9 +71,9 @@ class TrackMemory {
   void Clear() { tracks_.clear(); }
 
   /// Every remembered track at time t_s: reported ones predicted at their raw velocity from
-  /// their report time; coasting ones at their filtered velocity, stopped at walls, with
-  /// their half footprint grown. `filtered` selects the low-passed velocities for all
-  /// (giving way predicts tens of seconds ahead with them).
+  /// their report time; coasting ones at their filtered velocity, turning back at walls, with
+  /// their half footprint grown. `filtered` selects the low-passed velocities for the reported
+  /// ones too (giving way predicts tens of seconds ahead with them).
   std::vector<DynamicObstacleTrack> At(double t_s, const DistanceField* field,
                                        bool filtered) const;
 

@@ -11,16 +11,30 @@
 
 namespace vantage::testing {
 
-/// Exact distance to a union of axis-aligned boxes (0 inside), capped at 5 m; no gradient.
+/// Exact distance to a union of axis-aligned boxes (0 inside), capped at 5 m. The gradient is
+/// zero unless `with_gradient` (then: away from the nearest box, zero inside and at the cap).
 class BoxField final : public DistanceField {
  public:
+  explicit BoxField(bool with_gradient = false) : with_gradient_(with_gradient) {}
   void Add(const Eigen::Vector3d& min, const Eigen::Vector3d& max) { boxes_.push_back({min, max}); }
   double Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_W) const override {
     double best = 5.0;
+    Eigen::Vector3d grad = Eigen::Vector3d::Zero();
     for (const auto& [min, max] : boxes_) {
-      best = std::min(best, (min - p_W).cwiseMax(p_W - max).cwiseMax(0.0).norm());
+      const Eigen::Vector3d q = p_W.cwiseMax(min).cwiseMin(max);
+      const double d = (p_W - q).norm();
+      if (d < best) {
+        best = d;
+        grad = d > 0.0 ? Eigen::Vector3d((p_W - q) / d) : Eigen::Vector3d::Zero();
+      }
     }
-    if (grad_W != nullptr) grad_W->setZero();
+    if (grad_W != nullptr) {
+      if (with_gradient_) {
+        *grad_W = grad;
+      } else {
+        grad_W->setZero();
+      }
+    }
     return best;
   }
   /// Whether the segment a-b stays out of every box (sampled every 2 cm).
@@ -33,6 +47,7 @@ class BoxField final : public DistanceField {
   }
 
  private:
+  bool with_gradient_ = false;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes_;
 };
 

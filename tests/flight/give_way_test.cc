@@ -15,8 +15,8 @@ using testing::BoxField;
 
 // A corridor 1.4 m wide along x in [0, 12] (walls at |y| = 0.7, closed ends), optionally with
 // an alcove 1.5 m wide and 1.8 m deep on the north side at x = 6 .. 7.5.
-BoxField Corridor(bool alcove) {
-  BoxField f;
+BoxField Corridor(bool alcove, bool with_gradient = false) {
+  BoxField f(with_gradient);
   f.Add({-0.1, -0.8, 0.0}, {12.1, -0.7, 3.0});
   if (alcove) {
     f.Add({-0.1, 0.7, 0.0}, {6.0, 0.8, 3.0});
@@ -42,6 +42,21 @@ DynamicObstacleTrack Person(double x, double y, double vx, double vy) {
 
 const Eigen::Vector3d kBoundsMin(0.0, -0.7, 0.0);
 const Eigen::Vector3d kBoundsMax(12.0, 2.5, 3.0);
+
+TEST(GiveWayTest, PredictionSlidesAlongASideWallInsteadOfStoppingAtIt) {
+  // A person walking down the corridor with a little velocity noise towards the north wall:
+  // with the wall's gradient the prediction turns along it and reaches the far end.
+  const BoxField field = Corridor(false, true);
+  const DynamicObstacleTrack person = Person(1.0, 0.3, 0.8, 0.1);
+  const std::vector<Eigen::Vector3d> path = PredictTrackPath(person, &field, 20.0, 0.25);
+  ASSERT_GT(path.size(), 2u);
+  EXPECT_GT(path.back().x(), 10.5);   // Down to the end wall (x = 12), not stopped at x ~ 4.
+  EXPECT_LT(path.back().y(), 0.7 - 0.25 + 0.05);
+  for (const Eigen::Vector3d& c : path) EXPECT_GE(field.Distance(c, nullptr), 0.2);
+  // Without a gradient it stops where it would enter the wall, as before.
+  const BoxField flat = Corridor(false, false);
+  EXPECT_LT(PredictTrackPath(person, &flat, 20.0, 0.25).back().x(), 4.0);
+}
 
 TEST(GiveWayTest, PredictionStopsShortOfTheWallThePersonWalksTowards) {
   const BoxField field = Corridor(false);

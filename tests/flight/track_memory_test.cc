@@ -49,7 +49,7 @@ TEST(TrackMemoryTest, ReportedTracksArePredictedAtTheirVelocity) {
   EXPECT_EQ(memory.coasting_count(), 0);
 }
 
-TEST(TrackMemoryTest, AMissingTrackCoastsGrowsAndStopsAtTheWall) {
+TEST(TrackMemoryTest, AMissingTrackCoastsGrowsAndTurnsBackAtTheWall) {
   const BoxField field = Corridor();
   TrackMemoryOptions options;
   options.seen_empty_range_m = 0.0;  // Never seen empty here: the coast itself is tested.
@@ -63,12 +63,13 @@ TEST(TrackMemoryTest, AMissingTrackCoastsGrowsAndStopsAtTheWall) {
   ASSERT_EQ(at.size(), 1u);
   EXPECT_NEAR(at[0].center_W.x(), 7.1, 0.25);  // One more second at about 1 m/s.
   EXPECT_NEAR(at[0].half_size_m.x(), 0.25 + 0.3 * 1.0, 1e-9);
-  // Ten seconds on, the prediction stands at the end wall instead of walking through it.
-  at = memory.At(10.1, &field, true);
+  // Five seconds on, the prediction has turned back at the end wall instead of walking
+  // through it (or standing there): the person, unseen, may be coming back.
+  at = memory.At(5.1, &field, true);
   ASSERT_EQ(at.size(), 1u);
   EXPECT_LT(at[0].center_W.x(), 10.0 - 0.25 + 1e-9);
-  EXPECT_GT(at[0].center_W.x(), 9.0);
-  EXPECT_EQ(at[0].velocity_W.norm(), 0.0);
+  EXPECT_GT(at[0].center_W.x(), 8.0);
+  EXPECT_LT(at[0].velocity_W.x(), -0.5);
   EXPECT_NEAR(at[0].half_size_m.x(), 0.25 + 1.5, 1e-9);  // Growth capped at max_growth_m.
 }
 
