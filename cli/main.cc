@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/review_commands.h"
 #include "core/common/errors.h"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("vantage ") + VANTAGE_VERSION);
   std::vector<vantage::CommandRunner> commands;
   commands.push_back(vantage::AddPlanCommand(app));
+  commands.push_back(vantage::AddValidateCommand(app));
   commands.push_back(vantage::AddSimCommand(app));
   commands.push_back(vantage::AddRenderCommand(app));
   try {

@@ -4,6 +4,7 @@ add_library(vantage_formats_json STATIC
   ${CMAKE_CURRENT_LIST_DIR}/atomic_file.cc
   ${CMAKE_CURRENT_LIST_DIR}/internal/json_util.cc
   ${CMAKE_CURRENT_LIST_DIR}/mission_json.cc
+  ${CMAKE_CURRENT_LIST_DIR}/mission_structure.cc
   ${CMAKE_CURRENT_LIST_DIR}/options_json.cc
   ${CMAKE_CURRENT_LIST_DIR}/sha256.cc
 )

@@ -2,6 +2,7 @@
 
 #include "core/common/errors.h"
 #include "formats/internal/json_util.h"
+#include "formats/mission_problem.h"
 
 namespace vantage {
 
@@ -60,9 +61,9 @@ double NeedNumber(const Json& j, const char* key, const std::string& where,
 }
 int NeedInt(const Json& j, const char* key, const std::string& where, const std::string& file) {
   const Json& v = Need(j, key, where, file);
-  if (!v.is_number_integer())
+  if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()))
     throw InputError(file, "\"" + std::string(key) + "\" in " + where + " must be an integer");
-  return v.get<int>();
+  return static_cast<int>(v.get<double>());
 }
 
 }  // namespace
@@ -161,19 +162,18 @@ std::string MissionToJson(const Mission& m) {
 }
 
 Mission MissionFromJson(const std::string& text, const std::string& file) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const std::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
+  // The structure first (what docs/mission.schema.json says); the conversion below can then
+  // rely on every field being present and of the right type.
+  const std::vector<MissionProblem> problems = CheckMissionStructure(text);
+  if (!problems.empty()) {
+    std::string message = problems.front().ToString();
+    if (problems.size() > 1) {
+      message += " (and " + std::to_string(problems.size() - 1) +
+                 " more problems; 'vantage validate' lists them all)";
+    }
+    throw InputError(file, message);
   }
-  if (!j.is_object() || !j.contains("format") || j["format"] != kMissionFormat) {
-    throw InputError(file, "not a Vantage mission: \"format\" must be \"vantage.mission\"");
-  }
-  if (!j.contains("version") || !j["version"].is_number_integer() ||
-      j["version"].get<int>() != kMissionVersion) {
-    throw InputError(file, "unsupported mission version; this tool reads version 1");
-  }
+  const Json j = Json::parse(text);
   Mission m;
   const Json& prov = Need(j, "provenance", "the mission", file);
   m.provenance.input_file = prov.value("input_file", "");
@@ -224,8 +224,8 @@ Mission MissionFromJson(const std::string& text, const std::string& file) {
     s.area_m2 = NeedNumber(js, "area", "a segment", file);
     s.sample_count = NeedInt(js, "samples", "a segment", file);
     s.reachable_fraction = js.value("reachable_fraction", 1.0);
-    if (js.contains("opposite") && js["opposite"].is_number_integer())
-      s.opposite = SegmentId(js["opposite"].get<int>());
+    if (js.contains("opposite") && js["opposite"].is_number())
+      s.opposite = SegmentId(static_cast<int>(js["opposite"].get<double>()));
     m.segments.push_back(s);
   }
   for (const Json& jv : Need(j, "viewpoints", "the mission", file)) {
@@ -242,8 +242,8 @@ Mission MissionFromJson(const std::string& text, const std::string& file) {
     Leg l;
     const Json& from = Need(jl, "from", "a leg", file);
     const Json& to = Need(jl, "to", "a leg", file);
-    if (from.is_number_integer()) l.from = ViewpointId(from.get<int>());
-    if (to.is_number_integer()) l.to = ViewpointId(to.get<int>());
+    if (from.is_number()) l.from = ViewpointId(static_cast<int>(from.get<double>()));
+    if (to.is_number()) l.to = ViewpointId(static_cast<int>(to.get<double>()));
     l.length_m = NeedNumber(jl, "length", "a leg", file);
     for (const Json& p : Need(jl, "path", "a leg", file))
       l.path_W.push_back(internal::ReadVec3(p, "path", file));
@@ -254,12 +254,27 @@ Mission MissionFromJson(const std::string& text, const std::string& file) {
   m.stats.path_length_m = stats.value("path_length", 0.0);
   m.stats.flight_time_s = stats.value("flight_time_estimate", 0.0);
   m.stats.predicted_coverage = stats.value("predicted_coverage", 0.0);
-  m.stats.target_samples = stats.value("target_samples", 0);
-  m.stats.covered_samples = stats.value("covered_samples", 0);
-  m.stats.unreachable_samples = stats.value("unreachable_samples", 0);
-  m.stats.viewpoints_moved = stats.value("viewpoints_moved", 0);
-  m.stats.viewpoints_repair = stats.value("viewpoints_repair", 0);
-  m.stats.legs_through_walls = stats.value("legs_through_walls", 0);
+  m.stats.target_samples = static_cast<int>(stats.value("target_samples", 0.0));
+  m.stats.covered_samples = static_cast<int>(stats.value("covered_samples", 0.0));
+  m.stats.unreachable_samples = static_cast<int>(stats.value("unreachable_samples", 0.0));
+  m.stats.viewpoints_moved = static_cast<int>(stats.value("viewpoints_moved", 0.0));
+  m.stats.viewpoints_repair = static_cast<int>(stats.value("viewpoints_repair", 0.0));
+  m.stats.legs_through_walls = static_cast<int>(stats.value("legs_through_walls", 0.0));
+  for (const Json& d : stats.at("dropped")) {
+    DroppedViewpoint dv;
+    dv.segment = SegmentId(static_cast<int>(d.at("segment").get<double>()));
+    dv.p_W = internal::ReadVec3(d.at("position"), "stats.dropped.position", file);
+    dv.yaw_rad = d.at("yaw").get<double>();
+    dv.reason = d.at("reason").get<std::string>();
+    m.stats.dropped.push_back(dv);
+  }
+  for (const Json& u : stats.at("uncovered")) {
+    UncoveredRegion r;
+    r.center_W = internal::ReadVec3(u.at("center"), "stats.uncovered.center", file);
+    r.sample_count = static_cast<int>(u.at("samples").get<double>());
+    r.area_m2 = u.at("area").get<double>();
+    m.stats.uncovered.push_back(r);
+  }
   return m;
 }
 

@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libpng-dev
+  nodejs
 )
 
 missing=()
@@ -24,6 +25,10 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+
+# npm runs the schema tests' validator (scripts/install-node-deps.sh). Debian ships it as its
+# own package; some nodejs builds (NodeSource) bundle it and conflict with that package.
+if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
