@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   std::vector<vantage::CommandRunner> commands;
   commands.push_back(vantage::AddPlanCommand(app));
   commands.push_back(vantage::AddValidateCommand(app));
+  commands.push_back(vantage::AddDiffCommand(app));
+  commands.push_back(vantage::AddShowCommand(app));
   commands.push_back(vantage::AddSimCommand(app));
   commands.push_back(vantage::AddRenderCommand(app));
   try {

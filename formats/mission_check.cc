@@ -22,6 +22,11 @@ std::string Metres(double v) {
   std::snprintf(buf, sizeof(buf), "%.2f m", v);
   return buf;
 }
+std::string Millimetres(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.3f m", v);
+  return buf;
+}
 std::string Point(const Eigen::Vector3d& p) {
   char buf[96];
   std::snprintf(buf, sizeof(buf), "[%.2f, %.2f, %.2f]", p.x(), p.y(), p.z());
@@ -392,7 +397,7 @@ std::vector<MissionProblem> CheckMissionClearance(const Mission& m,
     const double d = index.Distance(m.viewpoints[i].p_W);
     if (d < viewpoint_needed) {
       out.push_back({Idx("viewpoints", i) + ".position",
-                     Metres(d) + " from the reference surface; it needs the drone radius plus "
+                     Millimetres(d) + " from the reference surface; it needs the drone radius plus "
                                  "margin " +
                          Metres(m.limits.clearance_m())});
     }
@@ -418,7 +423,7 @@ std::vector<MissionProblem> CheckMissionClearance(const Mission& m,
     if (worst < leg_needed) {
       out.push_back({Idx("legs", i) + ".path[" + std::to_string(worst_piece) + "]",
                      "the piece from path[" + std::to_string(worst_piece - 1) + "] passes " +
-                         Metres(worst) + " from the reference surface at " + Point(worst_p) +
+                         Millimetres(worst) + " from the reference surface at " + Point(worst_p) +
                          (worst < 1e-6 ? " (through it)" : "") + "; a leg needs the drone radius " +
                          Metres(m.limits.drone_radius_m) + " plus " +
                          (options.leg_margin_fraction == 1.0 ? std::string("the margin")

@@ -8,3 +8,11 @@ target_link_libraries(vantage_formats_mission_check
   PUBLIC vantage_common vantage_formats_json
   PRIVATE nlohmann_json::nlohmann_json)
 vantage_target_defaults(vantage_formats_mission_check)
+add_library(vantage_formats_mission_diff STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/mission_diff.cc
+  ${CMAKE_CURRENT_LIST_DIR}/mission_show.cc
+)
+target_link_libraries(vantage_formats_mission_diff
+  PUBLIC vantage_common
+  PRIVATE vantage_formats_json nlohmann_json::nlohmann_json)
+vantage_target_defaults(vantage_formats_mission_diff)
