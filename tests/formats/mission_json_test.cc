@@ -10,7 +10,7 @@ namespace {
 
 Mission SmallMission() {
   Mission m;
-  m.provenance = {"room.ply", "abc123", "vantage 0.1.0"};
+  m.provenance = {"room.ply", std::string(64, 'a'), "vantage 0.1.0"};
   m.start_p_W = {1, 2, 1};
   m.bounds_max_W = {6, 4, 2.5};
   Segment s;
