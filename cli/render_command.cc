@@ -1,4 +1,7 @@
 // `vantage render MISSION --map MAP -o PICTURE.png`: a top-down picture of a mission for review.
+// With `--diff OTHER`: MISSION drawn over OTHER (the mission it changes), coloured by what
+// changed (formats/mission_diff.h).
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -6,6 +9,7 @@
 #include "core/common/errors.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
+#include "formats/mission_diff.h"
 #include "formats/mission_json.h"
 #include "formats/render.h"
 #include "formats/sha256.h"
@@ -17,8 +21,48 @@ struct RenderArgs {
   std::string mission_path;
   std::string map_path;
   std::string output_path;
+  std::string diff_path;
   double pixels_per_m = 40.0;
 };
+
+std::string Note(const char* format, double a, double b) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), format, a, b);
+  return buf;
+}
+
+// The review layers: `mission` is the new one, `other` the one it changes.
+void AddDiffLayers(const Mission& other, const Mission& mission, RenderScene* scene) {
+  const MissionDiff d = DiffMissions(other, mission);
+  scene->viewpoints.clear();
+  scene->title = "Mission diff " + mission.provenance.input_file;
+  for (const auto& m : d.matches) {
+    if (m.moved) {
+      scene->diff.moved.push_back({{m.old_p_W, m.old_yaw_rad}, {m.new_p_W, m.new_yaw_rad}});
+    } else {
+      scene->diff.unchanged.push_back({m.new_p_W, m.new_yaw_rad});
+    }
+  }
+  for (const auto& v : d.added) scene->diff.added.push_back({v.p_W, v.yaw_rad});
+  for (const auto& v : d.removed) scene->diff.removed.push_back({v.p_W, v.yaw_rad});
+  for (const Leg& leg : other.legs) {
+    for (const auto& p : leg.path_W) {
+      if (scene->diff.old_path_W.empty() || !scene->diff.old_path_W.back().isApprox(p))
+        scene->diff.old_path_W.push_back(p);
+    }
+  }
+  auto& n = scene->diff.notes;
+  n.push_back(Note("+%.0f ADDED -%.0f REMOVED", double(d.added.size()), double(d.removed.size())));
+  n.push_back(Note("%.0f MOVED %.0f REORDERED", double(d.moved_count()), double(d.order_moves.size())));
+  for (const StatChange& s : d.stats) {
+    if (s.name == "path_length") n.push_back(Note("PATH %.1f -> %.1f M", s.old_value, s.new_value));
+    if (s.name == "flight_time_estimate")
+      n.push_back(Note("TIME %.0f -> %.0f S", s.old_value, s.new_value));
+    if (s.name == "predicted_coverage")
+      n.push_back(Note("COVER %.1f -> %.1f%%", 100 * s.old_value, 100 * s.new_value));
+  }
+  n.push_back(std::to_string(d.option_changes.size()) + " OPTIONS CHANGED");
+}
 
 int RunRender(const RenderArgs& args) {
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path), args.mission_path);
@@ -46,6 +90,10 @@ int RunRender(const RenderArgs& args) {
     }
   }
   RenderScene scene = SceneFromMission(mission, vertices, triangles);
+  if (!args.diff_path.empty()) {
+    const Mission other = MissionFromJson(ReadFileToString(args.diff_path), args.diff_path);
+    AddDiffLayers(other, mission, &scene);
+  }
   RenderOptions options;
   options.pixels_per_m = args.pixels_per_m;
   options.band_min_z_m = mission.bounds_min_W.z();
@@ -69,12 +117,17 @@ int RunRender(const RenderArgs& args) {
 CommandRunner AddRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "render", "Draw a mission top-down (map, viewpoints with their yaw, legs) as PNG or SVG.");
+      "render",
+      "Draw a mission top-down (map, viewpoints with their yaw, legs) as PNG or SVG; with "
+      "--diff, the changes from another mission.");
   cmd->add_option("mission", args->mission_path, "Mission file written by 'vantage plan'")
       ->required();
   cmd->add_option("--map", args->map_path, "The reference map the mission was planned on")
       ->required();
   cmd->add_option("-o,--output", args->output_path, "Picture to write: .png or .svg")->required();
+  cmd->add_option("--diff", args->diff_path,
+                  "Draw the changes from this mission (the old one) to MISSION: unchanged "
+                  "viewpoints grey, removed red, added green, moved as orange arrows");
   cmd->add_option("--pixels-per-m", args->pixels_per_m,
                   "Scale (default 40; large maps shrink to fit)");
   return [cmd, args]() -> int { return cmd->parsed() ? RunRender(*args) : -1; };

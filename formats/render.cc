@@ -32,6 +32,12 @@ constexpr Rgb kPlanned{30, 90, 220};
 constexpr Rgb kFlown{220, 30, 30};
 constexpr Rgb kStart{0, 150, 0};
 constexpr Rgb kExcluded{150, 180, 255};
+// Mission review (render --diff).
+constexpr Rgb kUnchanged{150, 150, 150};
+constexpr Rgb kRemoved{215, 25, 28};
+constexpr Rgb kAdded{0, 170, 80};
+constexpr Rgb kMoved{245, 130, 0};
+constexpr Rgb kOldPath{200, 200, 200};
 
 constexpr int kTitleBandPx = 36;
 constexpr int kLegendWidthPx = 300;
@@ -206,6 +212,13 @@ Layout MakeLayout(const RenderScene& scene, const RenderOptions& options) {
   for (const auto& p : scene.flown_path_W) add(p);
   for (const auto& v : scene.viewpoints) add(v.p_W);
   for (const auto& s : scene.samples) add(s.p_W);
+  for (const auto* set : {&scene.diff.unchanged, &scene.diff.removed, &scene.diff.added})
+    for (const auto& v : *set) add(v.p_W);
+  for (const auto& [a, b] : scene.diff.moved) {
+    add(a.p_W);
+    add(b.p_W);
+  }
+  for (const auto& p : scene.diff.old_path_W) add(p);
   if (scene.has_start) add(scene.start_W);
   if (!(lo.x() <= hi.x())) {
     lo.setZero();
@@ -245,7 +258,7 @@ std::string LengthLabel(double m) {
 struct LegendEntry {
   std::string label;
   Rgb colour;
-  int kind;  // 0 line, 1 filled box, 2 dot with arrow, 3 dashed line, 4 square
+  int kind;  // 0 line, 1 filled box, 2 dot with arrow, 3 dashed line, 4 square, 5 move arrow
 };
 
 std::vector<LegendEntry> Legend(const RenderScene& scene, const Layout& l) {
@@ -256,6 +269,11 @@ std::vector<LegendEntry> Legend(const RenderScene& scene, const Layout& l) {
   if (!scene.planned_path_W.empty()) e.push_back({"planned path", kPlanned, 0});
   if (!scene.viewpoints.empty()) e.push_back({"viewpoint + yaw", kPlanned, 2});
   if (!scene.flown_path_W.empty()) e.push_back({"flown path", kFlown, 0});
+  if (!scene.diff.old_path_W.empty()) e.push_back({"old path", kOldPath, 3});
+  if (!scene.diff.unchanged.empty()) e.push_back({"unchanged viewpoint", kUnchanged, 2});
+  if (!scene.diff.removed.empty()) e.push_back({"removed viewpoint", kRemoved, 2});
+  if (!scene.diff.added.empty()) e.push_back({"added viewpoint", kAdded, 2});
+  if (!scene.diff.moved.empty()) e.push_back({"moved: old -> new", kMoved, 5});
   if (scene.has_start) e.push_back({"start", kStart, 4});
   return e;
 }
@@ -500,6 +518,29 @@ RgbImage RenderTopDown(const RenderScene& scene, const RenderOptions& options) {
   for (size_t i = 0; i + 1 < scene.flown_path_W.size(); ++i) {
     cv.Line(l.Px(scene.flown_path_W[i]), l.Px(scene.flown_path_W[i + 1]), 2.0, kFlown);
   }
+  // Mission review: old legs under, then unchanged, removed, added and moved viewpoints.
+  for (size_t i = 0; i + 1 < scene.diff.old_path_W.size(); ++i) {
+    cv.Dashed(l.Px(scene.diff.old_path_W[i]), l.Px(scene.diff.old_path_W[i + 1]), 2.0, 6.0,
+              kOldPath);
+  }
+  auto pose = [&](const RenderViewpoint& v, Rgb c, double dot_px) {
+    const Eigen::Vector2d p = l.Px(v.p_W);
+    const Eigen::Vector2d tip =
+        p + arrow_px * Eigen::Vector2d(std::cos(v.yaw_rad), -std::sin(v.yaw_rad));
+    Arrow(cv, p, tip, 1.5, c);
+    cv.Line(p, p, dot_px, c);
+  };
+  for (const auto& v : scene.diff.unchanged) pose(v, kUnchanged, 7.0);
+  for (const auto& v : scene.diff.removed) pose(v, kRemoved, 11.0);
+  for (const auto& v : scene.diff.added) pose(v, kAdded, 11.0);
+  for (const auto& [from, to] : scene.diff.moved) {
+    const Eigen::Vector2d a = l.Px(from.p_W), b = l.Px(to.p_W);
+    // Hollow ring at the old pose, arrow to the new one.
+    cv.Line(a, a, 11.0, kMoved);
+    cv.Line(a, a, 6.0, kWhite);
+    if ((b - a).norm() > 1.0) Arrow(cv, a, b, 2.5, kMoved);
+    pose(to, kMoved, 11.0);
+  }
   if (scene.has_start) {
     const Eigen::Vector2d p = l.Px(scene.start_W);
     cv.FillRect(p.x() - 6, p.y() - 6, p.x() + 6, p.y() + 6, kStart);
@@ -531,12 +572,26 @@ RgbImage RenderTopDown(const RenderScene& scene, const RenderOptions& options) {
       case 3:
         cv.Dashed(a, b, 2.0, 6.0, e.colour);
         break;
+      case 5:
+        cv.Line(a + Eigen::Vector2d(4, 0), a + Eigen::Vector2d(4, 0), 11.0, e.colour);
+        cv.Line(a + Eigen::Vector2d(4, 0), a + Eigen::Vector2d(4, 0), 6.0, kWhite);
+        Arrow(cv, a + Eigen::Vector2d(10, 0), b, 2.5, e.colour);
+        break;
       default:
         cv.FillRect(lx + 12, ly + 1, lx + 24, ly + 13, e.colour);
         break;
     }
     cv.Text(lx + 46, ly, e.label, kBlack);
     ly += 26;
+  }
+  if (!scene.diff.notes.empty()) {
+    ly += 6;
+    cv.Text(lx, ly, "CHANGES", kBlack);
+    ly += 24;
+    for (const auto& n : scene.diff.notes) {
+      cv.Text(lx, ly, n, kBlack);
+      ly += 22;
+    }
   }
   if (!cells.empty()) {
     ly += 6;
@@ -664,6 +719,43 @@ std::string RenderTopDownSvg(const RenderScene& scene, const RenderOptions& opti
   }
   s << "</g>\n";
   polyline("flown_path", scene.flown_path_W, kFlown);
+  if (!scene.diff.empty()) {
+    if (scene.diff.old_path_W.size() >= 2) {
+      s << "<polyline id=\"old_path\" fill=\"none\" stroke=\"" << Hex(kOldPath)
+        << "\" stroke-width=\"2\" stroke-dasharray=\"6,6\" points=\"";
+      for (const auto& p : scene.diff.old_path_W) s << pt(l.Px(p)) << " ";
+      s << "\"/>\n";
+    }
+    auto group = [&](const char* id, const std::vector<RenderViewpoint>& vs, Rgb c, double r) {
+      s << "<g id=\"" << id << "\" fill=\"" << Hex(c) << "\" stroke=\"" << Hex(c)
+        << "\" stroke-width=\"1.5\">\n";
+      for (const auto& v : vs) {
+        const Eigen::Vector2d p = l.Px(v.p_W);
+        const Eigen::Vector2d tip =
+            p + arrow_px * Eigen::Vector2d(std::cos(v.yaw_rad), -std::sin(v.yaw_rad));
+        s << "<circle cx=\"" << Num(p.x()) << "\" cy=\"" << Num(p.y()) << "\" r=\"" << Num(r)
+          << "\"/><line x1=\"" << Num(p.x()) << "\" y1=\"" << Num(p.y()) << "\" x2=\""
+          << Num(tip.x()) << "\" y2=\"" << Num(tip.y()) << "\"/>\n";
+      }
+      s << "</g>\n";
+    };
+    group("unchanged_viewpoints", scene.diff.unchanged, kUnchanged, 3.5);
+    group("removed_viewpoints", scene.diff.removed, kRemoved, 5.5);
+    group("added_viewpoints", scene.diff.added, kAdded, 5.5);
+    s << "<defs><marker id=\"move_head\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
+      << "markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
+      << "fill=\"" << Hex(kMoved) << "\"/></marker></defs>\n";
+    s << "<g id=\"moved_viewpoints\" stroke=\"" << Hex(kMoved) << "\" stroke-width=\"2.5\">\n";
+    for (const auto& [from, to] : scene.diff.moved) {
+      const Eigen::Vector2d a = l.Px(from.p_W), b = l.Px(to.p_W);
+      s << "<circle cx=\"" << Num(a.x()) << "\" cy=\"" << Num(a.y())
+        << "\" r=\"4.5\" fill=\"#ffffff\"/><line x1=\"" << Num(a.x()) << "\" y1=\""
+        << Num(a.y()) << "\" x2=\"" << Num(b.x()) << "\" y2=\"" << Num(b.y())
+        << "\" marker-end=\"url(#move_head)\"/><circle cx=\"" << Num(b.x()) << "\" cy=\""
+        << Num(b.y()) << "\" r=\"5.5\" fill=\"" << Hex(kMoved) << "\"/>\n";
+    }
+    s << "</g>\n";
+  }
   if (scene.has_start) {
     const Eigen::Vector2d p = l.Px(scene.start_W);
     s << "<rect id=\"start\" x=\"" << Num(p.x() - 6) << "\" y=\"" << Num(p.y() - 6)
@@ -690,6 +782,15 @@ std::string RenderTopDownSvg(const RenderScene& scene, const RenderOptions& opti
     }
     s << "<text x=\"" << lx + 46 << "\" y=\"" << ly << "\">" << e.label << "</text>\n";
     ly += 24;
+  }
+  if (!scene.diff.notes.empty()) {
+    ly += 6;
+    s << "<text x=\"" << lx << "\" y=\"" << ly << "\" font-weight=\"bold\">Changes</text>\n";
+    ly += 22;
+    for (const auto& n : scene.diff.notes) {
+      s << "<text x=\"" << lx << "\" y=\"" << ly << "\">" << XmlEscape(n) << "</text>\n";
+      ly += 20;
+    }
   }
   if (!cells.empty()) {
     s << "<defs><linearGradient id=\"heat\">";

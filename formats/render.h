@@ -19,6 +19,24 @@ struct RenderViewpoint {
   double yaw_rad = 0.0;
 };
 
+/// Two missions overlaid for review (`vantage render --diff`): viewpoints drawn by what changed
+/// between them, the old legs faint under the new ones, and legend lines with the changes.
+struct RenderMissionDiff {
+  std::vector<RenderViewpoint> unchanged;  ///< Grey.
+  std::vector<RenderViewpoint> removed;    ///< Red: in the old mission only.
+  std::vector<RenderViewpoint> added;      ///< Green: in the new mission only.
+  /// Orange arrow from the old pose (hollow) to the new one.
+  std::vector<std::pair<RenderViewpoint, RenderViewpoint>> moved;
+  std::vector<Eigen::Vector3d> old_path_W;  ///< Light grey, dashed.
+  /// Short legend lines (about 24 characters fit), e.g. "PATH 52.5 -> 56.1 M".
+  std::vector<std::string> notes;
+
+  bool empty() const {
+    return unchanged.empty() && removed.empty() && added.empty() && moved.empty() &&
+           old_path_W.empty() && notes.empty();
+  }
+};
+
 /// What a top-down picture shows. Every part is optional; empty parts are left out of the
 /// picture and of its legend.
 struct RenderScene {
@@ -39,6 +57,8 @@ struct RenderScene {
   std::vector<SampleState> sample_states;
   bool has_start = false;
   Eigen::Vector3d start_W = Eigen::Vector3d::Zero();
+  /// Mission review layers (drawn over the planned path, under the start).
+  RenderMissionDiff diff;
 };
 
 struct RenderOptions {
