@@ -142,7 +142,7 @@ std::string MissionToJson(const Mission& m) {
   for (const auto& v : m.viewpoints) {
     viewpoints.push_back(Json{{"id", v.id.value()},
                               {"segment", v.segment.value()},
-                              {"cluster", v.cluster.value()},
+                              {"cluster", v.cluster.is_valid() ? Json(v.cluster.value()) : Json(nullptr)},
                               {"position", Vec(v.p_W)},
                               {"yaw", Round(v.yaw_rad, kAngleDecimals)},
                               {"repair", v.repair}});
@@ -232,7 +232,7 @@ Mission MissionFromJson(const std::string& text, const std::string& file) {
     Viewpoint v;
     v.id = ViewpointId(NeedInt(jv, "id", "a viewpoint", file));
     v.segment = SegmentId(NeedInt(jv, "segment", "a viewpoint", file));
-    v.cluster = ClusterId(NeedInt(jv, "cluster", "a viewpoint", file));
+    if (!jv.at("cluster").is_null()) v.cluster = ClusterId(NeedInt(jv, "cluster", "a viewpoint", file));
     v.p_W = internal::ReadVec3(Need(jv, "position", "a viewpoint", file), "position", file);
     v.yaw_rad = NeedNumber(jv, "yaw", "a viewpoint", file);
     v.repair = jv.value("repair", false);

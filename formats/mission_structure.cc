@@ -383,8 +383,11 @@ void CheckSegment(Checker& c, const Json& j, const std::string& path) {
 
 void CheckViewpoint(Checker& c, const Json& j, const std::string& path) {
   if (!c.Object(j, path, {"id", "segment", "cluster", "position", "yaw", "repair"})) return;
-  for (const char* k : {"id", "segment", "cluster"})
+  for (const char* k : {"id", "segment"})
     c.Field(j, path, k, [&c](const Json& v, const std::string& p) { c.Integer(v, p); });
+  c.Field(j, path, "cluster", [&c](const Json& v, const std::string& p) {
+    if (!v.is_null()) c.Integer(v, p);
+  });
   c.Field(j, path, "position", [&c](const Json& v, const std::string& p) { c.Position(v, p); });
   c.Field(j, path, "yaw", [&c](const Json& v, const std::string& p) { c.Yaw(v, p); });
   c.Field(j, path, "repair", [&c](const Json& v, const std::string& p) { c.Bool(v, p); });
