@@ -15,6 +15,7 @@
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
 #include "formats/mission_json.h"
+#include "tests/schema/ajv.h"
 #include "tests/system/run_binary.h"
 
 namespace vantage {
@@ -29,6 +30,21 @@ const std::string kShared = VANTAGE_SHARED_DIR;
 using system_test::RunResult;
 
 RunResult RunVantage(const std::string& args) { return system_test::RunBinary(kVantage, args); }
+
+// Every mission the suite writes passes the published schema (ajv-cli, an independent
+// validator) and `vantage validate` with its map.
+void ExpectValidMission(const std::string& mission, const std::string& map) {
+  const std::string why = schema_test::AjvUnavailableReason();
+  if (why.empty()) {
+    const schema_test::AjvResult ajv =
+        schema_test::AjvValidate(kSource + "/docs/mission.schema.json", {mission});
+    EXPECT_TRUE(ajv.valid.count(mission) && ajv.valid.at(mission)) << ajv.output;
+  } else if (schema_test::InCi()) {
+    ADD_FAILURE() << "the schema validator is required in CI: " << why;
+  }
+  const RunResult v = RunVantage("validate " + mission + " --map " + map);
+  EXPECT_EQ(v.exit_code, 0) << v.output;
+}
 
 fs::path TempDir(const std::string& name) {
   const fs::path d =
@@ -78,6 +94,7 @@ TEST_P(PlanSystemTest, MissionIsSafeCompleteAndDeterministic) {
       << "two runs gave different reference OctoMaps";
 
   const Mission m = MissionFromJson(a, out1);
+  ExpectValidMission(out1, c.map);
   ASSERT_FALSE(m.viewpoints.empty());
   ASSERT_EQ(m.legs.size(), m.viewpoints.size() + (m.return_to_start ? 1 : 0));
   EXPECT_GE(m.stats.predicted_coverage, c.min_coverage);
@@ -167,6 +184,7 @@ TEST_P(SharedMapTest, Plans) {
                                  config + ".json -q -o " + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Mission m = MissionFromJson(ReadFileToString(out), out);
+  ExpectValidMission(out, map);
   EXPECT_GT(m.viewpoints.size(), 10u);
   EXPECT_GE(m.stats.predicted_coverage, 0.95);
   EXPECT_EQ(m.stats.legs_through_walls, 0);
