@@ -40,9 +40,10 @@ int RunDiff(const DiffArgs& args) {
   std::string old_file, new_file, old_label, new_label;
   if (args.git) {
     if (args.files.size() != 7) {
-      throw InputError("", "--git takes git's seven external-diff arguments: path old-file "
-                           "old-hex old-mode new-file new-hex new-mode (got " +
-                               std::to_string(args.files.size()) + ")");
+      throw InputError("",
+                       "--git takes git's seven external-diff arguments: path old-file "
+                       "old-hex old-mode new-file new-hex new-mode (got " +
+                           std::to_string(args.files.size()) + ")");
     }
     const std::string& path = args.files[0];
     old_file = args.files[1];

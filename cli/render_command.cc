@@ -53,7 +53,8 @@ void AddDiffLayers(const Mission& other, const Mission& mission, RenderScene* sc
   }
   auto& n = scene->diff.notes;
   n.push_back(Note("+%.0f ADDED -%.0f REMOVED", double(d.added.size()), double(d.removed.size())));
-  n.push_back(Note("%.0f MOVED %.0f REORDERED", double(d.moved_count()), double(d.order_moves.size())));
+  n.push_back(
+      Note("%.0f MOVED %.0f REORDERED", double(d.moved_count()), double(d.order_moves.size())));
   for (const StatChange& s : d.stats) {
     if (s.name == "path_length") n.push_back(Note("PATH %.1f -> %.1f M", s.old_value, s.new_value));
     if (s.name == "flight_time_estimate")

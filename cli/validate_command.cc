@@ -61,7 +61,8 @@ int RunValidate(const ValidateArgs& args) {
     j["map"] = args.map_path.empty() ? nlohmann::ordered_json(nullptr)
                                      : nlohmann::ordered_json(args.map_path);
     j["problems"] = nlohmann::ordered_json::array();
-    for (const auto& p : v.problems) j["problems"].push_back({{"path", p.path}, {"message", p.message}});
+    for (const auto& p : v.problems)
+      j["problems"].push_back({{"path", p.path}, {"message", p.message}});
     std::printf("%s\n", j.dump(2).c_str());
   } else if (v.ok()) {
     std::printf("%s: valid (%d viewpoints, %d legs; structure, semantics, reference OctoMap%s)\n",

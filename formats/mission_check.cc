@@ -32,7 +32,9 @@ std::string Point(const Eigen::Vector3d& p) {
   std::snprintf(buf, sizeof(buf), "[%.2f, %.2f, %.2f]", p.x(), p.y(), p.z());
   return buf;
 }
-std::string Idx(const char* list, size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
+std::string Idx(const char* list, size_t i) {
+  return std::string(list) + "[" + std::to_string(i) + "]";
+}
 std::string IdText(ViewpointId id) { return id.is_valid() ? std::to_string(id.value()) : "start"; }
 
 const char* const kAxis[] = {"x", "y", "z"};
@@ -49,11 +51,11 @@ void CheckInside(const Eigen::Vector3d& p, const std::string& path, const Missio
       out->push_back({pa, Metres(p[a]) + " is above bounds.max " + kAxis[a] + " " +
                               Metres(m.bounds_max_W[a])});
     } else if (a == 2 && p.z() < band.min_z_m - tol) {
-      out->push_back({pa, Metres(p.z()) + " is below the altitude band's bottom " +
-                              Metres(band.min_z_m)});
+      out->push_back(
+          {pa, Metres(p.z()) + " is below the altitude band's bottom " + Metres(band.min_z_m)});
     } else if (a == 2 && p.z() > band.max_z_m + tol) {
-      out->push_back({pa, Metres(p.z()) + " is above the altitude band's top " +
-                              Metres(band.max_z_m)});
+      out->push_back(
+          {pa, Metres(p.z()) + " is above the altitude band's top " + Metres(band.max_z_m)});
     }
   }
 }
@@ -63,19 +65,22 @@ class ReferenceIndex {
  public:
   ReferenceIndex(const ReferenceGeometry& g, double cell_m) : g_(g), cell_(cell_m) {
     if (g.triangles.empty()) {
-      for (size_t i = 0; i < g.vertices_W.size(); ++i) cells_[Key(Cell(g.vertices_W[i]))].push_back(i);
+      for (size_t i = 0; i < g.vertices_W.size(); ++i)
+        cells_[Key(Cell(g.vertices_W[i]))].push_back(i);
       return;
     }
     for (size_t t = 0; t < g.triangles.size(); ++t) {
       const Eigen::Vector3i& tri = g.triangles[t];
-      const Eigen::Vector3d a = g.vertices_W[tri[0]], b = g.vertices_W[tri[1]], c = g.vertices_W[tri[2]];
+      const Eigen::Vector3d a = g.vertices_W[tri[0]], b = g.vertices_W[tri[1]],
+                            c = g.vertices_W[tri[2]];
       const Eigen::Vector3i lo = Cell(a.cwiseMin(b).cwiseMin(c));
       const Eigen::Vector3i hi = Cell(a.cwiseMax(b).cwiseMax(c));
       for (int x = lo.x(); x <= hi.x(); ++x)
         for (int y = lo.y(); y <= hi.y(); ++y)
           for (int z = lo.z(); z <= hi.z(); ++z) {
             // Only cells the triangle's plane passes near.
-            const Eigen::Vector3d centre = (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * cell_;
+            const Eigen::Vector3d centre =
+                (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * cell_;
             if (PointTriangleDistance(centre, a, b, c) > 0.87 * cell_) continue;
             cells_[Key(Eigen::Vector3i(x, y, z))].push_back(t);
           }
@@ -142,9 +147,10 @@ AltitudeBand MissionAltitudeBand(const Mission& m) {
   };
   AltitudeBand band;
   const nlohmann::json* floor_clearance = option("floor_clearance_m");
-  band.min_z_m = option("altitude_min_m")
-                     ? option("altitude_min_m")->get<double>()
-                     : m.bounds_min_W.z() + (floor_clearance ? floor_clearance->get<double>() : 0.5);
+  band.min_z_m =
+      option("altitude_min_m")
+          ? option("altitude_min_m")->get<double>()
+          : m.bounds_min_W.z() + (floor_clearance ? floor_clearance->get<double>() : 0.5);
   band.max_z_m = option("altitude_max_m") ? option("altitude_max_m")->get<double>()
                                           : m.bounds_max_W.z() - m.limits.clearance_m();
   return band;
@@ -182,9 +188,9 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& m,
     const Segment& s = m.segments[i];
     auto [it, inserted] = segment_index.emplace(s.id.value(), i);
     if (!inserted) {
-      out.push_back({Idx("segments", i) + ".id", std::to_string(s.id.value()) +
-                                                     " is already the id of " +
-                                                     Idx("segments", it->second)});
+      out.push_back(
+          {Idx("segments", i) + ".id",
+           std::to_string(s.id.value()) + " is already the id of " + Idx("segments", it->second)});
     }
   }
   for (size_t i = 0; i < m.segments.size(); ++i) {
@@ -210,8 +216,8 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& m,
                                     " (each viewpoint is flown once)"});
     }
     if (!segment_index.count(v.segment.value())) {
-      out.push_back({p + ".segment", "segment " + std::to_string(v.segment.value()) +
-                                         " does not exist"});
+      out.push_back(
+          {p + ".segment", "segment " + std::to_string(v.segment.value()) + " does not exist"});
     }
     if (v.repair) ++repair;
     CheckInside(v.p_W, p + ".position", m, band, tol, &out);
@@ -234,7 +240,9 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& m,
     // Where this leg should go.
     const bool home = i == m.viewpoints.size();
     const ViewpointId want_to = i < m.viewpoints.size() ? m.viewpoints[i].id : ViewpointId();
-    const ViewpointId want_from = i == 0 ? ViewpointId() : (i - 1 < m.viewpoints.size() ? m.viewpoints[i - 1].id : ViewpointId());
+    const ViewpointId want_from =
+        i == 0 ? ViewpointId()
+               : (i - 1 < m.viewpoints.size() ? m.viewpoints[i - 1].id : ViewpointId());
     if (i <= m.viewpoints.size()) {
       if (l.from != want_from) {
         out.push_back({p + ".from", IdText(l.from) + ", but the flight order says " +
@@ -265,27 +273,27 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& m,
       if (!pose_of(l.from, &q)) {
         out.push_back({p + ".from", "viewpoint " + IdText(l.from) + " does not exist"});
       } else if ((l.path_W.front() - q).norm() > options.endpoint_tolerance_m) {
-        out.push_back({p + ".path[0]", Point(l.path_W.front()) + " is " +
-                                           Metres((l.path_W.front() - q).norm()) + " from " +
-                                           (l.from.is_valid() ? "viewpoint " + IdText(l.from)
-                                                              : std::string("the start")) +
-                                           " at " + Point(q) + "; a leg starts at its pose"});
+        out.push_back(
+            {p + ".path[0]",
+             Point(l.path_W.front()) + " is " + Metres((l.path_W.front() - q).norm()) + " from " +
+                 (l.from.is_valid() ? "viewpoint " + IdText(l.from) : std::string("the start")) +
+                 " at " + Point(q) + "; a leg starts at its pose"});
       }
       if (!pose_of(l.to, &q)) {
         out.push_back({p + ".to", "viewpoint " + IdText(l.to) + " does not exist"});
       } else if ((l.path_W.back() - q).norm() > options.endpoint_tolerance_m) {
-        out.push_back({p + ".path[" + std::to_string(l.path_W.size() - 1) + "]",
-                       Point(l.path_W.back()) + " is " + Metres((l.path_W.back() - q).norm()) +
-                           " from " +
-                           (l.to.is_valid() ? "viewpoint " + IdText(l.to) : std::string("the start")) +
-                           " at " + Point(q) + "; a leg ends at its pose"});
+        out.push_back(
+            {p + ".path[" + std::to_string(l.path_W.size() - 1) + "]",
+             Point(l.path_W.back()) + " is " + Metres((l.path_W.back() - q).norm()) + " from " +
+                 (l.to.is_valid() ? "viewpoint " + IdText(l.to) : std::string("the start")) +
+                 " at " + Point(q) + "; a leg ends at its pose"});
       }
     }
     double polyline = 0.0;
     for (size_t k = 1; k < l.path_W.size(); ++k) polyline += (l.path_W[k] - l.path_W[k - 1]).norm();
     if (std::abs(polyline - l.length_m) > options.length_tolerance_m + 1e-4 * l.path_W.size()) {
-      out.push_back({p + ".length", Metres(l.length_m) + " but the path is " + Metres(polyline) +
-                                        " long"});
+      out.push_back(
+          {p + ".length", Metres(l.length_m) + " but the path is " + Metres(polyline) + " long"});
     }
     for (size_t k = 0; k < l.path_W.size(); ++k) {
       CheckInside(l.path_W[k], p + ".path[" + std::to_string(k) + "]", m, band, tol, &out);
@@ -311,8 +319,8 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& m,
                                                   " viewpoints are marked repair"});
   }
   if (std::abs(s.path_length_m - length_sum) > options.length_tolerance_m + 1e-4 * m.legs.size()) {
-    out.push_back({"stats.path_length", Metres(s.path_length_m) + " but the legs add up to " +
-                                            Metres(length_sum)});
+    out.push_back({"stats.path_length",
+                   Metres(s.path_length_m) + " but the legs add up to " + Metres(length_sum)});
   }
   if (s.target_samples < 0 || s.covered_samples < 0) {
     out.push_back({"stats", "sample counts must be >= 0"});
@@ -320,7 +328,8 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& m,
   return out;
 }
 
-std::vector<MissionProblem> CheckReferenceOctomap(const Mission& m, const std::string& mission_file) {
+std::vector<MissionProblem> CheckReferenceOctomap(const Mission& m,
+                                                  const std::string& mission_file) {
   std::vector<MissionProblem> out;
   if (!m.reference_octomap) return out;
   const std::filesystem::path file =
@@ -388,8 +397,7 @@ std::vector<MissionProblem> CheckMissionClearance(const Mission& m,
                                                   const ReferenceGeometry& reference,
                                                   const MissionCheckOptions& options) {
   std::vector<MissionProblem> out;
-  const double viewpoint_needed =
-      m.limits.clearance_m() - options.viewpoint_clearance_tolerance_m;
+  const double viewpoint_needed = m.limits.clearance_m() - options.viewpoint_clearance_tolerance_m;
   const double leg_needed =
       m.limits.drone_radius_m + options.leg_margin_fraction * m.limits.safety_margin_m;
   const ReferenceIndex index(reference, std::max({viewpoint_needed, leg_needed, 0.05}));
@@ -397,8 +405,9 @@ std::vector<MissionProblem> CheckMissionClearance(const Mission& m,
     const double d = index.Distance(m.viewpoints[i].p_W);
     if (d < viewpoint_needed) {
       out.push_back({Idx("viewpoints", i) + ".position",
-                     Millimetres(d) + " from the reference surface; it needs the drone radius plus "
-                                 "margin " +
+                     Millimetres(d) +
+                         " from the reference surface; it needs the drone radius plus "
+                         "margin " +
                          Metres(m.limits.clearance_m())});
     }
   }
@@ -409,7 +418,8 @@ std::vector<MissionProblem> CheckMissionClearance(const Mission& m,
     Eigen::Vector3d worst_p = Eigen::Vector3d::Zero();
     for (size_t k = 1; k < l.path_W.size(); ++k) {
       const Eigen::Vector3d a = l.path_W[k - 1], b = l.path_W[k];
-      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / options.leg_sample_step_m)));
+      const int n =
+          std::max(1, static_cast<int>(std::ceil((b - a).norm() / options.leg_sample_step_m)));
       for (int s = 0; s <= n; ++s) {
         const Eigen::Vector3d q = a + (b - a) * (double(s) / n);
         const double d = index.Distance(q);
@@ -454,9 +464,9 @@ MissionValidation ValidateMissionText(const std::string& text, const std::string
   const nlohmann::json j = nlohmann::json::parse(text);
   const auto& stats = j.at("stats");
   if (stats.at("viewpoints").get<double>() != double(m.viewpoints.size())) {
-    v.problems.push_back({"stats.viewpoints", stats.at("viewpoints").dump() + " but the mission has " +
-                                                  std::to_string(m.viewpoints.size()) +
-                                                  " viewpoints"});
+    v.problems.push_back(
+        {"stats.viewpoints", stats.at("viewpoints").dump() + " but the mission has " +
+                                 std::to_string(m.viewpoints.size()) + " viewpoints"});
   }
   if (stats.at("segments").get<double>() != double(m.segments.size())) {
     v.problems.push_back({"stats.segments", stats.at("segments").dump() + " but the mission has " +
@@ -466,7 +476,8 @@ MissionValidation ValidateMissionText(const std::string& text, const std::string
   for (auto& p : CheckReferenceOctomap(m, mission_file)) v.problems.push_back(std::move(p));
   if (reference) {
     v.map_checked = true;
-    for (auto& p : CheckMissionClearance(m, *reference, options)) v.problems.push_back(std::move(p));
+    for (auto& p : CheckMissionClearance(m, *reference, options))
+      v.problems.push_back(std::move(p));
   }
   return v;
 }

@@ -151,17 +151,17 @@ std::vector<MissionField> MissionScalarFields(const Mission& m) {
 }
 
 int MissionDiff::moved_count() const {
-  return static_cast<int>(
-      std::count_if(matches.begin(), matches.end(), [](const ViewpointMatch& v) { return v.moved; }));
+  return static_cast<int>(std::count_if(matches.begin(), matches.end(),
+                                        [](const ViewpointMatch& v) { return v.moved; }));
 }
 int MissionDiff::renumbered_count() const {
   return static_cast<int>(std::count_if(matches.begin(), matches.end(),
                                         [](const ViewpointMatch& v) { return v.by_position; }));
 }
 int MissionDiff::changed_fields_count() const {
-  return static_cast<int>(std::count_if(matches.begin(), matches.end(), [](const ViewpointMatch& v) {
-    return !v.field_changes.empty();
-  }));
+  return static_cast<int>(
+      std::count_if(matches.begin(), matches.end(),
+                    [](const ViewpointMatch& v) { return !v.field_changes.empty(); }));
 }
 bool MissionDiff::equivalent() const {
   if (!added.empty() || !removed.empty() || !order_moves.empty() || !option_changes.empty() ||
@@ -181,13 +181,16 @@ MissionDiff DiffMissions(const Mission& a, const Mission& b, const MissionDiffOp
 
   // ---- Viewpoints: by id, then by pose.
   std::map<int, int> a_by_id, b_by_id;
-  for (size_t i = 0; i < a.viewpoints.size(); ++i) a_by_id.emplace(a.viewpoints[i].id.value(), int(i));
-  for (size_t i = 0; i < b.viewpoints.size(); ++i) b_by_id.emplace(b.viewpoints[i].id.value(), int(i));
+  for (size_t i = 0; i < a.viewpoints.size(); ++i)
+    a_by_id.emplace(a.viewpoints[i].id.value(), int(i));
+  for (size_t i = 0; i < b.viewpoints.size(); ++i)
+    b_by_id.emplace(b.viewpoints[i].id.value(), int(i));
   std::vector<int> a_match(a.viewpoints.size(), -1), b_match(b.viewpoints.size(), -1);
   std::vector<bool> b_by_pose(b.viewpoints.size(), false);
   for (size_t i = 0; i < a.viewpoints.size(); ++i) {
     auto it = b_by_id.find(a.viewpoints[i].id.value());
-    if (it != b_by_id.end() && b_match[it->second] < 0 && a_by_id[a.viewpoints[i].id.value()] == int(i)) {
+    if (it != b_by_id.end() && b_match[it->second] < 0 &&
+        a_by_id[a.viewpoints[i].id.value()] == int(i)) {
       a_match[i] = it->second;
       b_match[it->second] = int(i);
     }
@@ -336,15 +339,15 @@ MissionDiff DiffMissions(const Mission& a, const Mission& b, const MissionDiffOp
         ch.details.push_back("samples " + std::to_string(os->sample_count) + " -> " +
                              std::to_string(ns->sample_count));
       if (std::abs(os->area_m2 - ns->area_m2) > 1e-3)
-        ch.details.push_back("area " + Fmt("%.2f", os->area_m2) + " -> " + Fmt("%.2f", ns->area_m2) +
-                             " m^2");
+        ch.details.push_back("area " + Fmt("%.2f", os->area_m2) + " -> " +
+                             Fmt("%.2f", ns->area_m2) + " m^2");
       if (std::abs(os->reachable_fraction - ns->reachable_fraction) > 1e-4)
         ch.details.push_back("reachable fraction " + Fmt("%.4f", os->reachable_fraction) + " -> " +
                              Fmt("%.4f", ns->reachable_fraction));
       if (os->opposite != ns->opposite)
-        ch.details.push_back("opposite " +
-                             (os->opposite ? std::to_string(os->opposite->value()) : "null") +
-                             " -> " + (ns->opposite ? std::to_string(ns->opposite->value()) : "null"));
+        ch.details.push_back(
+            "opposite " + (os->opposite ? std::to_string(os->opposite->value()) : "null") + " -> " +
+            (ns->opposite ? std::to_string(ns->opposite->value()) : "null"));
       if (!ch.details.empty()) d.segment_changes.push_back(ch);
     }
     // Coverage evidence, for segments in the old mission.
@@ -395,11 +398,10 @@ MissionDiff DiffMissions(const Mission& a, const Mission& b, const MissionDiffOp
       same = (o.path_W[k] - l.path_W[k]).norm() <= pos_tol;
     if (!same) {
       ++d.legs.rerouted;
-      d.legs.rerouted_details.push_back(Id(l.from) + " -> " + Id(l.to) + ": " +
-                                        Fmt("%.2f", o.length_m) + " m (" +
-                                        std::to_string(o.path_W.size()) + " points) -> " +
-                                        Fmt("%.2f", l.length_m) + " m (" +
-                                        std::to_string(l.path_W.size()) + " points)");
+      d.legs.rerouted_details.push_back(
+          Id(l.from) + " -> " + Id(l.to) + ": " + Fmt("%.2f", o.length_m) + " m (" +
+          std::to_string(o.path_W.size()) + " points) -> " + Fmt("%.2f", l.length_m) + " m (" +
+          std::to_string(l.path_W.size()) + " points)");
     }
   }
   for (const Leg& l : a.legs)
@@ -520,8 +522,8 @@ std::string MissionDiffText(const MissionDiff& d, const std::string& old_label,
     o << ":";
     std::string sep = " ";
     if (m.moved) {
-      o << " moved " << Fmt("%.2f", m.distance_m) << " m " << P(m.old_p_W) << " -> "
-        << P(m.new_p_W) << ", yaw "
+      o << " moved " << Fmt("%.2f", m.distance_m) << " m " << P(m.old_p_W) << " -> " << P(m.new_p_W)
+        << ", yaw "
         << (m.yaw_change_rad == 0.0 ? std::string("unchanged")
                                     : Signed("%.1f", m.yaw_change_rad * 180.0 / kPi) + " deg");
       sep = "; ";
@@ -558,7 +560,7 @@ std::string MissionDiffText(const MissionDiff& d, const std::string& old_label,
     for (const auto& s : d.segment_changes) {
       const char* mark = s.kind == SegmentChange::Kind::kAdded     ? "+ segment "
                          : s.kind == SegmentChange::Kind::kRemoved ? "- segment "
-                                                                    : "~ segment ";
+                                                                   : "~ segment ";
       o << mark << s.id << ": ";
       for (size_t i = 0; i < s.details.size(); ++i) o << (i ? ", " : "") << s.details[i];
       o << "\n";
@@ -616,9 +618,8 @@ std::string MissionDiffJson(const MissionDiff& d, const std::string& old_label,
   }
   j["stats"] = stats;
   auto side = [](const ViewpointSide& v) {
-    return Json{{"id", v.id.value()},       {"segment", v.segment.value()},
-                {"index", v.index},         {"position", Vec(v.p_W)},
-                {"yaw", Round(v.yaw_rad, 5)}, {"repair", v.repair}};
+    return Json{{"id", v.id.value()},     {"segment", v.segment.value()}, {"index", v.index},
+                {"position", Vec(v.p_W)}, {"yaw", Round(v.yaw_rad, 5)},   {"repair", v.repair}};
   };
   j["added"] = Json::array();
   for (const auto& v : d.added) j["added"].push_back(side(v));
@@ -641,15 +642,16 @@ std::string MissionDiffJson(const MissionDiff& d, const std::string& old_label,
   for (const auto& mv : d.order_moves) {
     Json ids = Json::array();
     for (auto id : mv.ids) ids.push_back(id.value());
-    j["order_moves"].push_back(Json{{"ids", ids},
-                                    {"old_index", mv.old_first_index},
-                                    {"new_index", mv.new_first_index},
-                                    {"after", mv.new_after.is_valid() ? Json(mv.new_after.value())
-                                                                      : Json("start")}});
+    j["order_moves"].push_back(
+        Json{{"ids", ids},
+             {"old_index", mv.old_first_index},
+             {"new_index", mv.new_first_index},
+             {"after", mv.new_after.is_valid() ? Json(mv.new_after.value()) : Json("start")}});
   }
   auto fields = [](const std::vector<FieldChange>& v) {
     Json a = Json::array();
-    for (const auto& f : v) a.push_back(Json{{"path", f.path}, {"old", f.old_value}, {"new", f.new_value}});
+    for (const auto& f : v)
+      a.push_back(Json{{"path", f.path}, {"old", f.old_value}, {"new", f.new_value}});
     return a;
   };
   j["options"] = fields(d.option_changes);
@@ -659,7 +661,7 @@ std::string MissionDiffJson(const MissionDiff& d, const std::string& old_label,
     j["segments"].push_back(Json{{"id", s.id.value()},
                                  {"kind", s.kind == SegmentChange::Kind::kAdded     ? "added"
                                           : s.kind == SegmentChange::Kind::kRemoved ? "removed"
-                                                                                     : "changed"},
+                                                                                    : "changed"},
                                  {"details", s.details}});
   }
   j["coverage_losses"] = Json::array();
@@ -670,8 +672,8 @@ std::string MissionDiffJson(const MissionDiff& d, const std::string& old_label,
                                         {"old_uncovered_samples", l.old_uncovered_samples},
                                         {"new_uncovered_samples", l.new_uncovered_samples}});
   }
-  j["legs"] = Json{{"old", d.legs.old_count},       {"new", d.legs.new_count},
-                   {"rerouted", d.legs.rerouted},   {"new_pairs", d.legs.new_pairs},
+  j["legs"] = Json{{"old", d.legs.old_count},         {"new", d.legs.new_count},
+                   {"rerouted", d.legs.rerouted},     {"new_pairs", d.legs.new_pairs},
                    {"gone_pairs", d.legs.gone_pairs}, {"rerouted_legs", d.legs.rerouted_details}};
   return internal::PrettyDump(j);
 }

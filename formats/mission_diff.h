@@ -96,7 +96,7 @@ struct StatChange {
 struct LegChanges {
   int old_count = 0;
   int new_count = 0;
-  int rerouted = 0;  ///< Same from/to, different path (beyond the position tolerance).
+  int rerouted = 0;   ///< Same from/to, different path (beyond the position tolerance).
   int new_pairs = 0;  ///< from/to pairs flown only in the new mission.
   int gone_pairs = 0;
   /// The rerouted legs: "from -> to: 3.20 m -> 4.10 m".

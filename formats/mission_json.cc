@@ -140,12 +140,13 @@ std::string MissionToJson(const Mission& m) {
   j["segments"] = segments;
   Json viewpoints = Json::array();
   for (const auto& v : m.viewpoints) {
-    viewpoints.push_back(Json{{"id", v.id.value()},
-                              {"segment", v.segment.value()},
-                              {"cluster", v.cluster.is_valid() ? Json(v.cluster.value()) : Json(nullptr)},
-                              {"position", Vec(v.p_W)},
-                              {"yaw", Round(v.yaw_rad, kAngleDecimals)},
-                              {"repair", v.repair}});
+    viewpoints.push_back(
+        Json{{"id", v.id.value()},
+             {"segment", v.segment.value()},
+             {"cluster", v.cluster.is_valid() ? Json(v.cluster.value()) : Json(nullptr)},
+             {"position", Vec(v.p_W)},
+             {"yaw", Round(v.yaw_rad, kAngleDecimals)},
+             {"repair", v.repair}});
   }
   j["viewpoints"] = viewpoints;
   Json legs = Json::array();
@@ -232,7 +233,8 @@ Mission MissionFromJson(const std::string& text, const std::string& file) {
     Viewpoint v;
     v.id = ViewpointId(NeedInt(jv, "id", "a viewpoint", file));
     v.segment = SegmentId(NeedInt(jv, "segment", "a viewpoint", file));
-    if (!jv.at("cluster").is_null()) v.cluster = ClusterId(NeedInt(jv, "cluster", "a viewpoint", file));
+    if (!jv.at("cluster").is_null())
+      v.cluster = ClusterId(NeedInt(jv, "cluster", "a viewpoint", file));
     v.p_W = internal::ReadVec3(Need(jv, "position", "a viewpoint", file), "position", file);
     v.yaw_rad = NeedNumber(jv, "yaw", "a viewpoint", file);
     v.repair = jv.value("repair", false);

@@ -21,7 +21,9 @@ std::string P(const Eigen::Vector3d& p) {
 std::string Short(const Eigen::Vector3d& p) {
   return "[" + F("%.2f", p.x()) + ", " + F("%.2f", p.y()) + ", " + F("%.2f", p.z()) + "]";
 }
-std::string Yaw(double rad) { return F("%.5f", rad) + " rad (" + F("%.2f", rad * 180 / kPi) + " deg)"; }
+std::string Yaw(double rad) {
+  return F("%.5f", rad) + " rad (" + F("%.2f", rad * 180 / kPi) + " deg)";
+}
 std::string End(ViewpointId id) { return id.is_valid() ? std::to_string(id.value()) : "start"; }
 
 }  // namespace
@@ -43,8 +45,8 @@ std::string MissionShowText(const Mission& m) {
   o << "stats.viewpoints_repair = " << s.viewpoints_repair << "\n";
   o << "stats.legs_through_walls = " << s.legs_through_walls << "\n";
   for (const DroppedViewpoint& d : s.dropped) {
-    o << "dropped: segment " << d.segment << " at " << P(d.p_W) << " yaw " << Yaw(d.yaw_rad)
-      << ": " << d.reason << "\n";
+    o << "dropped: segment " << d.segment << " at " << P(d.p_W) << " yaw " << Yaw(d.yaw_rad) << ": "
+      << d.reason << "\n";
   }
   for (const UncoveredRegion& u : s.uncovered) {
     o << "uncovered: " << u.sample_count << " samples, " << F("%.3f", u.area_m2) << " m^2 around "

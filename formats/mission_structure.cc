@@ -194,7 +194,9 @@ void CheckCamera(Checker& c, const Json& j, const std::string& path) {
                 {"horizontal_fov_rad", "vertical_fov_rad", "min_range_m", "max_range_m",
                  "pitch_rad", "max_incidence_rad", "frame_rate_hz"}))
     return;
-  auto fov = [&c](const Json& v, const std::string& p) { c.Number(v, p, 0, kPi, true, true, "rad"); };
+  auto fov = [&c](const Json& v, const std::string& p) {
+    c.Number(v, p, 0, kPi, true, true, "rad");
+  };
   c.Field(j, path, "horizontal_fov_rad", fov);
   c.Field(j, path, "vertical_fov_rad", fov);
   c.Field(j, path, "min_range_m", [&c](const Json& v, const std::string& p) { c.Length(v, p); });
@@ -217,7 +219,8 @@ void CheckLimits(Checker& c, const Json& j, const std::string& path) {
     return;
   c.Field(j, path, "drone_radius_m",
           [&c](const Json& v, const std::string& p) { c.Positive(v, p, "m"); });
-  c.Field(j, path, "safety_margin_m", [&c](const Json& v, const std::string& p) { c.Length(v, p); });
+  c.Field(j, path, "safety_margin_m",
+          [&c](const Json& v, const std::string& p) { c.Length(v, p); });
   c.Field(j, path, "max_speed_mps",
           [&c](const Json& v, const std::string& p) { c.Positive(v, p, "m/s"); });
   c.Field(j, path, "max_accel_mps2",
@@ -229,9 +232,9 @@ void CheckLimits(Checker& c, const Json& j, const std::string& path) {
 // planner_options: any subset of the options `vantage plan --config` accepts (the mission
 // echoes all of them). Numbers within +-1e6; ranges are the planner's business.
 void CheckPlannerOptions(Checker& c, const Json& j, const std::string& path) {
-  static const char* const kCamera[] = {"horizontal_fov_rad", "vertical_fov_rad", "min_range_m",
-                                        "max_range_m",        "pitch_rad",        "max_incidence_rad",
-                                        "frame_rate_hz"};
+  static const char* const kCamera[] = {
+      "horizontal_fov_rad", "vertical_fov_rad",  "min_range_m",  "max_range_m",
+      "pitch_rad",          "max_incidence_rad", "frame_rate_hz"};
   static const char* const kLimits[] = {"drone_radius_m", "safety_margin_m", "max_speed_mps",
                                         "max_accel_mps2", "max_yaw_rate_radps"};
   static const char* const kSegNumbers[] = {"smoothness_rad", "mesh_smoothness_rad",
@@ -239,16 +242,16 @@ void CheckPlannerOptions(Checker& c, const Json& j, const std::string& path) {
   static const char* const kSegInts[] = {"normal_neighbours", "growth_neighbours",
                                          "min_segment_samples"};
   static const char* const kNumbers[] = {
-      "sample_spacing_m", "grid_resolution_m", "vertical_tolerance_rad", "standoff_m",
-      "overlap",          "floor_clearance_m", "bounds_margin_m",        "start_yaw_rad",
+      "sample_spacing_m", "grid_resolution_m",   "vertical_tolerance_rad", "standoff_m",
+      "overlap",          "floor_clearance_m",   "bounds_margin_m",        "start_yaw_rad",
       "capture_hold_s",   "merge_max_distance_m"};
   static const char* const kInts[] = {"cost_neighbours", "tsp_trials", "merge_tau_initial",
                                       "merge_tau_max"};
   static const char* const kBools[] = {"return_to_start", "tsp_baseline", "local_reorder",
                                        "coverage_repair", "both_sides"};
-  static const char* const kOptionals[] = {"altitude_min_m", "altitude_max_m",
-                                           "floor_z_m",      "ceiling_z_m",
-                                           "fixed_step_horizontal_m", "fixed_step_vertical_m"};
+  static const char* const kOptionals[] = {
+      "altitude_min_m", "altitude_max_m",          "floor_z_m",
+      "ceiling_z_m",    "fixed_step_horizontal_m", "fixed_step_vertical_m"};
   if (!j.is_object()) {
     c.Add(path, "must be an object, not " + TypeName(j));
     return;
@@ -311,18 +314,17 @@ void CheckPlannerOptions(Checker& c, const Json& j, const std::string& path) {
 }
 
 void CheckStats(Checker& c, const Json& j, const std::string& path) {
-  if (!c.Object(j, path,
-                {"viewpoints", "segments", "path_length", "flight_time_estimate",
-                 "predicted_coverage", "target_samples", "covered_samples", "unreachable_samples",
-                 "viewpoints_moved", "viewpoints_repair", "legs_through_walls", "dropped",
-                 "uncovered"}))
+  if (!c.Object(
+          j, path,
+          {"viewpoints", "segments", "path_length", "flight_time_estimate", "predicted_coverage",
+           "target_samples", "covered_samples", "unreachable_samples", "viewpoints_moved",
+           "viewpoints_repair", "legs_through_walls", "dropped", "uncovered"}))
     return;
   auto count = [&c](const Json& v, const std::string& p) { c.Integer(v, p); };
   for (const char* k : {"viewpoints", "segments"}) c.Field(j, path, k, count);
   c.Field(j, path, "path_length", [&c](const Json& v, const std::string& p) { c.Length(v, p); });
-  c.Field(j, path, "flight_time_estimate", [&c](const Json& v, const std::string& p) {
-    c.Number(v, p, 0, 1e9, false, false, "s");
-  });
+  c.Field(j, path, "flight_time_estimate",
+          [&c](const Json& v, const std::string& p) { c.Number(v, p, 0, 1e9, false, false, "s"); });
   c.Field(j, path, "predicted_coverage",
           [&c](const Json& v, const std::string& p) { c.Ratio(v, p); });
   for (const char* k : {"target_samples", "covered_samples", "unreachable_samples",
@@ -332,8 +334,7 @@ void CheckStats(Checker& c, const Json& j, const std::string& path) {
     c.Array(v, p, 0, [&c](const Json& d, const std::string& dp) {
       if (!c.Object(d, dp, {"segment", "position", "yaw", "reason"})) return;
       c.Field(d, dp, "segment", [&c](const Json& x, const std::string& xp) { c.Integer(x, xp); });
-      c.Field(d, dp, "position",
-              [&c](const Json& x, const std::string& xp) { c.Position(x, xp); });
+      c.Field(d, dp, "position", [&c](const Json& x, const std::string& xp) { c.Position(x, xp); });
       c.Field(d, dp, "yaw", [&c](const Json& x, const std::string& xp) { c.Yaw(x, xp); });
       c.Field(d, dp, "reason", [&c](const Json& x, const std::string& xp) { c.String(x, xp); });
     });

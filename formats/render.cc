@@ -749,8 +749,8 @@ std::string RenderTopDownSvg(const RenderScene& scene, const RenderOptions& opti
     for (const auto& [from, to] : scene.diff.moved) {
       const Eigen::Vector2d a = l.Px(from.p_W), b = l.Px(to.p_W);
       s << "<circle cx=\"" << Num(a.x()) << "\" cy=\"" << Num(a.y())
-        << "\" r=\"4.5\" fill=\"#ffffff\"/><line x1=\"" << Num(a.x()) << "\" y1=\""
-        << Num(a.y()) << "\" x2=\"" << Num(b.x()) << "\" y2=\"" << Num(b.y())
+        << "\" r=\"4.5\" fill=\"#ffffff\"/><line x1=\"" << Num(a.x()) << "\" y1=\"" << Num(a.y())
+        << "\" x2=\"" << Num(b.x()) << "\" y2=\"" << Num(b.y())
         << "\" marker-end=\"url(#move_head)\"/><circle cx=\"" << Num(b.x()) << "\" cy=\""
         << Num(b.y()) << "\" r=\"5.5\" fill=\"" << Hex(kMoved) << "\"/>\n";
     }

@@ -72,7 +72,9 @@ TEST(MissionCheckTest, IdsFlightOrderAndLegEnds) {
   Mission m = TwoViewpoints();
   m.viewpoints[1].id = m.viewpoints[0].id;  // duplicate
   auto p = Strings(CheckMissionSemantics(m));
-  EXPECT_EQ(p[0], "viewpoints[1].id: 10 is already the id of viewpoints[0] (each viewpoint is flown once)");
+  EXPECT_EQ(
+      p[0],
+      "viewpoints[1].id: 10 is already the id of viewpoints[0] (each viewpoint is flown once)");
   EXPECT_EQ(p[1], "legs[1].to: 11, but viewpoints[1] is 10 (legs[i] ends at viewpoints[i])");
 
   m = TwoViewpoints();
@@ -81,9 +83,10 @@ TEST(MissionCheckTest, IdsFlightOrderAndLegEnds) {
   m.stats.path_length_m += 0.5;
   p = Strings(CheckMissionSemantics(m));
   ASSERT_EQ(p.size(), 1u);
-  EXPECT_EQ(p[0],
-            "legs[1].path[1]: [6.50, 2.00, 1.50] is 0.50 m from viewpoint 11 at [6.00, 2.00, 1.50]; a "
-            "leg ends at its pose");
+  EXPECT_EQ(
+      p[0],
+      "legs[1].path[1]: [6.50, 2.00, 1.50] is 0.50 m from viewpoint 11 at [6.00, 2.00, 1.50]; a "
+      "leg ends at its pose");
 
   m = TwoViewpoints();
   m.legs.pop_back();
@@ -123,12 +126,12 @@ TEST(MissionCheckTest, ReferenceOctomapMustBeBesideTheMissionWithItsSha) {
 
 TEST(MissionCheckTest, PointTriangleDistanceInEveryRegion) {
   const Eigen::Vector3d a(0, 0, 0), b(2, 0, 0), c(0, 2, 0);
-  EXPECT_NEAR(PointTriangleDistance({0.5, 0.5, 1.0}, a, b, c), 1.0, 1e-12);   // face
+  EXPECT_NEAR(PointTriangleDistance({0.5, 0.5, 1.0}, a, b, c), 1.0, 1e-12);         // face
   EXPECT_NEAR(PointTriangleDistance({-1, -1, 0}, a, b, c), std::sqrt(2.0), 1e-12);  // vertex a
-  EXPECT_NEAR(PointTriangleDistance({3, 0, 0}, a, b, c), 1.0, 1e-12);        // vertex b
-  EXPECT_NEAR(PointTriangleDistance({1, -1, 0}, a, b, c), 1.0, 1e-12);       // edge ab
-  EXPECT_NEAR(PointTriangleDistance({2, 2, 0}, a, b, c), std::sqrt(2.0), 1e-12);  // edge bc
-  EXPECT_NEAR(PointTriangleDistance({-0.5, 1, 0}, a, b, c), 0.5, 1e-12);     // edge ac
+  EXPECT_NEAR(PointTriangleDistance({3, 0, 0}, a, b, c), 1.0, 1e-12);               // vertex b
+  EXPECT_NEAR(PointTriangleDistance({1, -1, 0}, a, b, c), 1.0, 1e-12);              // edge ab
+  EXPECT_NEAR(PointTriangleDistance({2, 2, 0}, a, b, c), std::sqrt(2.0), 1e-12);    // edge bc
+  EXPECT_NEAR(PointTriangleDistance({-0.5, 1, 0}, a, b, c), 0.5, 1e-12);            // edge ac
 }
 
 TEST(MissionCheckTest, ClearanceFindsAViewpointAndALegTooCloseToAWall) {

@@ -50,7 +50,8 @@ TEST(MissionDiffTest, IdenticalMissionsAreEquivalent) {
   const MissionDiff d = DiffMissions(a, a);
   EXPECT_TRUE(d.equivalent());
   EXPECT_EQ(d.matches.size(), 10u);
-  EXPECT_EQ(MissionDiffText(d, "a", "b"), "--- a\n+++ b\nequivalent: no change beyond the tolerances\n");
+  EXPECT_EQ(MissionDiffText(d, "a", "b"),
+            "--- a\n+++ b\nequivalent: no change beyond the tolerances\n");
 }
 
 TEST(MissionDiffTest, MovesWithinTheToleranceAreNotChanges) {
@@ -71,13 +72,13 @@ TEST(MissionDiffTest, MovesWithinTheToleranceAreNotChanges) {
 
 TEST(MissionDiffTest, AddedRemovedAndRenumbered) {
   Mission a = Line(), b = Line();
-  b.viewpoints.erase(b.viewpoints.begin() + 2);         // id 2 removed
-  b.viewpoints[5].id = ViewpointId(60);                 // id 6 renumbered, same pose
+  b.viewpoints.erase(b.viewpoints.begin() + 2);  // id 2 removed
+  b.viewpoints[5].id = ViewpointId(60);          // id 6 renumbered, same pose
   Viewpoint extra;
   extra.id = ViewpointId(10);
   extra.segment = SegmentId(1);
   extra.p_W = {12, 1, 1};
-  b.viewpoints.push_back(extra);                        // id 10 added at the end
+  b.viewpoints.push_back(extra);  // id 10 added at the end
   Relink(&a);
   Relink(&b);
   const MissionDiff d = DiffMissions(a, b);

@@ -25,8 +25,10 @@ TEST(MissionShowTest, OneLinePerViewpointAndLeg) {
   EXPECT_EQ(viewpoint_lines, m.viewpoints.size());
   EXPECT_EQ(leg_lines, m.legs.size());
   EXPECT_NE(text.find("\nplanner_options.standoff_m = 1.2\n"), std::string::npos);
-  EXPECT_NE(text.find("\nviewpoint 28: segment 5 at [2.7500, 1.0500, 0.6500] yaw 0.00000 rad (0.00 deg)\n"),
-            std::string::npos);
+  EXPECT_NE(
+      text.find(
+          "\nviewpoint 28: segment 5 at [2.7500, 1.0500, 0.6500] yaw 0.00000 rad (0.00 deg)\n"),
+      std::string::npos);
   EXPECT_EQ(text, MissionShowText(m));  // deterministic
 }
 
@@ -52,7 +54,8 @@ TEST(MissionShowTest, AMovedViewpointChangesOnlyItsLineAndItsLegs) {
   ASSERT_EQ(changed.size(), 5u);
   EXPECT_EQ(changed[0], "stats.path_length = 52.243 m");
   EXPECT_EQ(changed[1], "stats.flight_time_estimate = 101.91 s");
-  EXPECT_EQ(changed[2], "viewpoint 6: segment 0 at [1.0500, 1.3000, 0.6500] yaw -1.57080 rad (-90.00 deg)");
+  EXPECT_EQ(changed[2],
+            "viewpoint 6: segment 0 at [1.0500, 1.3000, 0.6500] yaw -1.57080 rad (-90.00 deg)");
   EXPECT_EQ(changed[3], "leg 4 -> 6: 1.4036 m straight");
 }
 

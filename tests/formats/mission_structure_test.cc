@@ -58,9 +58,11 @@ TEST(MissionStructureTest, ReaderRefusesWhatTheStructureRefusesAndCountsTheRest)
     FAIL() << "accepted an unknown planner option";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "m.json");
-    EXPECT_EQ(std::string(e.what()).rfind("limits.max_speed_mps: 0 m/s is below", 0), 0u) << e.what();
-    EXPECT_NE(std::string(e.what()).find("(and 1 more problems; 'vantage validate' lists them all)"),
-              std::string::npos)
+    EXPECT_EQ(std::string(e.what()).rfind("limits.max_speed_mps: 0 m/s is below", 0), 0u)
+        << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("(and 1 more problems; 'vantage validate' lists them all)"),
+        std::string::npos)
         << e.what();
   }
 }

@@ -62,11 +62,12 @@ inline AjvResult AjvValidate(const std::string& schema, const std::vector<std::s
 }  // namespace vantage
 
 // Skips (locally) or fails (CI=true) the current test when ajv cannot run.
-#define VANTAGE_REQUIRE_AJV()                                                             \
-  do {                                                                                    \
-    const std::string why = ::vantage::schema_test::AjvUnavailableReason();               \
-    if (!why.empty()) {                                                                   \
-      if (::vantage::schema_test::InCi()) FAIL() << "the schema validator is required in CI: " << why; \
-      GTEST_SKIP() << why;                                                                \
-    }                                                                                     \
+#define VANTAGE_REQUIRE_AJV()                                               \
+  do {                                                                      \
+    const std::string why = ::vantage::schema_test::AjvUnavailableReason(); \
+    if (!why.empty()) {                                                     \
+      if (::vantage::schema_test::InCi())                                   \
+        FAIL() << "the schema validator is required in CI: " << why;        \
+      GTEST_SKIP() << why;                                                  \
+    }                                                                       \
   } while (0)

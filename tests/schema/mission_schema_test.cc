@@ -33,8 +33,8 @@ const std::string kScenarioSchema = kSource + "/docs/scenario.schema.json";
 const std::string kReview = kSource + "/tests/data/review";
 
 fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("vantage_schema_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("vantage_schema_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -43,51 +43,76 @@ fs::path TempDir(const std::string& name) {
 // One broken mission: an edit of tests/data/review/base.mission.json.
 struct BrokenCase {
   std::string name;
-  std::function<void(Json&)> edit;  // on the document; or
+  std::function<void(Json&)> edit;                    // on the document; or
   std::function<std::string(std::string)> edit_text;  // on the text (for what JSON can't hold)
-  bool structural;          // true: schema and reader refuse; false: both accept, validate refuses
+  bool structural;           // true: schema and reader refuse; false: both accept, validate refuses
   std::string problem_path;  // the path the first matching problem names
 };
 
 std::vector<BrokenCase> Corpus() {
-  auto doc = [](std::string name, std::function<void(Json&)> f, bool structural,
-                std::string path) { return BrokenCase{name, f, nullptr, structural, path}; };
+  auto doc = [](std::string name, std::function<void(Json&)> f, bool structural, std::string path) {
+    return BrokenCase{name, f, nullptr, structural, path};
+  };
   return {
-      doc("missing_field", [](Json& j) { j["camera"].erase("pitch_rad"); }, true, "camera"),
-      doc("missing_list", [](Json& j) { j.erase("viewpoints"); }, true, ""),
-      doc("wrong_type", [](Json& j) { j["viewpoints"][3]["position"][0] = "1.5"; }, true,
+      doc(
+          "missing_field", [](Json& j) { j["camera"].erase("pitch_rad"); }, true, "camera"),
+      doc(
+          "missing_list", [](Json& j) { j.erase("viewpoints"); }, true, ""),
+      doc(
+          "wrong_type", [](Json& j) { j["viewpoints"][3]["position"][0] = "1.5"; }, true,
           "viewpoints[3].position[0]"),
-      doc("nan_as_string", [](Json& j) { j["viewpoints"][0]["yaw"] = "NaN"; }, true,
+      doc(
+          "nan_as_string", [](Json& j) { j["viewpoints"][0]["yaw"] = "NaN"; }, true,
           "viewpoints[0].yaw"),
-      doc("unknown_top_level_key", [](Json& j) { j["comment"] = "reviewed"; }, true, "comment"),
-      doc("unknown_nested_key", [](Json& j) { j["viewpoints"][2]["note"] = "x"; }, true,
+      doc(
+          "unknown_top_level_key", [](Json& j) { j["comment"] = "reviewed"; }, true, "comment"),
+      doc(
+          "unknown_nested_key", [](Json& j) { j["viewpoints"][2]["note"] = "x"; }, true,
           "viewpoints[2].note"),
-      doc("unknown_planner_option", [](Json& j) { j["planner_options"]["standof_m"] = 1.5; },
-          true, "planner_options.standof_m"),
-      doc("negative_length", [](Json& j) { j["legs"][4]["length"] = -1.2; }, true,
+      doc(
+          "unknown_planner_option", [](Json& j) { j["planner_options"]["standof_m"] = 1.5; }, true,
+          "planner_options.standof_m"),
+      doc(
+          "negative_length", [](Json& j) { j["legs"][4]["length"] = -1.2; }, true,
           "legs[4].length"),
-      doc("negative_radius", [](Json& j) { j["limits"]["drone_radius_m"] = -0.3; }, true,
+      doc(
+          "negative_radius", [](Json& j) { j["limits"]["drone_radius_m"] = -0.3; }, true,
           "limits.drone_radius_m"),
-      doc("unknown_version", [](Json& j) { j["version"] = 2; }, true, "version"),
-      doc("wrong_format", [](Json& j) { j["format"] = "vantage.plan"; }, true, "format"),
-      doc("fractional_id", [](Json& j) { j["viewpoints"][1]["id"] = 3.5; }, true,
+      doc(
+          "unknown_version", [](Json& j) { j["version"] = 2; }, true, "version"),
+      doc(
+          "wrong_format", [](Json& j) { j["format"] = "vantage.plan"; }, true, "format"),
+      doc(
+          "fractional_id", [](Json& j) { j["viewpoints"][1]["id"] = 3.5; }, true,
           "viewpoints[1].id"),
-      doc("two_coordinates", [](Json& j) { j["viewpoints"][5]["position"] = {1.0, 2.0}; }, true,
-          "viewpoints[5].position"),
-      doc("one_point_leg",
+      doc(
+          "two_coordinates",
+          [](Json& j) {
+            j["viewpoints"][5]["position"] = {1.0, 2.0};
+          },
+          true, "viewpoints[5].position"),
+      doc(
+          "one_point_leg",
           [](Json& j) { j["legs"][2]["path"] = Json::array({j["legs"][2]["path"][0]}); }, true,
           "legs[2].path"),
-      doc("coverage_above_one", [](Json& j) { j["stats"]["predicted_coverage"] = 1.2; }, true,
+      doc(
+          "coverage_above_one", [](Json& j) { j["stats"]["predicted_coverage"] = 1.2; }, true,
           "stats.predicted_coverage"),
-      doc("bad_sha256", [](Json& j) { j["reference_octomap"]["sha256"] = "xyz"; }, true,
+      doc(
+          "bad_sha256", [](Json& j) { j["reference_octomap"]["sha256"] = "xyz"; }, true,
           "reference_octomap.sha256"),
-      doc("null_camera", [](Json& j) { j["camera"] = nullptr; }, true, "camera"),
-      doc("bool_as_string", [](Json& j) { j["viewpoints"][0]["repair"] = "true"; }, true,
+      doc(
+          "null_camera", [](Json& j) { j["camera"] = nullptr; }, true, "camera"),
+      doc(
+          "bool_as_string", [](Json& j) { j["viewpoints"][0]["repair"] = "true"; }, true,
           "viewpoints[0].repair"),
-      doc("bad_leg_end", [](Json& j) { j["legs"][0]["from"] = "begin"; }, true, "legs[0].from"),
-      doc("yaw_out_of_range", [](Json& j) { j["viewpoints"][0]["yaw"] = 7.0; }, true,
+      doc(
+          "bad_leg_end", [](Json& j) { j["legs"][0]["from"] = "begin"; }, true, "legs[0].from"),
+      doc(
+          "yaw_out_of_range", [](Json& j) { j["viewpoints"][0]["yaw"] = 7.0; }, true,
           "viewpoints[0].yaw"),
-      doc("wrong_units", [](Json& j) { j["units"]["length"] = "ft"; }, true, "units"),
+      doc(
+          "wrong_units", [](Json& j) { j["units"]["length"] = "ft"; }, true, "units"),
       BrokenCase{"overflow_to_infinity", nullptr,
                  [](std::string t) {
                    const std::string key = "\"path_length\":";
@@ -96,27 +121,39 @@ std::vector<BrokenCase> Corpus() {
                  },
                  true, ""},
       // Semantic faults: well-formed, wrong.
-      doc("duplicate_viewpoint_id", [](Json& j) { j["viewpoints"][7]["id"] = j["viewpoints"][6]["id"]; },
-          false, "viewpoints[7].id"),
-      doc("duplicate_segment_id", [](Json& j) { j["segments"][3]["id"] = 2; }, false,
+      doc(
+          "duplicate_viewpoint_id",
+          [](Json& j) { j["viewpoints"][7]["id"] = j["viewpoints"][6]["id"]; }, false,
+          "viewpoints[7].id"),
+      doc(
+          "duplicate_segment_id", [](Json& j) { j["segments"][3]["id"] = 2; }, false,
           "segments[3].id"),
-      doc("leg_to_unknown_viewpoint", [](Json& j) { j["legs"][3]["to"] = 99; }, false,
+      doc(
+          "leg_to_unknown_viewpoint", [](Json& j) { j["legs"][3]["to"] = 99; }, false,
           "legs[3].to"),
-      doc("leg_missing", [](Json& j) { j["legs"].erase(j["legs"].size() - 1); }, false, "legs"),
-      doc("above_altitude_band", [](Json& j) { j["viewpoints"][12]["position"][2] = 2.3; }, false,
+      doc(
+          "leg_missing", [](Json& j) { j["legs"].erase(j["legs"].size() - 1); }, false, "legs"),
+      doc(
+          "above_altitude_band", [](Json& j) { j["viewpoints"][12]["position"][2] = 2.3; }, false,
           "viewpoints[12].position[2]"),
-      doc("outside_bounds", [](Json& j) { j["viewpoints"][4]["position"][0] = 9.0; }, false,
+      doc(
+          "outside_bounds", [](Json& j) { j["viewpoints"][4]["position"][0] = 9.0; }, false,
           "viewpoints[4].position[0]"),
-      doc("leg_not_at_its_viewpoint", [](Json& j) { j["legs"][9]["path"][1][1] = 2.0; }, false,
+      doc(
+          "leg_not_at_its_viewpoint", [](Json& j) { j["legs"][9]["path"][1][1] = 2.0; }, false,
           "legs[9].path[1]"),
-      doc("octomap_sha_mismatch",
+      doc(
+          "octomap_sha_mismatch",
           [](Json& j) { j["reference_octomap"]["sha256"] = std::string(64, '0'); }, false,
           "reference_octomap.sha256"),
-      doc("octomap_missing", [](Json& j) { j["reference_octomap"]["file"] = "gone.bt"; }, false,
+      doc(
+          "octomap_missing", [](Json& j) { j["reference_octomap"]["file"] = "gone.bt"; }, false,
           "reference_octomap.file"),
-      doc("stats_count_wrong", [](Json& j) { j["stats"]["viewpoints"] = 40; }, false,
+      doc(
+          "stats_count_wrong", [](Json& j) { j["stats"]["viewpoints"] = 40; }, false,
           "stats.viewpoints"),
-      doc("segment_of_viewpoint_missing", [](Json& j) { j["viewpoints"][0]["segment"] = 77; },
+      doc(
+          "segment_of_viewpoint_missing", [](Json& j) { j["viewpoints"][0]["segment"] = 77; },
           false, "viewpoints[0].segment"),
   };
 }
@@ -169,8 +206,9 @@ TEST(MissionSchemaTest, SchemaAndReaderAgreeOnTheBrokenCorpus) {
     ASSERT_TRUE(ajv.valid.count(files[i])) << c.name << ": ajv said nothing\n" << ajv.output;
     const bool schema_ok = ajv.valid.at(files[i]);
     const bool reader_ok = ReaderAccepts(files[i]);
-    EXPECT_EQ(schema_ok, reader_ok) << c.name << ": the schema " << (schema_ok ? "accepts" : "refuses")
-                                    << " it, the reader " << (reader_ok ? "accepts" : "refuses") << " it";
+    EXPECT_EQ(schema_ok, reader_ok)
+        << c.name << ": the schema " << (schema_ok ? "accepts" : "refuses") << " it, the reader "
+        << (reader_ok ? "accepts" : "refuses") << " it";
     EXPECT_EQ(schema_ok, !c.structural) << c.name;
     // Whatever the stage, validate names the field.
     const MissionValidation v = ValidateMissionText(ReadFileToString(files[i]), files[i], nullptr);
@@ -178,8 +216,8 @@ TEST(MissionSchemaTest, SchemaAndReaderAgreeOnTheBrokenCorpus) {
     EXPECT_EQ(v.structure_ok, !c.structural) << c.name;
     bool named = false;
     for (const auto& p : v.problems) named = named || p.path == c.problem_path;
-    EXPECT_TRUE(named) << c.name << ": no problem at " << c.problem_path << "; first: "
-                       << (v.problems.empty() ? "" : v.problems[0].ToString());
+    EXPECT_TRUE(named) << c.name << ": no problem at " << c.problem_path
+                       << "; first: " << (v.problems.empty() ? "" : v.problems[0].ToString());
   }
   fs::remove_all(dir);
 }
@@ -216,13 +254,17 @@ TEST(MissionSchemaTest, EveryScenarioIsValidAndBrokenOnesAreRefusedByBoth) {
   const size_t good = files.size();
   // Broken copies of the first sample scenario.
   const fs::path dir = TempDir("scenarios");
-  const Json base = Json::parse(ReadFileToString(kSource + "/samples/scenarios/office_floor_people.json"));
+  const Json base =
+      Json::parse(ReadFileToString(kSource + "/samples/scenarios/office_floor_people.json"));
   const std::vector<std::pair<std::string, std::function<void(Json&)>>> broken = {
       {"unknown_key", [](Json& j) { j["note"] = 1; }},
       {"missing_start", [](Json& j) { j.erase("start"); }},
       {"negative_speed", [](Json& j) { j["dynamic_obstacles"][0]["speed"] = -1.0; }},
       {"zero_size", [](Json& j) { j["static_obstacles"][0]["size"][1] = 0.0; }},
-      {"unknown_lidar_option", [](Json& j) { j["lidar"] = Json{{"beams", 8}}; }},
+      {"unknown_lidar_option",
+       [](Json& j) {
+         j["lidar"] = Json{{"beams", 8}};
+       }},
       {"wrong_version", [](Json& j) { j["version"] = 3; }},
   };
   for (const auto& [name, edit] : broken) {
@@ -265,18 +307,21 @@ TEST(MissionSchemaTest, SchemaNamesEveryPlannerOption) {
   }
   for (auto it = options.begin(); it != options.end(); ++it) {
     if (it.value().is_object()) {
-      for (auto s = it.value().begin(); s != it.value().end(); ++s) written.insert(it.key() + "." + s.key());
+      for (auto s = it.value().begin(); s != it.value().end(); ++s)
+        written.insert(it.key() + "." + s.key());
     } else {
       written.insert(it.key());
     }
   }
   EXPECT_EQ(in_schema, written);
   // Every field of the schema says its unit (or that it has none).
-  std::function<void(const Json&, const std::string&)> walk = [&](const Json& j, const std::string& at) {
+  std::function<void(const Json&, const std::string&)> walk = [&](const Json& j,
+                                                                  const std::string& at) {
     if (!j.is_object()) return;
     if (j.contains("properties")) {
       for (auto it = j["properties"].begin(); it != j["properties"].end(); ++it) {
-        EXPECT_TRUE(it.value().contains("description")) << at << "." << it.key() << " has no description";
+        EXPECT_TRUE(it.value().contains("description"))
+            << at << "." << it.key() << " has no description";
         walk(it.value(), at + "." + it.key());
       }
     }

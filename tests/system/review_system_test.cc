@@ -101,8 +101,8 @@ TEST(ValidateSystemTest, BrokenFilesExitOneAndUnreadableOnesTwo) {
       << d.output;
   // Unreadable files and the wrong map: exit 2.
   EXPECT_EQ(RunIn(dir.string(), "validate missing.mission.json").exit_code, 2);
-  const RunResult wrong_map = RunIn(kReview, "validate base.mission.json --map " + kSource +
-                                                 "/samples/tunnel_bend.ply");
+  const RunResult wrong_map =
+      RunIn(kReview, "validate base.mission.json --map " + kSource + "/samples/tunnel_bend.ply");
   EXPECT_EQ(wrong_map.exit_code, 2) << wrong_map.output;
   EXPECT_NE(wrong_map.output.find("not the map the mission was planned on"), std::string::npos);
   fs::remove_all(dir);
@@ -110,7 +110,8 @@ TEST(ValidateSystemTest, BrokenFilesExitOneAndUnreadableOnesTwo) {
 
 TEST(DiffSystemTest, GoldenDiffsOfKnownEdits) {
   for (const char* e : kEdits) {
-    const RunResult r = RunStdout(kReview, std::string("diff base.mission.json ") + e + ".mission.json");
+    const RunResult r =
+        RunStdout(kReview, std::string("diff base.mission.json ") + e + ".mission.json");
     EXPECT_EQ(r.exit_code, 1) << e;
     EXPECT_EQ(r.output, ReadFileToString(kReview + "/golden/" + e + ".diff.txt")) << e;
   }
@@ -119,14 +120,16 @@ TEST(DiffSystemTest, GoldenDiffsOfKnownEdits) {
   // The same file, or a move within the tolerance, is equivalent: exit 0.
   const RunResult same = RunStdout(kReview, "diff base.mission.json base.mission.json");
   EXPECT_EQ(same.exit_code, 0);
-  const RunResult tolerant = RunStdout(
-      kReview, "diff base.mission.json moved_one.mission.json --position-tolerance 0.5");
+  const RunResult tolerant =
+      RunStdout(kReview, "diff base.mission.json moved_one.mission.json --position-tolerance 0.5");
   EXPECT_EQ(tolerant.exit_code, 1);  // the legs still changed
   EXPECT_NE(tolerant.output.find("0 moved"), std::string::npos) << tolerant.output;
   // Errors: exit 2.
   EXPECT_EQ(RunIn(kReview, "diff base.mission.json nothing.json").exit_code, 2);
   EXPECT_EQ(RunIn(kReview, "diff base.mission.json").exit_code, 2);
-  EXPECT_EQ(RunIn(kReview, "diff base.mission.json base.mission.json --yaw-tolerance-deg -1").exit_code, 2);
+  EXPECT_EQ(
+      RunIn(kReview, "diff base.mission.json base.mission.json --yaw-tolerance-deg -1").exit_code,
+      2);
 }
 
 TEST(ShowSystemTest, GoldenShowOfEachMission) {
@@ -167,11 +170,15 @@ TEST(ReviewDeterminismTest, OutputsAreByteIdenticalAcrossRuns) {
     EXPECT_TRUE(a.output == b.output) << c;
   }
   for (int run = 0; run < 2; ++run) {
-    const RunResult r = RunIn(kReview, "render added_segment.mission.json --diff base.mission.json "
-                                       "--map room.ply -o " + out + "/d" + std::to_string(run) + ".svg");
+    const RunResult r = RunIn(kReview,
+                              "render added_segment.mission.json --diff base.mission.json "
+                              "--map room.ply -o " +
+                                  out + "/d" + std::to_string(run) + ".svg");
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    const RunResult p = RunIn(kReview, "render added_segment.mission.json --diff base.mission.json "
-                                       "--map room.ply -o " + out + "/d" + std::to_string(run) + ".png");
+    const RunResult p = RunIn(kReview,
+                              "render added_segment.mission.json --diff base.mission.json "
+                              "--map room.ply -o " +
+                                  out + "/d" + std::to_string(run) + ".png");
     ASSERT_EQ(p.exit_code, 0) << p.output;
   }
   EXPECT_TRUE(ReadFileToString(out + "/d0.svg") == ReadFileToString(out + "/d1.svg"));
@@ -283,10 +290,11 @@ TEST_F(GitIntegrationTest, TextconvShowsOneLinePerChangedViewpoint) {
   // textconv (no external diff): git's own line diff of `vantage show`.
   const RunResult r = Git("diff --no-ext-diff HEAD~1 HEAD");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find(
-                "-viewpoint 6: segment 0 at [0.7500, 1.3000, 0.6500] yaw -1.57080 rad (-90.00 deg)\n"
-                "+viewpoint 6: segment 0 at [1.0500, 1.3000, 0.6500] yaw -1.57080 rad (-90.00 deg)\n"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find(
+          "-viewpoint 6: segment 0 at [0.7500, 1.3000, 0.6500] yaw -1.57080 rad (-90.00 deg)\n"
+          "+viewpoint 6: segment 0 at [1.0500, 1.3000, 0.6500] yaw -1.57080 rad (-90.00 deg)\n"),
+      std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("+stats.path_length = 52.243 m\n"), std::string::npos) << r.output;
   // Only the real changes: the viewpoint, its two legs and two stats, each as -/+.
