@@ -1,4 +1,4 @@
-// `vantage render MISSION --map MAP -o PICTURE.png`: a top-down picture of a mission for review.
+// `vantage render MISSION [--map MAP] -o PICTURE.png`: a top-down picture of a mission for review.
 // With `--diff OTHER`: MISSION drawn over OTHER (the mission it changes), coloured by what
 // changed (formats/mission_diff.h).
 #include <cstdio>
@@ -67,27 +67,31 @@ void AddDiffLayers(const Mission& other, const Mission& mission, RenderScene* sc
 
 int RunRender(const RenderArgs& args) {
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path), args.mission_path);
-  if (!mission.provenance.input_sha256.empty() &&
-      Sha256OfFile(args.map_path) != mission.provenance.input_sha256) {
-    throw InputError(args.map_path, "this is not the map the mission was planned on (" +
-                                        mission.provenance.input_file +
-                                        " by its SHA-256); pass that map with --map");
-  }
-  SurfaceMap map = ReadSurfaceMap(args.map_path);
-  std::vector<Eigen::Vector3i> triangles = map.triangles;
-  std::vector<Eigen::Vector3d> vertices = map.points_W;
-  if (triangles.empty()) {
-    // A cloud or voxel map: draw every point as a small square seen from above.
-    const double h = 0.05;
-    vertices.clear();
-    for (const auto& p : map.points_W) {
-      const int base = static_cast<int>(vertices.size());
-      vertices.emplace_back(p.x() - h, p.y() - h, p.z());
-      vertices.emplace_back(p.x() + h, p.y() - h, p.z());
-      vertices.emplace_back(p.x() + h, p.y() + h, p.z());
-      vertices.emplace_back(p.x() - h, p.y() + h, p.z());
-      triangles.emplace_back(base, base + 1, base + 2);
-      triangles.emplace_back(base, base + 2, base + 3);
+  std::vector<Eigen::Vector3i> triangles;
+  std::vector<Eigen::Vector3d> vertices;
+  if (!args.map_path.empty()) {
+    if (!mission.provenance.input_sha256.empty() &&
+        Sha256OfFile(args.map_path) != mission.provenance.input_sha256) {
+      throw InputError(args.map_path, "this is not the map the mission was planned on (" +
+                                          mission.provenance.input_file +
+                                          " by its SHA-256); pass that map with --map");
+    }
+    SurfaceMap map = ReadSurfaceMap(args.map_path);
+    triangles = map.triangles;
+    vertices = map.points_W;
+    if (triangles.empty()) {
+      // A cloud or voxel map: draw every point as a small square seen from above.
+      const double h = 0.05;
+      vertices.clear();
+      for (const auto& p : map.points_W) {
+        const int base = static_cast<int>(vertices.size());
+        vertices.emplace_back(p.x() - h, p.y() - h, p.z());
+        vertices.emplace_back(p.x() + h, p.y() - h, p.z());
+        vertices.emplace_back(p.x() + h, p.y() + h, p.z());
+        vertices.emplace_back(p.x() - h, p.y() + h, p.z());
+        triangles.emplace_back(base, base + 1, base + 2);
+        triangles.emplace_back(base, base + 2, base + 3);
+      }
     }
   }
   RenderScene scene = SceneFromMission(mission, vertices, triangles);
@@ -123,8 +127,9 @@ CommandRunner AddRenderCommand(CLI::App& app) {
       "--diff, the changes from another mission.");
   cmd->add_option("mission", args->mission_path, "Mission file written by 'vantage plan'")
       ->required();
-  cmd->add_option("--map", args->map_path, "The reference map the mission was planned on")
-      ->required();
+  cmd->add_option("--map", args->map_path,
+                  "The reference map the mission was planned on (without it, the picture shows "
+                  "the mission alone)");
   cmd->add_option("-o,--output", args->output_path, "Picture to write: .png or .svg")->required();
   cmd->add_option("--diff", args->diff_path,
                   "Draw the changes from this mission (the old one) to MISSION: unchanged "

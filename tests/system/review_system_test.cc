@@ -13,6 +13,7 @@
 
 #include "formats/atomic_file.h"
 #include "formats/mission_json.h"
+#include "tests/schema/ajv.h"
 #include "tests/system/run_binary.h"
 
 namespace vantage {
@@ -215,6 +216,11 @@ TEST(RenderDiffSystemTest, PngShowsAddedRemovedAndMovedViewpoints) {
   m.legs[10].path_W.front() = m.viewpoints[9].p_W;
   m.viewpoints[5].p_W.x() += 1.0;
   WriteFileAtomically((dir / "new.mission.json").string(), MissionToJson(m));
+  if (schema_test::AjvUnavailableReason().empty()) {  // (mission_schema_test fails in CI without)
+    const std::string f = (dir / "new.mission.json").string();
+    const auto ajv = schema_test::AjvValidate(kSource + "/docs/mission.schema.json", {f});
+    EXPECT_TRUE(ajv.valid.count(f) && ajv.valid.at(f)) << ajv.output;
+  }
   const std::string png = (dir / "diff.png").string();
   const RunResult r = RunIn(kReview, "render " + (dir / "new.mission.json").string() +
                                          " --diff base.mission.json --map room.ply -o " + png);
@@ -249,6 +255,15 @@ TEST(RenderDiffSystemTest, PngShowsAddedRemovedAndMovedViewpoints) {
                          "moved_viewpoints", "old_path"})
     EXPECT_NE(s.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
   EXPECT_NE(s.find("+1 ADDED -1 REMOVED"), std::string::npos);
+  // Without --map: the missions alone, no map layer drawn.
+  const RunResult bare = RunIn(kReview, "render " + (dir / "new.mission.json").string() +
+                                            " --diff base.mission.json -o " + svg);
+  ASSERT_EQ(bare.exit_code, 0) << bare.output;
+  const std::string b = ReadFileToString(svg);
+  EXPECT_EQ(b.find("<polygon points", b.find("<g id=\"map\"")),
+            b.find("<polygon points", b.find("<g id=\"static_obstacles\"")))
+      << "map triangles drawn without a map";
+  EXPECT_NE(b.find("id=\"added_viewpoints\""), std::string::npos);
   fs::remove_all(dir);
 }
 
