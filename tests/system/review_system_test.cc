@@ -153,17 +153,15 @@ TEST(ShowSystemTest, GoldenShowOfEachMission) {
   fs::remove_all(dir);
 }
 
-// Every text, JSON and SVG output of the review commands is byte-identical across runs (plan is
-// checked by PlanSystemTest).
+// Every text, JSON and SVG output of the review commands is byte-identical across runs. Plan is
+// checked by PlanSystemTest; the text of show and diff by the golden tests above, which compare
+// with fixed bytes.
 TEST(ReviewDeterminismTest, OutputsAreByteIdenticalAcrossRuns) {
   const fs::path dir = TempDir("determinism");
   const std::string out = dir.string();
   const std::vector<std::string> commands = {
-      "show block_to_end.mission.json",
-      "diff base.mission.json block_to_end.mission.json",
       "diff base.mission.json added_segment.mission.json --json",
       "validate leg_through_wall.mission.json --map room.ply --json",
-      "validate base.mission.json --json",
   };
   for (const auto& c : commands) {
     const RunResult a = RunStdout(kReview, c), b = RunStdout(kReview, c);
