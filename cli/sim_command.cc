@@ -290,6 +290,12 @@ int RunSim(const SimArgs& args) {
   std::printf("  collisions %d, min clearance %.3f m, path %.1f m, mean |dyaw| %.4f rad\n",
               report.collisions, report.min_clearance_m, report.path_length_m,
               report.mean_abs_yaw_change_rad);
+  std::printf(
+      "  outcome %s; collisions with people %d, boxes %d, walls %d; min clearance to "
+      "people %.3f m, boxes %.3f m, walls %.3f m\n",
+      SimOutcomeName(report.outcome), report.collisions_person, report.collisions_box,
+      report.collisions_wall, report.min_clearance_by_kind.person_m,
+      report.min_clearance_by_kind.box_m, report.min_clearance_by_kind.wall_m);
   std::printf("  viewpoints %d visited, %d blocked, %d skipped of %zu\n", report.viewpoints_visited,
               report.viewpoints_blocked, report.viewpoints_skipped, mission.viewpoints.size());
   for (const CollisionEvent& c : record.collisions) {

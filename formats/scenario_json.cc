@@ -340,14 +340,32 @@ std::string SimReportToJson(const SimReport& r, const SimRunInfo& info) {
   j["coverage_excluded_samples"] = r.coverage_excluded_samples;
   j["coverage_covered_samples"] = r.coverage_covered_samples;
   j["zbuffer_coverage"] = num(r.zbuffer_coverage, internal::kRatioDecimals);
+  j["outcome"] = SimOutcomeName(r.outcome);
+  j["timed_out"] = r.timed_out;
   j["collisions"] = r.collisions;
+  Json by_kind;
+  by_kind["person"] = r.collisions_person;
+  by_kind["box"] = r.collisions_box;
+  by_kind["wall"] = r.collisions_wall;
+  j["collisions_by_kind"] = by_kind;
   j["min_clearance_m"] = num(r.min_clearance_m, internal::kLengthDecimals);
+  j["min_clearance_person_m"] = num(r.min_clearance_by_kind.person_m, internal::kLengthDecimals);
+  j["min_clearance_box_m"] = num(r.min_clearance_by_kind.box_m, internal::kLengthDecimals);
+  j["min_clearance_wall_m"] = num(r.min_clearance_by_kind.wall_m, internal::kLengthDecimals);
   j["flight_time_s"] = num(r.flight_time_s, 3);
   j["path_length_m"] = num(r.path_length_m, internal::kLengthDecimals);
   j["mean_abs_yaw_change_rad"] = num(r.mean_abs_yaw_change_rad, internal::kAngleDecimals);
   j["viewpoints_visited"] = r.viewpoints_visited;
   j["viewpoints_blocked"] = r.viewpoints_blocked;
   j["viewpoints_skipped"] = r.viewpoints_skipped;
+  Json skipped = Json::array();
+  for (const SkippedViewpoint& v : r.skipped) {
+    Json e;
+    e["id"] = v.id.value();
+    e["reason"] = v.reason;
+    skipped.push_back(e);
+  }
+  j["skipped"] = skipped;
   j["give_ways"] = r.give_ways;
   j["give_way_s"] = num(r.give_way_s, 3);
   Json t;

@@ -7,8 +7,66 @@
 
 namespace vantage {
 
+const char* ContactKindName(ContactKind kind) {
+  switch (kind) {
+    case ContactKind::kPerson:
+      return "person";
+    case ContactKind::kBox:
+      return "box";
+    case ContactKind::kWall:
+      return "wall";
+  }
+  return "wall";
+}
+
+ContactKind ContactKindOf(WorldObject object) {
+  switch (object) {
+    case WorldObject::kMovingBox:
+      return ContactKind::kPerson;
+    case WorldObject::kStaticBox:
+      return ContactKind::kBox;
+    default:
+      return ContactKind::kWall;
+  }
+}
+
+const char* SimOutcomeName(SimOutcome outcome) {
+  switch (outcome) {
+    case SimOutcome::kCompleted:
+      return "completed";
+    case SimOutcome::kCompletedWithSkips:
+      return "completed_with_skips";
+    case SimOutcome::kCollision:
+      return "collision";
+    case SimOutcome::kTimeOut:
+      return "time_out";
+  }
+  return "completed";
+}
+
+SimOutcome ClassifySimOutcome(int collisions, bool timed_out, int viewpoints_skipped) {
+  if (collisions > 0) return SimOutcome::kCollision;
+  if (timed_out) return SimOutcome::kTimeOut;
+  if (viewpoints_skipped > 0) return SimOutcome::kCompletedWithSkips;
+  return SimOutcome::kCompleted;
+}
+
 bool CollisionMonitor::Update(const World& world, double t_s, const Eigen::Vector3d& p_W) {
-  const WorldDistance d = world.Distance(p_W, t_s, layers_);
+  // One query per layer (each layer is searched once, as in a single query over all of them),
+  // combined in World::Distance's order so that the nearest object is the one it would name.
+  WorldDistance d{std::numeric_limits<double>::infinity(), WorldObject::kNone, -1};
+  for (const unsigned layer :
+       {kLayerReferenceMap, kLayerStaticBoxes, kLayerMovingBoxes, kLayerFloorCeiling}) {
+    if ((layers_ & layer) == 0) continue;
+    const WorldDistance part = world.Distance(p_W, t_s, layer);
+    if (part.object == WorldObject::kNone) continue;
+    const double clearance_m = part.distance_m - body_radius_m_;
+    double& by_kind = layer == kLayerMovingBoxes   ? by_kind_.person_m
+                      : layer == kLayerStaticBoxes ? by_kind_.box_m
+                                                   : by_kind_.wall_m;
+    by_kind = std::min(by_kind, clearance_m);
+    if (part.distance_m < d.distance_m) d = part;
+  }
   min_clearance_m_ = std::min(min_clearance_m_, d.distance_m - body_radius_m_);
   const bool contact = d.distance_m < body_radius_m_;
   const bool started = contact && !in_contact_;
@@ -43,7 +101,22 @@ SimReport MakeSimReport(const SimRecord& record, const CoverageResult& coverage)
   r.coverage_covered_samples = coverage.covered_samples;
   r.zbuffer_coverage = coverage.zbuffer_coverage;
   r.collisions = static_cast<int>(record.collisions.size());
+  for (const CollisionEvent& c : record.collisions) {
+    switch (ContactKindOf(c.object)) {
+      case ContactKind::kPerson:
+        ++r.collisions_person;
+        break;
+      case ContactKind::kBox:
+        ++r.collisions_box;
+        break;
+      case ContactKind::kWall:
+        ++r.collisions_wall;
+        break;
+    }
+  }
   r.min_clearance_m = record.min_clearance_m;
+  r.min_clearance_by_kind = record.min_clearance_by_kind;
+  r.timed_out = record.timed_out;
   if (record.states.size() >= 2) {
     r.flight_time_s = record.states.back().t_s - record.states.front().t_s;
     for (size_t i = 1; i < record.states.size(); ++i) {
@@ -62,6 +135,8 @@ SimReport MakeSimReport(const SimRecord& record, const CoverageResult& coverage)
   r.viewpoints_visited = static_cast<int>(record.viewpoints_visited.size());
   r.viewpoints_blocked = static_cast<int>(record.viewpoints_blocked.size());
   r.viewpoints_skipped = static_cast<int>(record.viewpoints_skipped.size());
+  r.skipped = record.skipped;
+  r.outcome = ClassifySimOutcome(r.collisions, r.timed_out, r.viewpoints_skipped);
   r.give_ways = record.give_ways;
   r.give_way_s = record.give_way_s;
   r.planner_timing = ComputePercentiles(record.planner_cycle_ms);

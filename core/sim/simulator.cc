@@ -173,6 +173,8 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
 
   record->collisions = monitor.events();
   record->min_clearance_m = monitor.min_clearance_m();
+  record->min_clearance_by_kind = monitor.min_clearance_by_kind();
+  record->timed_out = !summary.mission_done;
   record->give_ways = summary.executor.give_ways;
   record->give_way_s = summary.executor.give_way_s;
   for (const ViewpointRecord& r : summary.executor.viewpoints) {
@@ -185,6 +187,7 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
         break;
       case ViewpointOutcome::kSkipped:
         record->viewpoints_skipped.push_back(r.id);
+        record->skipped.push_back({r.id, r.reason});
         if (StartsWith(r.reason, "blocked")) record->viewpoints_blocked.push_back(r.id);
         break;
       case ViewpointOutcome::kPending:

@@ -209,6 +209,30 @@ TEST(SimReportJsonTest, DeterministicReportAndTrajectory) {
                           "real_time_factor", "seed"}) {
     EXPECT_NE(a.find(std::string("\"") + key + "\""), std::string::npos) << key;
   }
+  // The fields of the Monte-Carlo table (docs/montecarlo.md).
+  EXPECT_NE(a.find("\"outcome\": \"completed\""), std::string::npos) << a;
+  EXPECT_NE(a.find("\"timed_out\": false"), std::string::npos) << a;
+  EXPECT_NE(a.find("\"collisions_by_kind\": {\"person\":0,\"box\":0,\"wall\":0}"),
+            std::string::npos)
+      << a;
+  EXPECT_NE(a.find("\"min_clearance_person_m\": null"), std::string::npos) << a;
+  EXPECT_NE(a.find("\"skipped\": []"), std::string::npos) << a;
+  SimReport s = r;
+  s.outcome = SimOutcome::kTimeOut;
+  s.timed_out = true;
+  s.collisions_person = 2;
+  s.min_clearance_by_kind.person_m = -0.123456;
+  s.skipped = {{ViewpointId(7), "blocked: no free pose"}, {ViewpointId(3), "unreachable"}};
+  const std::string b = SimReportToJson(s, info);
+  EXPECT_NE(b.find("\"outcome\": \"time_out\""), std::string::npos) << b;
+  EXPECT_NE(b.find("\"timed_out\": true"), std::string::npos) << b;
+  EXPECT_NE(b.find("\"person\":2"), std::string::npos) << b;
+  EXPECT_NE(b.find("\"min_clearance_person_m\": -0.1235"), std::string::npos) << b;
+  // One skipped viewpoint per line, in the executor's order.
+  EXPECT_NE(b.find("\"skipped\": [\n    {\"id\":7,\"reason\":\"blocked: no free pose\"},\n"
+                   "    {\"id\":3,\"reason\":\"unreachable\"}\n  ]"),
+            std::string::npos)
+      << b;
   const std::string csv =
       TrajectoryToCsv({{0.0, {1.0, 2.0, 1.0}, 0.5}, {0.2, {1.123456, -2.0, 1.0}, -3.14159265}});
   EXPECT_EQ(csv,
