@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libpng-dev
+  python3
 )
 
 missing=()
