@@ -596,7 +596,11 @@ def cmd_run(args):
             if not os.path.isfile(path):
                 raise MonteCarloError("%s: no such scenario" % path)
             name = os.path.splitext(os.path.basename(path))[0]
-            worlds.append({"index": i, "id": "given-" + name, "kind": "given", "seed": 0,
+            if any(w["id"] == "given-" + name for w in worlds):
+                raise MonteCarloError("--scenarios: two files are named %s.json; the world id is "
+                                      "the file name, so rename one" % name)
+            seed = read_json(path).get("seed", 1)
+            worlds.append({"index": i, "id": "given-" + name, "kind": "given", "seed": seed,
                            "scenario_path": os.path.abspath(path)})
         spec = {"scenarios": [os.path.abspath(p) for p in args.scenarios.split(",") if p]}
     else:
@@ -732,6 +736,27 @@ def load_run_dir(path):
     return manifest, results
 
 
+def cost_summary(costs):
+    """Per kind of world: worlds, mean wall and CPU seconds of a whole world (generate, plan,
+    three flights) and the largest resident memory of one step, from the cost.json files."""
+    by_kind = {}
+    for c in costs:
+        kind = c["world"].split("-")[0]
+        steps = c.get("steps", {}).values()
+        k = by_kind.setdefault(kind, {"worlds": 0, "wall_s": 0.0, "cpu_s": 0.0, "max_rss_mb": 0.0})
+        k["worlds"] += 1
+        k["wall_s"] += sum(st.get("wall_s", 0.0) for st in steps)
+        k["cpu_s"] += sum(st.get("cpu_s", 0.0) for st in steps)
+        k["max_rss_mb"] = max([k["max_rss_mb"]] + [st.get("max_rss_mb", 0.0) for st in steps])
+    lines = []
+    for kind in sorted(by_kind):
+        k = by_kind[kind]
+        lines.append("%s: %d worlds, mean %.0f s wall, %.0f s CPU per world, max RSS %.0f MB" %
+                     (kind, k["worlds"], k["wall_s"] / k["worlds"], k["cpu_s"] / k["worlds"],
+                      k["max_rss_mb"]))
+    return lines
+
+
 def cmd_merge(args):
     sources = []
     costs = []
@@ -749,6 +774,8 @@ def cmd_merge(args):
     print("montecarlo: %s: %d worlds (%d missing); wall-clock costs in %s" %
           (args.output, len(merged["worlds"]), len(merged["missing"]), costs_path),
           file=sys.stderr)
+    for line in cost_summary(costs):
+        print("montecarlo: cost: " + line, file=sys.stderr)
     return 0
 
 
@@ -798,6 +825,37 @@ def summarize(results):
     obstacle = [x for x in obstacle if x is not None]
     s["min_box_clearance_m"] = min(obstacle) if obstacle else None
     s["unaccounted_viewpoints_worlds"] = sum(1 for r in flown if unaccounted_viewpoints(r))
+    obs = lambda r: r["flights"]["obstacles"]
+    s["ids"] = {
+        "collision": [r["world"]["id"] for r in flown if obs(r)["collisions"]],
+        "clearance": [r["world"]["id"] for r in flown
+                      if obs(r).get("min_clearance_person_m") is not None
+                      and obs(r)["min_clearance_person_m"] < TARGET_PERSON_CLEARANCE_M],
+        "coverage_people": [r["world"]["id"] for r in flown
+                            if obs(r)["coverage"] < TARGET_COVERAGE_PEOPLE],
+        "coverage_static": [r["world"]["id"] for r in flown
+                            if r["flights"]["static"]["coverage"] < TARGET_COVERAGE_STATIC],
+        "unaccounted": [r["world"]["id"] for r in flown if unaccounted_viewpoints(r)],
+        "time_ratio": [r["world"]["id"] for r in flown
+                       if time_ratio(r) is not None and time_ratio(r) > TARGET_TIME_RATIO],
+        "time_out": [r["world"]["id"] for r in flown if obs(r)["outcome"] == "time_out"],
+        "adapt_losses": [r["world"]["id"] for r in flown if r["world"].get("static_boxes", 0) > 0
+                         and round(adapt_difference(r), TIE_DECIMALS) < 0],
+    }
+    s["kinds"] = []
+    for kind in sorted(s["by_kind"]):
+        rs = [r for r in flown if r["world"]["kind"] == kind]
+        ratios_k = [x for x in (time_ratio(r) for r in rs) if x is not None]
+        person_k = [obs(r)["min_clearance_person_m"] for r in rs
+                    if obs(r).get("min_clearance_person_m") is not None]
+        s["kinds"].append({
+            "kind": kind, "n": len(rs),
+            "outcomes": {o: sum(1 for r in rs if obs(r)["outcome"] == o) for o in OUTCOMES},
+            "coverage_people": math.fsum(obs(r)["coverage"] for r in rs) / len(rs),
+            "coverage_static": math.fsum(r["flights"]["static"]["coverage"] for r in rs) / len(rs),
+            "time_ratio": math.fsum(ratios_k) / len(ratios_k) if ratios_k else None,
+            "person_clearance_m": min(person_k) if person_k else None,
+        })
     diffs = [adapt_difference(r) for r in flown if r["world"].get("static_boxes", 0) > 0]
     s["boxes_n"] = len(diffs)
     s["adapt_mean"], s["adapt_low"], s["adapt_high"] = mean_t_interval(diffs)
@@ -850,6 +908,14 @@ def verdict(met):
     return "**met**" if met else "**missed**"
 
 
+def worlds_note(ids, limit=10):
+    """"; worlds: a, b, c and 4 more" for a target's offending worlds ("" when none)."""
+    if not ids:
+        return ""
+    more = " and %d more" % (len(ids) - limit) if len(ids) > limit else ""
+    return "; worlds: " + ", ".join(ids[:limit]) + more
+
+
 def targets(s):
     """[(target, measured, verdict text)] for the issue's targets."""
     rows = []
@@ -858,7 +924,8 @@ def targets(s):
     enough = n_office >= TARGET_MIN_WORLDS_OFFICE and n_th >= TARGET_MIN_WORLDS_TUNNEL_HALL
     zero = s["collision_worlds"] == 0
     measured = "%d collision worlds of %d (offices %d, tunnels + halls %d); 95 %% upper bound %s" % (
-        s["collision_worlds"], s["n"], n_office, n_th, fmt(s["collision_upper95"], 4))
+        s["collision_worlds"], s["n"], n_office, n_th, fmt(s["collision_upper95"], 4)) + \
+        worlds_note(s["ids"]["collision"])
     if zero and enough:
         v = verdict(True)
     elif not zero:
@@ -876,24 +943,33 @@ def targets(s):
         rows.append(("Minimum clearance to people ≥ %.1f m beyond the drone's radius" %
                      TARGET_PERSON_CLEARANCE_M,
                      "min %s m; %d worlds below" % (fmt(s["min_person_clearance_m"], 3),
-                                                   s["worlds_person_clearance_below_target"]),
+                                                   s["worlds_person_clearance_below_target"]) +
+                     worlds_note(s["ids"]["clearance"]),
                      verdict(ok)))
-    for label, key, target in (("with people", "mean_coverage_people", TARGET_COVERAGE_PEOPLE),
-                               ("without people (static)", "mean_coverage_static",
-                                TARGET_COVERAGE_STATIC)):
+    for label, key, target, ids in (
+            ("with people", "mean_coverage_people", TARGET_COVERAGE_PEOPLE,
+             s["ids"]["coverage_people"]),
+            ("without people (static)", "mean_coverage_static", TARGET_COVERAGE_STATIC,
+             s["ids"]["coverage_static"])):
         value = s[key]
-        rows.append(("Mean coverage %s ≥ %.2f" % (label, target), fmt(value, 4),
+        below = "; %d worlds below %.2f" % (len(ids), target) + worlds_note(ids) if ids else ""
+        rows.append(("Mean coverage %s ≥ %.2f" % (label, target), fmt(value, 4) + below,
                      verdict(value is not None and value >= target) if value is not None
                      else "**not shown**"))
     rows.append(("Every uncovered viewpoint skipped with a reason",
                  "%d worlds with viewpoints neither visited nor skipped with a reason" %
-                 s["unaccounted_viewpoints_worlds"],
+                 s["unaccounted_viewpoints_worlds"] + worlds_note(s["ids"]["unaccounted"]),
                  verdict(s["unaccounted_viewpoints_worlds"] == 0)))
     ratio = s["mean_time_ratio"]
     rows.append(("Mean flight time with people ≤ %.1f× the static flight" % TARGET_TIME_RATIO,
-                 fmt(ratio, 3), verdict(ratio is not None and ratio <= TARGET_TIME_RATIO)
+                 fmt(ratio, 3) + ("; %d worlds above %.1f" % (len(s["ids"]["time_ratio"]),
+                                                              TARGET_TIME_RATIO) +
+                                  worlds_note(s["ids"]["time_ratio"])
+                                  if s["ids"]["time_ratio"] else ""),
+                 verdict(ratio is not None and ratio <= TARGET_TIME_RATIO)
                  if ratio is not None else "**not shown**"))
-    rows.append(("No mission stopped by the time limit", "%d time-outs" % s["time_outs"],
+    rows.append(("No mission stopped by the time limit",
+                 "%d time-outs" % s["time_outs"] + worlds_note(s["ids"]["time_out"]),
                  verdict(s["time_outs"] == 0)))
     if s["boxes_n"] >= 2:
         ok = s["adapt_low"] > 0
@@ -901,7 +977,9 @@ def targets(s):
                      "interval of the paired coverage difference above 0)",
                      "mean %s, 95 %% CI [%s, %s] on %d worlds; %d wins, %d ties, %d losses" %
                      (fmt(s["adapt_mean"], 5), fmt(s["adapt_low"], 5), fmt(s["adapt_high"], 5),
-                      s["boxes_n"], s["adapt_wins"], s["adapt_ties"], s["adapt_losses"]),
+                      s["boxes_n"], s["adapt_wins"], s["adapt_ties"], s["adapt_losses"]) +
+                     ("; losses in" + worlds_note(s["ids"]["adapt_losses"])[len(";"):]
+                      if s["ids"]["adapt_losses"] else ""),
                      verdict(ok)))
     else:
         rows.append(("View-angle adaptation beats --no-view-adapt on worlds with boxes",
@@ -956,6 +1034,18 @@ def render_table(results):
                         s["boxes_n"]))
     add("| adapt vs no-adapt: wins / ties / losses | %d / %d / %d |" %
         (s["adapt_wins"], s["adapt_ties"], s["adapt_losses"]))
+    add("")
+    add("### By kind")
+    add("")
+    add("| kind | worlds | completed | with skips | collision | time-out | mean coverage people "
+        "| mean coverage static | mean time ratio | min clearance people [m] |")
+    add("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for k in s["kinds"]:
+        add("| %s | %d | %d | %d | %d | %d | %s | %s | %s | %s |" % (
+            k["kind"], k["n"], k["outcomes"]["completed"], k["outcomes"]["completed_with_skips"],
+            k["outcomes"]["collision"], k["outcomes"]["time_out"], fmt(k["coverage_people"], 4),
+            fmt(k["coverage_static"], 4), fmt(k["time_ratio"], 3),
+            fmt(k["person_clearance_m"], 3)))
     add("")
     add("### Per world")
     add("")
