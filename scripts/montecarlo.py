@@ -346,6 +346,8 @@ class Runner:
                                     stdin=subprocess.DEVNULL, start_new_session=True)
             with self._lock:
                 self._children.add(proc)
+                if self.stopping:  # stop() ran between the start and the add.
+                    proc.kill()
             timer = None
             timed_out = [False]
             if self.wall_timeout_s > 0:
@@ -498,6 +500,11 @@ class WorldTask:
                 result = self._fly()
             except StepFailed as e:
                 result = self._result(error={"step": e.step, "message": e.message})
+            except (KeyError, TypeError, ValueError) as e:
+                # A file of the world lacks a field the pipeline needs (e.g. a scenario without
+                # "start"): recorded, not fatal to the other worlds.
+                result = self._result(error={"step": "reading the world's files",
+                                             "message": "%s: %s" % (type(e).__name__, e)})
             write_json_atomically(os.path.join(self.dir, "cost.json"),
                                   {"world": self.world["id"], "steps": self.costs})
             write_json_atomically(os.path.join(self.dir, "result.json"), result)
