@@ -157,6 +157,11 @@ done
   echo "| scenario | setting | variant | seed | coverage | collisions | min clearance [m] | flight time [s] | path [m] | mean abs dyaw [rad] | visited | blocked | skipped | excluded samples | z-buffer coverage | give ways | real-time factor |"
   echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for r in "${rows[@]}"; do echo "$r"; done
+  # The Monte-Carlo section (scripts/montecarlo.py table --section) of the old file is kept.
+  if [ -f "$results" ] && grep -q '^<!-- montecarlo:begin' "$results"; then
+    echo
+    sed -n '/^<!-- montecarlo:begin/,/^<!-- montecarlo:end -->/p' "$results"
+  fi
 } > "$results.tmp"
 mv "$results.tmp" "$results"
 echo "wrote $results" >&2
