@@ -465,6 +465,18 @@ class WorldTask:
                                     "--seed", str(self.world["seed"]), "-o", tmp])
             if not os.path.isfile(os.path.join(tmp, "scenario.json")):
                 raise StepFailed("generate", "the generator wrote no scenario.json")
+            # The folder is renamed below: a map path into it must be relative.
+            for name in ("scenario.json", "static.json"):
+                path = os.path.join(tmp, name)
+                if not os.path.isfile(path):
+                    continue
+                scenario = read_json(path)
+                ref = scenario.get("reference_map", "")
+                if os.path.isabs(ref) and os.path.realpath(ref).startswith(
+                        os.path.realpath(tmp) + os.sep):
+                    scenario["reference_map"] = os.path.relpath(os.path.realpath(ref),
+                                                                os.path.realpath(tmp))
+                    write_json_atomically(path, scenario)
         shutil.rmtree(world_dir, ignore_errors=True)
         os.replace(tmp, world_dir)
 

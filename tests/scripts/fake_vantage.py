@@ -57,6 +57,11 @@ def main(args):
                                            "waypoints": [[2, 2, 0], [5, 2, 0]], "loop": False}]}
         with open(os.path.join(out, "scenario.json"), "w") as f:
             json.dump(scenario, f)
+        if seed % 2 == 0:  # Even seeds come with the generator's own static world.
+            static = dict(scenario, name=scenario["name"] + "_static", static_obstacles=[],
+                          dynamic_obstacles=[])
+            with open(os.path.join(out, "static.json"), "w") as f:
+                json.dump(static, f)
         return 0
     if args[0] == "plan":
         log("plan")

@@ -225,6 +225,12 @@ class OrchestrationTest(unittest.TestCase):
         ids_b = sorted(os.listdir(os.path.join(b, "worlds")))
         self.assertEqual(ids_a, ["hall-000005", "office-000004", "office-000006"])
         self.assertEqual(ids_b, ["hall-000004", "hall-000006", "office-000005"])
+        # The generator's static.json is flown when it exists; otherwise a derived copy.
+        self.assertFalse(os.path.exists(os.path.join(a, "worlds", "office-000004",
+                                                     "static.scenario.json")))
+        derived = load(os.path.join(b, "worlds", "office-000005", "static.scenario.json"))
+        self.assertEqual((derived["static_obstacles"], derived["dynamic_obstacles"]), ([], []))
+        self.assertTrue(os.path.isfile(derived["reference_map"]))
         results = os.path.join(self.tmp, "results.json")
         r = self.script("merge", a, b, "-o", results)
         self.assertEqual(r.returncode, 0, r.stderr)
