@@ -573,8 +573,11 @@ class WorldTask:
                     if entry.startswith("." + name + ".tmp-"):
                         shutil.rmtree(os.path.join(os.path.dirname(out), entry),
                                       ignore_errors=True)
+                # A generated world's seed also seeds the simulator's noise (LiDAR, perception,
+                # odometry), so worlds differ in noise too; a given scenario keeps its own.
+                seed = [] if self.world["kind"] == "given" else ["--seed", str(self.world["seed"])]
                 self._step("sim_" + name, ["sim", mission, "--scenario", paths[variant], "-o", out,
-                                           "--max-time", "%g" % limit_s, "-q"] + flags)
+                                           "--max-time", "%g" % limit_s, "-q"] + seed + flags)
             report = read_json(report_path)
             flight = {k: report.get(k) for k in REPORT_KEYS}
             flight["outcome"] = report_outcome(report)
