@@ -437,11 +437,11 @@ class WorldTask:
         self.runner = runner
         self.settings = settings
         self.log = log
-        self.costs = {}
 
     def _step(self, name, args):
         code, tail, cost = self.runner.run(args, os.path.join(self.dir, "logs", name + ".txt"))
-        self.costs[name] = cost
+        # Kept per step so that a resumed world's cost.json still has the steps run before.
+        write_json_atomically(os.path.join(self.dir, "logs", name + ".cost.json"), cost)
         if code != 0:
             raise StepFailed(name, "exit %d: %s" % (code, tail))
 
@@ -517,12 +517,26 @@ class WorldTask:
                 # "start"): recorded, not fatal to the other worlds.
                 result = self._result(error={"step": "reading the world's files",
                                              "message": "%s: %s" % (type(e).__name__, e)})
-            write_json_atomically(os.path.join(self.dir, "cost.json"),
-                                  {"world": self.world["id"], "steps": self.costs})
+            write_json_atomically(os.path.join(self.dir, "cost.json"), self._costs())
             write_json_atomically(os.path.join(self.dir, "result.json"), result)
             return "failed" if result["error"] else "flown"
         finally:
             lock.close()
+
+    def _costs(self):
+        """cost.json: every step's wall and CPU seconds and peak memory (from logs/), and each
+        flight's real-time factor. Machine- and load-dependent; kept out of result.json."""
+        steps = {}
+        logs = os.path.join(self.dir, "logs")
+        for entry in sorted(os.listdir(logs)):
+            if entry.endswith(".cost.json"):
+                steps[entry[:-len(".cost.json")]] = read_json(os.path.join(logs, entry))
+        for name, _, _ in FLIGHTS:
+            report = os.path.join(self.dir, "flights", name, "report.json")
+            if "sim_" + name in steps and os.path.isfile(report):
+                steps["sim_" + name]["real_time_factor"] = read_json(report).get(
+                    "real_time_factor")
+        return {"world": self.world["id"], "steps": steps}
 
     def _result(self, error=None, plan=None, flights=None, scenario=None):
         world = {"id": self.world["id"], "kind": self.world["kind"], "seed": self.world["seed"]}
@@ -581,8 +595,6 @@ class WorldTask:
             report = read_json(report_path)
             flight = {k: report.get(k) for k in REPORT_KEYS}
             flight["outcome"] = report_outcome(report)
-            self.costs.setdefault("sim_" + name, {})["real_time_factor"] = report.get(
-                "real_time_factor")
             if report.get("tool_version") != self.settings["report_tool_version"]:
                 raise MonteCarloError("%s was written by %s, not %s; remove it or use another "
                                       "--out" % (report_path, report.get("tool_version"),

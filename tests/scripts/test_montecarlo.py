@@ -212,6 +212,11 @@ class OrchestrationTest(unittest.TestCase):
         self.assertEqual(after[:2], ["sim obstacles", "sim no_view_adapt"])
         self.assertNotIn("generate office 4", after)
         self.assertNotIn("generate office 5", after)
+        # The resumed world's cost still lists the steps of the first run.
+        cost = load(os.path.join(partial, "cost.json"))
+        self.assertEqual(sorted(cost["steps"]), ["generate", "plan", "sim_no_view_adapt",
+                                                 "sim_obstacles", "sim_static"])
+        self.assertEqual(cost["steps"]["sim_static"]["real_time_factor"], 10.0)
         # A third run has nothing to do.
         r = self.run_shard(out, "0/1")
         self.assertEqual(r.returncode, 0)
