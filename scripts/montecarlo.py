@@ -18,6 +18,7 @@ import argparse
 import concurrent.futures
 import errno
 import fcntl
+import hashlib
 import json
 import math
 import os
@@ -417,6 +418,14 @@ def source_commit(vantage):
         return "unknown"
 
 
+def file_sha256(path):
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def config_for_map(map_path, repo_dir):
     """The planner config of a bundled or shared map, as scripts/experiments.sh finds it
     (samples/shared_maps/<map>.json, then samples/configs/<map>.json); None for other maps."""
@@ -656,14 +665,23 @@ def cmd_run(args):
     }
     os.makedirs(os.path.join(args.out, "worlds"), exist_ok=True)
     manifest_path = os.path.join(args.out, "manifest.json")
+    binary_sha = file_sha256(vantage)
     manifest = {"format": MANIFEST_FORMAT, "version": FORMAT_VERSION, "worlds": spec,
-                "shard": [shard_k, shard_n], "settings": run_settings_key(settings)}
+                "shard": [shard_k, shard_n], "settings": run_settings_key(settings),
+                "vantage_sha256": binary_sha}
     if os.path.isfile(manifest_path):
         old = read_json(manifest_path)
-        if old.get("settings") != manifest["settings"] or old.get("shard") != manifest["shard"]:
+        if old.get("vantage_sha256") == binary_sha and "settings" in old:
+            # The same binary: it keeps the commit it was first run with, even if the tree
+            # has moved on since (a commit without a rebuild changes nothing that flies).
+            settings["source_commit"] = old["settings"].get("source_commit")
+            manifest["settings"] = run_settings_key(settings)
+        if (old.get("settings") != manifest["settings"] or old.get("shard") != manifest["shard"]
+                or old.get("vantage_sha256") != binary_sha):
             raise MonteCarloError(
-                "%s: this folder was run with %s, shard %s; now %s, shard %s. Resume with the "
-                "same vantage build and --max-time-factor and --shard, or use another --out" %
+                "%s: this folder was run with %s, shard %s; now %s, shard %s (or another vantage "
+                "binary). Resume with the same vantage build and --max-time-factor and --shard, "
+                "or use another --out" %
                 (args.out, json.dumps(old.get("settings"), sort_keys=True), old.get("shard"),
                  json.dumps(manifest["settings"], sort_keys=True), manifest["shard"]))
     write_json_atomically(manifest_path, manifest)

@@ -284,6 +284,12 @@ class OrchestrationTest(unittest.TestCase):
         r = self.run_shard(out, "0/1", count=1, kinds="office", env=env)
         self.assertEqual(r.returncode, 2)
         self.assertIn("same vantage build", r.stderr)
+        # Another binary with the same version (a rebuild) is refused too.
+        with open(self.fake, "a") as f:
+            f.write("# rebuilt\n")
+        r = self.run_shard(out, "0/1", count=1, kinds="office")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("another vantage binary", r.stderr)
 
 
 def boxes_ply(boxes):
