@@ -43,6 +43,9 @@ FLIGHTS = (
 )
 # What a result depends on besides the world: shards and resumed runs must agree on these.
 SETTINGS_KEYS = ("tool_version", "source_commit", "max_time_factor", "max_time_s")
+# Of these, merge compares these strictly; the build (source_commit with the binary's SHA-256)
+# by same_build().
+MERGE_STRICT_KEYS = ("tool_version", "max_time_factor", "max_time_s")
 OUTCOMES = ("completed", "completed_with_skips", "collision", "time_out")
 # Report keys copied into result.json (everything deterministic; wall-clock values such as
 # real_time_factor and planner_timing go to cost.json).
@@ -557,6 +560,7 @@ class WorldTask:
             "format": RESULT_FORMAT, "version": FORMAT_VERSION, "world": world,
             "tool_version": self.settings["tool_version"],
             "source_commit": self.settings["source_commit"],
+            "vantage_sha256": self.settings["vantage_sha256"],
             "max_time_factor": self.settings["max_time_factor"],
             "max_time_s": self.settings["max_time_s"],
             "plan": plan, "flights": flights or {}, "error": error,
@@ -666,6 +670,7 @@ def cmd_run(args):
     os.makedirs(os.path.join(args.out, "worlds"), exist_ok=True)
     manifest_path = os.path.join(args.out, "manifest.json")
     binary_sha = file_sha256(vantage)
+    settings["vantage_sha256"] = binary_sha
     manifest = {"format": MANIFEST_FORMAT, "version": FORMAT_VERSION, "worlds": spec,
                 "shard": [shard_k, shard_n], "settings": run_settings_key(settings),
                 "vantage_sha256": binary_sha}
@@ -735,6 +740,16 @@ def expected_world_ids(manifest):
                                         spec.get("seed_start", 1))]
 
 
+def same_build(a, b):
+    """Whether two (vantage SHA-256, source commit) identities are one build: the same binary,
+    or the same clean commit (a build of it on another host)."""
+    if a[0] and a[0] == b[0]:
+        return True
+    commit = a[1]
+    return bool(commit) and commit == b[1] and commit != "unknown" and \
+        not commit.endswith("-dirty")
+
+
 def merge_results(sources):
     """Merges [(source name, manifest, [result dicts])] into one results dict. Raises
     MonteCarloError on a world present twice, or on results from different tool versions,
@@ -744,6 +759,7 @@ def merge_results(sources):
     expected = set()
     settings = None
     settings_from = None
+    builds = {}
     for name, manifest, results in sources:
         if manifest is not None:
             expected.update(expected_world_ids(manifest))
@@ -758,7 +774,7 @@ def merge_results(sources):
                     "world %s is in both %s and %s: each world must be in exactly one shard "
                     "(did two runs use the same --shard, or overlapping --seed-start/--count?)" %
                     (wid, where[wid], name))
-            key = {k: r.get(k) for k in SETTINGS_KEYS}
+            key = {k: r.get(k) for k in MERGE_STRICT_KEYS}
             if settings is None:
                 settings, settings_from = key, "%s (%s)" % (name, wid)
             elif key != settings:
@@ -767,11 +783,23 @@ def merge_results(sources):
                     "vantage build and settings; re-run the odd shard" %
                     (name, wid, json.dumps(key, sort_keys=True), settings_from,
                      json.dumps(settings, sort_keys=True)))
+            build = (r.get("vantage_sha256"), r.get("source_commit"))
+            for other, other_from in builds.items():
+                if not same_build(build, other):
+                    raise MonteCarloError(
+                        "%s (%s) was made by vantage %s from commit %s but %s by %s from %s: "
+                        "shards must come from the same vantage build (the same binary, or the "
+                        "same clean commit); re-run the odd shard" %
+                        (name, wid, (build[0] or "?")[:12], build[1], other_from,
+                         (other[0] or "?")[:12], other[1]))
+            builds.setdefault(build, "%s (%s)" % (name, wid))
             by_id[wid] = r
             where[wid] = name
     worlds = [by_id[k] for k in sorted(by_id, key=lambda i: (by_id[i]["world"]["kind"],
                                                              by_id[i]["world"]["seed"], i))]
-    return {"format": RESULTS_FORMAT, "version": FORMAT_VERSION, "settings": settings or {},
+    settings = dict(settings or {})
+    settings["source_commits"] = sorted({b[1] or "unknown" for b in builds})
+    return {"format": RESULTS_FORMAT, "version": FORMAT_VERSION, "settings": settings,
             "missing": sorted(expected - set(by_id)), "worlds": worlds}
 
 
@@ -784,7 +812,10 @@ def load_run_dir(path):
     for entry in sorted(os.listdir(os.path.join(path, "worlds"))):
         result_path = os.path.join(path, "worlds", entry, "result.json")
         if os.path.isfile(result_path):
-            results.append(read_json(result_path))
+            r = read_json(result_path)
+            if not r.get("vantage_sha256") and manifest:  # Results of an early version.
+                r["vantage_sha256"] = manifest.get("vantage_sha256")
+            results.append(r)
     return manifest, results
 
 
@@ -1051,7 +1082,7 @@ def render_table(results):
     add("Generated by `scripts/montecarlo.py table` from a merged `results.json` (do not edit by "
         "hand; docs/montecarlo.md says what each column means). Build: %s, source %s; flight "
         "time limit %s." %
-        (settings.get("tool_version", "?"), settings.get("source_commit", "?"),
+        (settings.get("tool_version", "?"), ", ".join(settings.get("source_commits", ["?"])),
          "%s s (fixed)" % fmt(settings["max_time_s"], 1) if settings.get("max_time_s") else
          "120 s + %s × the plan's estimate" % fmt(settings.get("max_time_factor"), 1)))
     add("Worlds: %d flown%s%s." % (

@@ -156,6 +156,23 @@ class MergeTest(unittest.TestCase):
             mc.merge_results([("a", None, [result("office-000001")]),
                               ("b", None, [result("office-000001")])])
 
+    def test_same_build(self):
+        self.assertTrue(mc.same_build(("s1", "c1"), ("s1", "c2")))  # One binary, tree moved on.
+        self.assertTrue(mc.same_build(("s1", "c1"), ("s2", "c1")))  # One commit, two hosts.
+        self.assertFalse(mc.same_build(("s1", "c1-dirty"), ("s2", "c1-dirty")))
+        self.assertFalse(mc.same_build(("s1", "unknown"), ("s2", "unknown")))
+        self.assertFalse(mc.same_build(("s1", "c1"), ("s2", "c2")))
+
+    def test_merge_refuses_another_build(self):
+        a, b = result("office-000001"), result("office-000002", seed=2)
+        a["vantage_sha256"], b["vantage_sha256"] = "s1", "s2"
+        b["source_commit"] = "def"
+        with self.assertRaisesRegex(mc.MonteCarloError, "same vantage build"):
+            mc.merge_results([("a", None, [a]), ("b", None, [b])])
+        b["source_commit"] = "abc"  # The same commit built elsewhere merges.
+        merged = mc.merge_results([("a", None, [a]), ("b", None, [b])])
+        self.assertEqual(merged["settings"]["source_commits"], ["abc"])
+
     def test_merge_refuses_mixed_versions(self):
         with self.assertRaisesRegex(mc.MonteCarloError, "same vantage build"):
             mc.merge_results([("a", None, [result("office-000001")]),
