@@ -987,10 +987,6 @@ def collisions_cell(flight):
                               k.get("wall", 0))
 
 
-def verdict(met):
-    return "**met**" if met else "**missed**"
-
-
 def worlds_note(ids, limit=10):
     """"; worlds: a, b, c and 4 more" for a target's offending worlds ("" when none)."""
     if not ids:
@@ -1000,11 +996,17 @@ def worlds_note(ids, limit=10):
 
 
 def targets(s):
-    """[(target, measured, verdict text)] for the issue's targets."""
+    """[(target, measured, verdict text)] for the issue's targets. On fewer worlds than the
+    issue asks for, every verdict says it is provisional."""
     rows = []
     n_office = s["by_kind"].get("office", 0)
     n_th = s["by_kind"].get("tunnel", 0) + s["by_kind"].get("hall", 0)
     enough = n_office >= TARGET_MIN_WORLDS_OFFICE and n_th >= TARGET_MIN_WORLDS_TUNNEL_HALL
+
+    def verdict(met):
+        text = "**met**" if met else "**missed**"
+        return text if enough else text + " (provisional: too few worlds)"
+
     zero = s["collision_worlds"] == 0
     measured = "%d collision worlds of %d (offices %d, tunnels + halls %d); 95 %% upper bound %s" % (
         s["collision_worlds"], s["n"], n_office, n_th, fmt(s["collision_upper95"], 4)) + \
@@ -1012,7 +1014,7 @@ def targets(s):
     if zero and enough:
         v = verdict(True)
     elif not zero:
-        v = verdict(False) + ": collisions in %d worlds" % s["collision_worlds"]
+        v = "**missed**: collisions in %d worlds" % s["collision_worlds"]  # Final on any n.
     else:
         v = "**not shown**: no collision, but fewer worlds than the %d offices and %d tunnels " \
             "and halls the target needs" % (TARGET_MIN_WORLDS_OFFICE, TARGET_MIN_WORLDS_TUNNEL_HALL)
