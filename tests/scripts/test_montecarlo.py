@@ -19,6 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "montecarlo.py")
 FAKE = os.path.join(HERE, "fake_vantage.py")
 
+sys.dont_write_bytecode = True  # No __pycache__ in the source tree.
 spec = importlib.util.spec_from_file_location("montecarlo", SCRIPT)
 mc = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(mc)
