@@ -17,6 +17,7 @@ packages=(
   libbenchmark-dev
   libpng-dev
   nodejs
+  python3
 )
 
 missing=()
