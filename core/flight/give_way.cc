@@ -64,6 +64,8 @@ Status GiveWayOptions::Validate() const {
   if (!positive(resume_horizon_s)) return bad("resume_horizon_s", "must be > 0");
   if (!positive(evade_horizon_s)) return bad("evade_horizon_s", "must be > 0");
   if (!positive(contact_distance_m)) return bad("contact_distance_m", "must be > 0");
+  if (!positive(peek_horizon_s)) return bad("peek_horizon_s", "must be > 0");
+  if (!(std::isfinite(peek_s) && peek_s >= 0.0)) return bad("peek_s", "must be >= 0");
   if (!(std::isfinite(reaction_s) && reaction_s >= 0.0)) return bad("reaction_s", "must be >= 0");
   if (!(std::isfinite(evade_gain_s) && evade_gain_s >= 0.0)) {
     return bad("evade_gain_s", "must be >= 0");

@@ -83,6 +83,13 @@ struct GiveWayOptions {
   /// radius) and 1 s (a person needs about that to notice a hovering drone and step aside).
   double contact_distance_m = 0.3;
   double reaction_s = 1.0;
+  /// Once people have been seen in the flight, a leg that starts in the open and enters a
+  /// narrow place within `peek_horizon_s` first stops in that place's entry (the narrowest
+  /// point, a doorway) for `peek_s`, so that the LiDAR sees along the corridor before the
+  /// drone enters it: from inside a room nobody in the corridor is in sight. Defaults 10 s and
+  /// 1.5 s; peek_s = 0 disables it.
+  double peek_horizon_s = 10.0;
+  double peek_s = 1.5;
   /// When there is a conflict but no refuge (nor retreat) can be reached, hold the reference
   /// so that the drone brakes and the MPC keeps its distance from rest, for as long as the
   /// conflict is found. Default true. Before this, the drone flew on at cruise speed and left

@@ -929,9 +929,51 @@ bool MissionExecutor::TrajectoryIsClear(const std::vector<DynamicObstacleTrack>&
 }
 
 bool MissionExecutor::ReserveLeg(double t_s, const VehicleState& state) {
-  if (!options_.give_way.enabled || tracks_.size() == 0 || trajectory_.empty() || escaping_) {
-    return true;
+  const GiveWayOptions& o = options_.give_way;
+  if (!o.enabled || trajectory_.empty() || escaping_) return true;
+  // Look before entering: from the open into a narrow place, stop at its entry first.
+  if (people_seen_ && o.peek_s > 0.0 &&
+      map_->Distance(state.p_W, nullptr) >= o.narrow_clearance_m) {
+    const double horizon = std::min(o.peek_horizon_s, trajectory_.duration_s());
+    double best_t = -1.0;
+    double best_d = std::numeric_limits<double>::infinity();
+    bool inside = false;
+    for (double tau = 0.0; tau <= horizon; tau += 0.1) {
+      const double d = map_->Distance(trajectory_.Position(tau), nullptr);
+      if (d < o.narrow_clearance_m) {
+        inside = true;
+        if (d < best_d) {
+          best_d = d;
+          best_t = tau;
+        } else if (d > best_d + 0.05) {
+          break;  // Past the first narrowest point (a doorway's jambs), into the corridor.
+        }
+      } else if (inside) {
+        break;  // The first narrow stretch only.
+      }
+    }
+    if (best_t > 0.0) {
+      RefugeSearch peek;
+      peek.status = Status::Ok();
+      peek.p_W = trajectory_.Position(best_t);
+      for (double tau = 0.0; tau < best_t; tau += 0.5) peek.path_W.push_back(trajectory_.Position(tau));
+      peek.path_W.push_back(peek.p_W);
+      std::string failure;
+      if (PlanRefuge(t_s, state, peek, &failure)) {
+        giving_way_ = true;
+        give_way_track_id_ = -1;
+        give_way_start_s_ = t_s;
+        give_way_refuge_W_ = peek.p_W;
+        next_give_way_release_s_ = t_s + trajectory_.duration_s() + o.peek_s;
+        ++summary_.peeks;
+        Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+              Fmt("peek: to the entry (%.2f, %.2f) to look before going on", peek.p_W.x(),
+                  peek.p_W.y()));
+        return false;
+      }
+    }
   }
+  if (tracks_.size() == 0) return true;
   if (TrajectoryIsClear(tracks_.At(t_s, map_.get(), true))) return true;
   // Wait here, tracking the spot with the MPC, until the way is clear (CheckGiveWay).
   trajectory_ = UniformBSpline();
@@ -1005,6 +1047,7 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
       const double w = EndGiveWay(t_s);
       Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint, Fmt("resume after %.1f s: ", w) + why);
       PlanTo(t_s, state, goal_, "resume after giving way");
+      ReserveLeg(t_s, state);
       return;
     }
     const double leg_waited = waited + leg_give_way_s_;
@@ -1287,6 +1330,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     summary_.tracks_forgotten += tracks_.age_drops() - aged_before;
     tracks_time_s_ = new_time_s;
     have_tracks_ = true;
+    if (!reported.empty()) people_seen_ = true;
   }
   // No report at all for longer than a coast: perception itself is gone.
   if (have_tracks_ && t_s - tracks_time_s_ > options_.tracks.max_coast_s) tracks_.Clear();
@@ -1522,6 +1566,7 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"tracks_seen_empty", W::Integer(s.tracks_seen_empty)},
                      {"tracks_forgotten", W::Integer(s.tracks_forgotten)},
                      {"passive_safety_violations", W::Integer(s.passive_safety_violations)},
+                     {"peeks", W::Integer(s.peeks)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},

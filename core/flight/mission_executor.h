@@ -171,6 +171,8 @@ struct MissionExecutorSummary {
   /// inside a person's predicted occupancy (give_way.contact_distance_m, reaction_s), and their
   /// time in seconds: the passive-safety measure of docs/flight-control.md.
   int passive_safety_violations = 0;
+  /// Legs that stopped at the entry of a narrow place to look before entering it.
+  int peeks = 0;
   double passive_safety_violation_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
@@ -358,6 +360,9 @@ class MissionExecutor {
   double leg_give_way_s_ = 0.0;
   // Viewpoints deferred in a row because the way there was not clear of people.
   int deferrals_in_row_ = 0;
+  // People have been reported in this flight (then legs from the open into a narrow place
+  // stop at its entry to look first).
+  bool people_seen_ = false;
   Eigen::Vector3d give_way_refuge_W_ = Eigen::Vector3d::Zero();
   double next_give_way_s_ = 0.0;
   double next_give_way_release_s_ = 0.0;
