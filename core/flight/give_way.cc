@@ -139,8 +139,8 @@ GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
   if (!options.enabled) return result;
   const double step = options.prediction_step_s;
   const double horizon = horizon_s > 0.0 ? horizon_s : options.conflict_horizon_s;
-  const double stop_m = std::isfinite(stopping_distance_m) ? std::max(0.0, stopping_distance_m)
-                                                           : 0.0;
+  const double stop_m =
+      std::isfinite(stopping_distance_m) ? std::max(0.0, stopping_distance_m) : 0.0;
   for (size_t i = 0; i < tracks.size(); ++i) {
     const DynamicObstacleTrack& track = tracks[i];
     if (!Moving(options, track)) continue;
@@ -157,7 +157,8 @@ GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
       const double t = std::min(k * step, horizon);
       const Eigen::Vector3d& c = path[std::min<size_t>(k, path.size() - 1)];
       const double d = DistanceToTrackColumn(track, c, vehicle_at(t));
-      const double net = d - options.trigger_distance_m - stop_m - options.uncertainty_growth_mps * t;
+      const double net =
+          d - options.trigger_distance_m - stop_m - options.uncertainty_growth_mps * t;
       if (net < best_net) {
         best = d;
         best_t = t;
@@ -194,8 +195,8 @@ int BrakingRestViolation(const GiveWayOptions& options, const Eigen::Vector3d& p
       const double t = std::min(k * step, stop_s + options.reaction_s);
       // On the braking path until rest, then at rest.
       const double tb = std::min(t, stop_s);
-      const Eigen::Vector3d p = p_W + v_W * tb - 0.5 * max_decel_mps2 * tb * tb *
-                                                     (speed > 0.0 ? v_W / speed : v_W);
+      const Eigen::Vector3d p =
+          p_W + v_W * tb - 0.5 * max_decel_mps2 * tb * tb * (speed > 0.0 ? v_W / speed : v_W);
       const double d = DistanceToTrackColumn(track, track.PredictCenter(t), p);
       if (d < options.contact_distance_m + options.uncertainty_growth_mps * t) {
         return static_cast<int>(i);
@@ -237,8 +238,7 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool ev
   // Earliest time at which a person's predicted path, with its growing uncertainty, comes
   // within trigger_distance_m of p; evade_horizon_s when never. Past a prediction's end (a
   // wall) the person stands where it ends.
-  const int evade_steps =
-      static_cast<int>(std::ceil(options.evade_horizon_s / step - 1e-9));
+  const int evade_steps = static_cast<int>(std::ceil(options.evade_horizon_s / step - 1e-9));
   auto time_to_contact = [&](const Eigen::Vector3d& p) {
     double ttc = options.evade_horizon_s;
     for (const Swept& s : swept) {
@@ -417,8 +417,8 @@ RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& st
                                      clearance_m, bounds_min_W, bounds_max_W);
   if (result.status.ok()) return result;
   const int searched = result.cells_searched;
-  result = SearchRefuge(options, options.retreat_sweep_s, true, start_W, tracks, field,
-                        clearance_m, bounds_min_W, bounds_max_W);
+  result = SearchRefuge(options, options.retreat_sweep_s, true, start_W, tracks, field, clearance_m,
+                        bounds_min_W, bounds_max_W);
   result.retreat = result.status.ok() && !result.already_safe && !result.evade;
   result.cells_searched += searched;
   return result;

@@ -710,8 +710,7 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
   return true;
 }
 
-void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason,
-                                    bool blocked_by_people) {
+void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason, bool blocked_by_people) {
   ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
   record.outcome = ViewpointOutcome::kSkipped;
   record.reason = reason;
@@ -721,11 +720,10 @@ void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason,
     ++summary_.viewpoints_blocked_by_people;
     if (!revisiting_ && options_.revisit_blocked) revisit_.push_back(viewpoint_index_);
   }
-  AdvanceViewpoint(t_s);
+  AdvanceViewpoint();
 }
 
-void MissionExecutor::AdvanceViewpoint(double t_s) {
-  (void)t_s;
+void MissionExecutor::AdvanceViewpoint() {
   const int count = static_cast<int>(mission_.viewpoints.size());
   if (!revisiting_) {
     ++viewpoint_index_;
@@ -906,26 +904,29 @@ bool MissionExecutor::WayOnIsClear(double t_s, const VehicleState& state,
   UniformBSpline resume;
   std::string failure;
   if (!PlanTrajectory(t_s, state, goal_, &resume, &failure)) return true;  // Replanned later.
-  const GiveWayConflict c = FindGiveWayConflict(
-      options_.give_way,
-      [&](double tau) { return resume.Position(std::clamp(tau, 0.0, resume.duration_s())); },
-      tracks, map_.get(), options_.give_way.resume_horizon_s,
-      // As strict as the checks in flight will be, at cruise speed.
-      0.5 * mission_.limits.max_speed_mps * mission_.limits.max_speed_mps /
-          mission_.limits.max_accel_mps2);
-  return !c.conflict;
+  return LegIsClear(resume, tracks);
 }
 
-bool MissionExecutor::TrajectoryIsClear(const std::vector<DynamicObstacleTrack>& tracks) const {
-  if (trajectory_.empty()) return true;
-  const UniformBSpline& leg = trajectory_;
+bool MissionExecutor::LegIsClear(const UniformBSpline& leg,
+                                 const std::vector<DynamicObstacleTrack>& tracks) const {
+  if (leg.empty()) return true;
+  const double cruise_stop_m = 0.5 * mission_.limits.max_speed_mps * mission_.limits.max_speed_mps /
+                               mission_.limits.max_accel_mps2;
   const GiveWayConflict c = FindGiveWayConflict(
       options_.give_way,
       [&](double tau) { return leg.Position(std::clamp(tau, 0.0, leg.duration_s())); }, tracks,
-      map_.get(), options_.give_way.resume_horizon_s,
-      0.5 * mission_.limits.max_speed_mps * mission_.limits.max_speed_mps /
-          mission_.limits.max_accel_mps2);
+      map_.get(), options_.give_way.resume_horizon_s, cruise_stop_m);
   return !c.conflict;
+}
+
+void MissionExecutor::BeginWait(double t_s, const Eigen::Vector3d& p_W, double release_s,
+                                const std::string& detail) {
+  giving_way_ = true;
+  give_way_track_id_ = -1;
+  give_way_start_s_ = t_s;
+  give_way_refuge_W_ = p_W;
+  next_give_way_release_s_ = release_s;
+  Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint, detail);
 }
 
 bool MissionExecutor::ReserveLeg(double t_s, const VehicleState& state) {
@@ -956,35 +957,26 @@ bool MissionExecutor::ReserveLeg(double t_s, const VehicleState& state) {
       RefugeSearch peek;
       peek.status = Status::Ok();
       peek.p_W = trajectory_.Position(best_t);
-      for (double tau = 0.0; tau < best_t; tau += 0.5) peek.path_W.push_back(trajectory_.Position(tau));
+      for (double tau = 0.0; tau < best_t; tau += 0.5)
+        peek.path_W.push_back(trajectory_.Position(tau));
       peek.path_W.push_back(peek.p_W);
       std::string failure;
       if (PlanRefuge(t_s, state, peek, &failure)) {
-        giving_way_ = true;
-        give_way_track_id_ = -1;
-        give_way_start_s_ = t_s;
-        give_way_refuge_W_ = peek.p_W;
-        next_give_way_release_s_ = t_s + trajectory_.duration_s() + o.peek_s;
         ++summary_.peeks;
-        Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
-              Fmt("peek: to the entry (%.2f, %.2f) to look before going on", peek.p_W.x(),
-                  peek.p_W.y()));
+        BeginWait(t_s, peek.p_W, t_s + trajectory_.duration_s() + o.peek_s,
+                  Fmt("peek: to the entry (%.2f, %.2f) to look before going on", peek.p_W.x(),
+                      peek.p_W.y()));
         return false;
       }
     }
   }
   if (tracks_.size() == 0) return true;
-  if (TrajectoryIsClear(tracks_.At(t_s, map_.get(), true))) return true;
+  if (LegIsClear(trajectory_, tracks_.At(t_s, map_.get(), true))) return true;
   // Wait here, tracking the spot with the MPC, until the way is clear (CheckGiveWay).
   trajectory_ = UniformBSpline();
-  giving_way_ = true;
-  give_way_track_id_ = -1;
-  give_way_start_s_ = t_s;
-  give_way_refuge_W_ = state.p_W;
-  next_give_way_release_s_ = t_s + kGiveWayReleaseRetryS;
   ++summary_.give_ways;
-  Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
-        "waiting: the way there is not clear of people over give_way.resume_horizon_s");
+  BeginWait(t_s, state.p_W, t_s + kGiveWayReleaseRetryS,
+            "waiting: the way there is not clear of people over give_way.resume_horizon_s");
   return false;
 }
 
@@ -993,27 +985,14 @@ bool MissionExecutor::ReserveLeg(double t_s, const VehicleState& state) {
 // else the reachable place farthest in time from contact); the leg resumes once they have
 // gone by and the whole way on is clear, and the viewpoint is skipped (to be tried again at
 // the end) when that takes longer than give_way.max_wait_s.
-void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
+void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state,
+                                   const std::vector<DynamicObstacleTrack>& tracks) {
   const GiveWayOptions& o = options_.give_way;
-  const std::vector<DynamicObstacleTrack> tracks = tracks_.At(t_s, map_.get(), true);
   const bool holding = phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
   auto vehicle_at = [&](double tau) -> Eigen::Vector3d {
     if (holding || trajectory_.empty()) return state.p_W;
     const double rt = std::clamp(t_s - trajectory_start_s_ + tau, 0.0, trajectory_.duration_s());
     return trajectory_.Position(rt);
-  };
-  auto new_refuge = [&](const RefugeSearch& refuge, const char* what) {
-    if (!refuge.status.ok() || refuge.already_safe || !PlanRefuge(t_s, state, refuge, nullptr)) {
-      return false;
-    }
-    give_way_refuge_W_ = refuge.p_W;
-    if (refuge.evade) ++summary_.evasions;
-    Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
-          Fmt(what, refuge.p_W.x(), refuge.p_W.y()) +
-              (refuge.evade ? Fmt(" (evading: contact in %.1f s there, %.1f s here)",
-                                  refuge.time_to_contact_s, refuge.start_time_to_contact_s)
-                            : std::string()));
-    return true;
   };
   if (giving_way_) {
     const DynamicObstacleTrack* track = nullptr;
@@ -1052,8 +1031,8 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
     }
     const double leg_waited = waited + leg_give_way_s_;
     // Skips happen at the refuge, never on the way there (the person is still coming).
-    const bool at_refuge = trajectory_.empty() ||
-                           t_s - trajectory_start_s_ >= trajectory_.duration_s();
+    const bool at_refuge =
+        trajectory_.empty() || t_s - trajectory_start_s_ >= trajectory_.duration_s();
     if (leg_waited > o.max_wait_s && at_refuge && phase_ == ExecutorPhase::kTransit &&
         goal_.viewpoint.is_valid()) {
       // The way stays blocked: skip the viewpoint with a reason (it is tried again at the end)
@@ -1085,8 +1064,15 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state) {
     const RefugeSearch refuge =
         FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
                    mission_.bounds_min_W, mission_.bounds_max_W);
-    if (new_refuge(refuge, "to a new refuge (%.2f, %.2f)")) {
+    if (refuge.status.ok() && !refuge.already_safe && PlanRefuge(t_s, state, refuge, nullptr)) {
       give_way_track_id_ = tracks[c.track_index].track_id;
+      give_way_refuge_W_ = refuge.p_W;
+      if (refuge.evade) ++summary_.evasions;
+      Event(t_s, FlightEventType::kGiveWay, goal_.viewpoint,
+            Fmt("to a new refuge (%.2f, %.2f)", refuge.p_W.x(), refuge.p_W.y()) +
+                (refuge.evade ? Fmt(" (evading: contact in %.1f s there, %.1f s here)",
+                                    refuge.time_to_contact_s, refuge.start_time_to_contact_s)
+                              : std::string()));
     }
     return;
   }
@@ -1324,7 +1310,9 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     const int aged_before = tracks_.age_drops();
     tracks_.Update(
         new_time_s, reported, state.p_W,
-        [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return !map_->CastRay(a, b).hit; },
+        [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+          return !map_->CastRay(a, b).hit;
+        },
         map_.get());
     summary_.tracks_seen_empty += tracks_.seen_empty_drops() - seen_before;
     summary_.tracks_forgotten += tracks_.age_drops() - aged_before;
@@ -1390,8 +1378,10 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     giving_way_ = false;
   } else if (options_.give_way.enabled && t_s >= next_give_way_s_) {
     next_give_way_s_ = NextTick(next_give_way_s_, t_s, 1.0 / options_.check_rate_hz);
-    CheckGiveWay(t_s, state);
+    // One prediction of the remembered people for both the give-way check and the
+    // passive-safety measure (CheckGiveWay does not change the memory).
     const std::vector<DynamicObstacleTrack> tracks = tracks_.At(t_s, map_.get(), true);
+    CheckGiveWay(t_s, state, tracks);
     if (BrakingRestViolation(options_.give_way, state.p_W, state.v_W,
                              mission_.limits.max_accel_mps2, tracks) >= 0) {
       ++summary_.passive_safety_violations;
@@ -1508,7 +1498,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
               std::to_string(capture_frames_) + " frames");
         if (revisiting_) ++summary_.viewpoints_revisited;
         deferrals_in_row_ = 0;
-        AdvanceViewpoint(t_s);
+        AdvanceViewpoint();
         BeginNextViewpoint(t_s, state);
       }
       break;

@@ -253,7 +253,7 @@ class MissionExecutor {
   // Skips the current viewpoint; one that people kept blocked is tried again at the end.
   void SkipViewpoint(double t_s, const std::string& reason, bool blocked_by_people = false);
   // On to the next viewpoint index (the flight order, then the second round of revisits).
-  void AdvanceViewpoint(double t_s);
+  void AdvanceViewpoint();
   // Starts the second round over the viewpoints that people blocked; false when none is left.
   bool StartRevisit(double t_s);
   void PrepareRevisit();
@@ -279,7 +279,9 @@ class MissionExecutor {
   void LogCamera(double t_s, const VehicleState& state);
   std::vector<DynamicObstacleTrack> TracksAt(double t_s) const;
   KinematicState PlanStart(const VehicleState& state) const;
-  void CheckGiveWay(double t_s, const VehicleState& state);
+  // `tracks`: the remembered tracks at t_s with low-passed velocities.
+  void CheckGiveWay(double t_s, const VehicleState& state,
+                    const std::vector<DynamicObstacleTrack>& tracks);
   bool PlanRefuge(double t_s, const VehicleState& state, const RefugeSearch& refuge,
                   std::string* failure);
   // Ends a give-way episode (its time goes to the summary and the leg's deadline).
@@ -288,8 +290,13 @@ class MissionExecutor {
   // person's predicted path over give_way.resume_horizon_s (the reservation of the way).
   bool WayOnIsClear(double t_s, const VehicleState& state,
                     const std::vector<DynamicObstacleTrack>& tracks);
-  // The same check for the trajectory in use, at the start of a leg.
-  bool TrajectoryIsClear(const std::vector<DynamicObstacleTrack>& tracks) const;
+  // Whether `leg` (from its start) is clear of every person over give_way.resume_horizon_s,
+  // judged as strictly as the checks in flight at cruise speed.
+  bool LegIsClear(const UniformBSpline& leg, const std::vector<DynamicObstacleTrack>& tracks) const;
+  // Starts a wait at `p_W` with no particular person (a leg's start, a peek), released by the
+  // whole-leg check from `release_s` on.
+  void BeginWait(double t_s, const Eigen::Vector3d& p_W, double release_s,
+                 const std::string& detail);
   // At the start of a leg: true when the leg may be flown now; otherwise the drone waits
   // where it is (giving way with no particular person) until the way is clear.
   bool ReserveLeg(double t_s, const VehicleState& state);

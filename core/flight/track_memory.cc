@@ -72,8 +72,7 @@ DynamicObstacleTrack TrackMemory::Coasted(const RememberedTrack& r, double t_s,
   // then" keeps the person's own trace in the map from stopping them).
   const double footprint_m =
       std::min(std::abs(r.last.half_size_m.x()), std::abs(r.last.half_size_m.y()));
-  const double start_d =
-      field != nullptr ? field->Distance(r.last.center_W, nullptr) : 0.0;
+  const double start_d = field != nullptr ? field->Distance(r.last.center_W, nullptr) : 0.0;
   // A person who reaches a wall they walk towards (the end of a corridor, a dead end) is taken
   // to turn back, not to stand there: unseen, they may be coming back.
   Eigen::Vector3d c = r.last.center_W;
@@ -116,9 +115,10 @@ void TrackMemory::Update(
       bool same = false;
       if (it->second.coasting) {
         const DynamicObstacleTrack c = Coasted(it->second, t_s, field);
-        const double growth_m = std::abs(c.half_size_m.x()) - std::abs(it->second.last.half_size_m.x());
-        same = (c.center_W - r.center_W).head<2>().norm() <=
-               options_.reidentify_distance_m + growth_m;
+        const double growth_m =
+            std::abs(c.half_size_m.x()) - std::abs(it->second.last.half_size_m.x());
+        same =
+            (c.center_W - r.center_W).head<2>().norm() <= options_.reidentify_distance_m + growth_m;
       }
       it = same ? tracks_.erase(it) : std::next(it);
     }
@@ -157,8 +157,8 @@ void TrackMemory::Update(
       continue;
     }
     const Eigen::Vector3d c = Coasted(m, t_s, field).center_W;
-    bool seen_empty = (c - sensor_p_W).head<2>().norm() <= options_.seen_empty_range_m &&
-                      sensor_p_W.allFinite();
+    bool seen_empty =
+        (c - sensor_p_W).head<2>().norm() <= options_.seen_empty_range_m && sensor_p_W.allFinite();
     if (seen_empty && line_of_sight) {
       const Eigen::Vector3d target(c.x(), c.y(), sensor_p_W.z());
       seen_empty = line_of_sight(sensor_p_W, target);
@@ -174,8 +174,6 @@ void TrackMemory::Update(
     }
     ++it;
   }
-  last_update_s_ = t_s;
-  have_update_ = true;
 }
 
 std::vector<DynamicObstacleTrack> TrackMemory::At(double t_s, const DistanceField* field,

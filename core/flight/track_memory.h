@@ -47,8 +47,8 @@ struct TrackMemoryOptions {
 struct RememberedTrack {
   DynamicObstacleTrack last;  ///< As last reported (centre, raw velocity, half size).
   Eigen::Vector3d filtered_velocity_W = Eigen::Vector3d::Zero();
-  double last_seen_s = 0.0;   ///< Time of that report.
-  bool coasting = false;      ///< Not in the latest report.
+  double last_seen_s = 0.0;  ///< Time of that report.
+  bool coasting = false;     ///< Not in the latest report.
 };
 
 /// The executor's tracks of moving obstacles: the latest report, plus the coasting ones.
@@ -61,11 +61,11 @@ class TrackMemory {
   /// `line_of_sight(from, to)` says whether the segment is free of static obstacles (the
   /// onboard map); `sensor_p_W` is where the sensor was. Tracks missing from the report
   /// start (or keep) coasting; a coasting track whose place is seen empty is dropped.
-  void Update(double t_s, const std::vector<DynamicObstacleTrack>& reported,
-              const Eigen::Vector3d& sensor_p_W,
-              const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>&
-                  line_of_sight,
-              const DistanceField* field);
+  void Update(
+      double t_s, const std::vector<DynamicObstacleTrack>& reported,
+      const Eigen::Vector3d& sensor_p_W,
+      const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& line_of_sight,
+      const DistanceField* field);
 
   /// Forgets everything (no report for a long time: the perception itself is gone).
   void Clear() { tracks_.clear(); }
@@ -74,8 +74,7 @@ class TrackMemory {
   /// their report time; coasting ones at their filtered velocity, turning back at walls, with
   /// their half footprint grown. `filtered` selects the low-passed velocities for the reported
   /// ones too (giving way predicts tens of seconds ahead with them).
-  std::vector<DynamicObstacleTrack> At(double t_s, const DistanceField* field,
-                                       bool filtered) const;
+  std::vector<DynamicObstacleTrack> At(double t_s, const DistanceField* field, bool filtered) const;
 
   int size() const { return static_cast<int>(tracks_.size()); }
   int coasting_count() const;
@@ -91,8 +90,6 @@ class TrackMemory {
 
   TrackMemoryOptions options_;
   std::map<int, RememberedTrack> tracks_;
-  double last_update_s_ = 0.0;
-  bool have_update_ = false;
   int seen_empty_drops_ = 0;
   int age_drops_ = 0;
 };

@@ -50,7 +50,7 @@ TEST(GiveWayTest, PredictionSlidesAlongASideWallInsteadOfStoppingAtIt) {
   const DynamicObstacleTrack person = Person(1.0, 0.3, 0.8, 0.1);
   const std::vector<Eigen::Vector3d> path = PredictTrackPath(person, &field, 20.0, 0.25);
   ASSERT_GT(path.size(), 2u);
-  EXPECT_GT(path.back().x(), 10.5);   // Down to the end wall (x = 12), not stopped at x ~ 4.
+  EXPECT_GT(path.back().x(), 10.5);  // Down to the end wall (x = 12), not stopped at x ~ 4.
   EXPECT_LT(path.back().y(), 0.7 - 0.25 + 0.05);
   for (const Eigen::Vector3d& c : path) EXPECT_GE(field.Distance(c, nullptr), 0.2);
   // Without a gradient it stops where it would enter the wall, as before.

@@ -135,12 +135,13 @@ class PeopleSafetySystemTest : public ::testing::Test {
     if (sim.output.find("time limit") == std::string::npos) {
       EXPECT_EQ(skips, report["viewpoints_skipped"].get<int>() + Revisited(log));
     }
-    std::printf("[%s] coverage %.4f collisions %d min clearance %.3f m flight %.1f s visited %d "
-                "skipped %d give ways %d (%.0f s)\n",
-                name.c_str(), report["coverage"].get<double>(), report["collisions"].get<int>(),
-                report["min_clearance_m"].get<double>(), report["flight_time_s"].get<double>(),
-                report["viewpoints_visited"].get<int>(), report["viewpoints_skipped"].get<int>(),
-                report["give_ways"].get<int>(), report["give_way_s"].get<double>());
+    std::printf(
+        "[%s] coverage %.4f collisions %d min clearance %.3f m flight %.1f s visited %d "
+        "skipped %d give ways %d (%.0f s)\n",
+        name.c_str(), report["coverage"].get<double>(), report["collisions"].get<int>(),
+        report["min_clearance_m"].get<double>(), report["flight_time_s"].get<double>(),
+        report["viewpoints_visited"].get<int>(), report["viewpoints_skipped"].get<int>(),
+        report["give_ways"].get<int>(), report["give_way_s"].get<double>());
     return report;
   }
 
@@ -186,11 +187,11 @@ TEST_F(PeopleSafetySystemTest, DISABLED_TwoPeopleClosingInFromBothEndsOfACorrido
 // about 40 s each, and the flight reaches its time limit; docs/results.md.)
 TEST_F(PeopleSafetySystemTest, PersonStandingInTheOnlyDoorway) {
   const std::vector<Box> office = Office(7.0, 1.8, 3.0, 1, 1.2, true, false);
-  const nlohmann::json r = PlanAndFly(
-      "doorway", office, "1.5 0.9 1",
-      {"{\"size\": [0.5, 0.5, 1.8], \"speed\": 0.0, \"waypoints\": [[3.5, 2.0, 0.0]], "
-       "\"loop\": false}"},
-      /*finishes=*/false);
+  const nlohmann::json r =
+      PlanAndFly("doorway", office, "1.5 0.9 1",
+                 {"{\"size\": [0.5, 0.5, 1.8], \"speed\": 0.0, \"waypoints\": [[3.5, 2.0, 0.0]], "
+                  "\"loop\": false}"},
+                 /*finishes=*/false);
   EXPECT_EQ(r["collisions"].get<int>(), 0);
   EXPECT_GT(r["min_clearance_m"].get<double>(), 0.0);
   EXPECT_GT(r["viewpoints_skipped"].get<int>(), 0);
