@@ -33,6 +33,25 @@ bool InBox(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vec
   return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
 }
 
+// One bit per voxel of the distance-field volume.
+class VoxelBits {
+ public:
+  void Resize(size_t n) { words_.assign((n + 63) / 64, 0); }
+  bool Test(int64_t i) const { return (words_[i >> 6] >> (i & 63)) & 1u; }
+  // Sets bit i and returns its previous value.
+  bool TestAndSet(int64_t i) {
+    uint64_t& word = words_[i >> 6];
+    const uint64_t mask = uint64_t{1} << (i & 63);
+    const bool was = (word & mask) != 0;
+    word |= mask;
+    return was;
+  }
+  void Reset(int64_t i) { words_[i >> 6] &= ~(uint64_t{1} << (i & 63)); }
+
+ private:
+  std::vector<uint64_t> words_;
+};
+
 Status Bad(const char* field, const char* rule) {
   return Status::InvalidArgument(std::string("occupancy_map.") + field + " " + rule);
 }
@@ -77,16 +96,22 @@ struct OccupancyMap::Impl {
   Eigen::Vector3d ref_max_W = Eigen::Vector3d::Constant(std::numeric_limits<double>::lowest());
 
   // Per-voxel caches over the distance-field volume, indexed by VolumeIndex(): the log-odds
-  // of the octree leaf (0 for unknown) and the last scan that traced / hit the voxel.
+  // of the octree leaf (0 for unknown), and one bit each for "traced by the scan being
+  // inserted" and "hit by it". The bits are set while a scan is traced and cleared from the
+  // scan's own voxel lists at its end, so they are all zero between scans; at one bit a voxel
+  // they stay in cache while a ray walks across the volume (a ray touches a new cache line at
+  // almost every step along y or z).
   std::vector<float> log_odds;
-  std::vector<uint16_t> free_stamp;
-  std::vector<uint16_t> hit_stamp;
-  uint16_t scan_stamp = 0;
+  VoxelBits traced;
+  VoxelBits hit;
   // Per-voxel flags over the volume: a shadow (unknown, assumed occupied), occupied in the
   // distance field (occupied or a shadow), in the reference.
   static constexpr uint8_t kShadow = 1;
   static constexpr uint8_t kInField = 2;
   static constexpr uint8_t kReference = 4;
+  // Flags that keep a voxel in the distance field whatever its occupancy: kReference with
+  // OccupancyMapOptions::keep_reference_in_field, else none.
+  uint8_t sticky_flags = 0;
   std::vector<uint8_t> flags;
   int shadow_count = 0;
   double resolution = 0.1;
@@ -119,8 +144,8 @@ struct OccupancyMap::Impl {
   void InitVolumeCache() {
     const size_t n = static_cast<size_t>(edt_size[0]) * edt_size[1] * edt_size[2];
     log_odds.assign(n, 0.0f);
-    free_stamp.assign(n, 0);
-    hit_stamp.assign(n, 0);
+    traced.Resize(n);
+    hit.Resize(n);
     flags.assign(n, 0);
     const unsigned max_depth = tree->getTreeDepth();
     const octomap::point3d lo = tree->keyToCoord(edt_min_key);
@@ -142,15 +167,6 @@ struct OccupancyMap::Impl {
           for (int x = lo_v[0]; x <= hi_v[0]; ++x)
             log_odds[x + static_cast<int64_t>(edt_size[0]) *
                              (y + static_cast<int64_t>(edt_size[1]) * z)] = value;
-    }
-  }
-
-  // Starts a new scan's stamps, clearing them when the counter wraps.
-  void NextStamp() {
-    if (++scan_stamp == 0) {
-      std::fill(free_stamp.begin(), free_stamp.end(), 0);
-      std::fill(hit_stamp.begin(), hit_stamp.end(), 0);
-      scan_stamp = 1;
     }
   }
 
@@ -192,7 +208,7 @@ struct OccupancyMap::Impl {
       new_keys.erase(key);
     }
     if (i < 0) return;
-    SetInField(i, occupied || (flags[i] & kShadow) != 0);
+    SetInField(i, occupied || (flags[i] & (kShadow | sticky_flags)) != 0);
   }
 
   // A voxel was observed: it is no longer a shadow (the caller updates the field).
@@ -334,6 +350,7 @@ Status OccupancyMap::Finish(const OccupancyMapOptions& options, std::unique_ptr<
   }
   impl->edt_origin_W = ToEigen(tree.keyToCoord(impl->edt_min_key));
   impl->resolution = tree.getResolution();
+  impl->sticky_flags = options.keep_reference_in_field ? Impl::kReference : 0;
   impl->InitVolumeCache();
   for (const octomap::OcTreeKey& key : impl->reference_keys) {
     const int64_t i = impl->VolumeIndex(key);
@@ -394,10 +411,9 @@ ScanInsertSummary OccupancyMap::InsertScan(
   const double max_range_sq = max_range * max_range;
   const octomap::point3d origin = ToOcto(origin_W);
   Impl& im = *impl_;
-  im.NextStamp();
-  const uint16_t stamp = im.scan_stamp;
   // Voxels to update, in the order first met (deterministic for a given scan): inside the
-  // cached volume as volume indices deduplicated by the stamps, outside it as keys in hash sets.
+  // cached volume as volume indices deduplicated by the voxel bits, outside it as keys in hash
+  // sets.
   std::vector<int64_t> free_inside;
   std::vector<int64_t> hit_inside;
   octomap::KeySet free_outside;
@@ -415,8 +431,7 @@ ScanInsertSummary OccupancyMap::InsertScan(
     const int64_t i = im.VolumeIndex(key);
     if (i < 0) {
       free_outside.insert(key);
-    } else if (im.free_stamp[i] != stamp) {
-      im.free_stamp[i] = stamp;
+    } else if (!im.traced.TestAndSet(i)) {
       free_inside.push_back(i);
     }
   };
@@ -459,10 +474,7 @@ ScanInsertSummary OccupancyMap::InsertScan(
     }
     int64_t i = i0;
     for (int k = 0; k < steps; ++k) {
-      if (im.free_stamp[i] != stamp) {
-        im.free_stamp[i] = stamp;
-        free_inside.push_back(i);
-      }
+      if (!im.traced.TestAndSet(i)) free_inside.push_back(i);
       int a = -1;
       for (int b = 0; b < 3; ++b) {
         if (remaining[b] > 0 && (a < 0 || t_max[b] < t_max[a])) a = b;
@@ -506,10 +518,9 @@ ScanInsertSummary OccupancyMap::InsertScan(
     if (mark_hit) {
       if (end_index >= 0) {
         // With discretization, one ray per hit voxel: later returns in it add nothing.
-        if (im.hit_stamp[end_index] == stamp) {
+        if (im.hit.TestAndSet(end_index)) {
           if (options_.discretize_scan) continue;
         } else {
-          im.hit_stamp[end_index] = stamp;
           hit_inside.push_back(end_index);
         }
         if (options_.shadow_depth_m > 0.0 && (im.flags[end_index] & Impl::kReference) == 0) {
@@ -563,7 +574,7 @@ ScanInsertSummary OccupancyMap::InsertScan(
     }
   };
   for (const int64_t i : free_inside) {
-    if (im.hit_stamp[i] == stamp) continue;
+    if (im.hit.Test(i)) continue;
     ++summary.free_updates;
     if (im.log_odds[i] <= clamp_min) continue;
     update_inside(i, im.VolumeKey(i), false);
@@ -619,6 +630,8 @@ ScanInsertSummary OccupancyMap::InsertScan(
       im.SetInField(i, true);
     }
   }
+  for (const int64_t i : free_inside) im.traced.Reset(i);
+  for (const int64_t i : hit_inside) im.hit.Reset(i);
   im.edt->update(true);
   summary.new_occupied_voxels = NewOccupiedCount();
   summary.shadow_voxels = im.shadow_count;

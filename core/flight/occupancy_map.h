@@ -62,8 +62,16 @@ struct OccupancyMapOptions {
   /// is usually at least that deep; a shadow behind a thin object clears as soon as the drone
   /// sees past it).
   double shadow_depth_m = 1.0;
-  /// Largest distance-field volume accepted, in voxels, to bound memory (about 34 bytes a
-  /// voxel: 25 for dynamicEDT3D, 9 for the scan caches and flags). Default 8e6 (about 272 MB, a
+  /// Reference voxels always count as occupied in the distance field, whatever later rays say
+  /// of them (the octree, and so State(), IsOccupied() and CastRay(), still records the
+  /// evidence). The floor plan is trusted where it shows a wall: rays that graze a wall pass
+  /// through the voxels its surface cuts and would otherwise clear them, so that the field
+  /// churned (and dynamicEDT3D spent most of its time) re-drawing walls that never moved, and
+  /// the walls it drew had holes. False lets rays erode reference voxels in the field as well.
+  /// Default true.
+  bool keep_reference_in_field = true;
+  /// Largest distance-field volume accepted, in voxels, to bound memory (about 30 bytes a
+  /// voxel: 25 for dynamicEDT3D, 5 for the scan caches and flags). Default 8e6 (about 240 MB, a
   /// small share of a companion computer's memory): the shared straight tunnel's geofence, 50 x 9.2
   /// x 8.5 m grown by two voxels on every side for the floor and ceiling layers, is 4.4 M voxels.
   double max_distance_field_voxels = 8e6;

@@ -272,6 +272,30 @@ TEST(OccupancyMapTest, NewOccupiedWithinAgreesWithTheDistanceToNewVoxels) {
   EXPECT_FALSE(empty->NewOccupiedWithin(Eigen::Vector3d(2.9, 0.0, 1.0), 1.0));
 }
 
+// Rays through a reference voxel clear it in the octree; the distance field keeps it solid
+// unless keep_reference_in_field is off.
+TEST(OccupancyMapTest, RaysClearingAReferenceVoxelLeaveItSolidInTheField) {
+  const Eigen::Vector3d wall_W(2.05, 0.05, 1.05);
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.05, 0.05, 1.05), 0.0);
+  const std::vector<Eigen::Vector3d> beyond_S = ToSensor({Eigen::Vector3d(4.05, 0.05, 1.05)}, T_WS);
+  for (const bool keep : {true, false}) {
+    OccupancyMapOptions options = SmallRoomOptions();
+    options.keep_reference_in_field = keep;
+    std::unique_ptr<OccupancyMap> map;
+    ASSERT_TRUE(OccupancyMap::CreateFromPoints(options, {wall_W}, &map).ok());
+    EXPECT_NEAR(map->Distance(wall_W, nullptr), 0.0, 1e-6);
+    for (int i = 0; i < 10; ++i) map->InsertScan(beyond_S, T_WS, {});
+    EXPECT_EQ(map->State(wall_W), VoxelState::kFree) << "keep " << keep;
+    EXPECT_TRUE(map->InReference(wall_W));
+    if (keep) {
+      EXPECT_NEAR(map->Distance(wall_W, nullptr), 0.0, 1e-6);
+      EXPECT_FALSE(map->CastRay(T_WS.translation(), Eigen::Vector3d(3.0, 0.05, 1.05)).hit);
+    } else {
+      EXPECT_GT(map->Distance(wall_W, nullptr), 0.5);
+    }
+  }
+}
+
 TEST(OccupancyMapTest, DistanceNearKnownWall) {
   auto map = MapWithReference(WallPoints(3.0));
   // The wall's voxel centres are at x = 3.05 (voxel [3.0, 3.1)).
