@@ -58,7 +58,8 @@ class FlightLogWriter {
   void WriteHeader(const std::vector<FlightLogField>& fields);
   /// Vehicle state as received.
   void WriteState(const VehicleState& state);
-  /// A setpoint as sent; `source` says who made it ("mpc", "brake", "hover", "land").
+  /// A setpoint as sent; `source` says who made it ("mpc", "mpc_brake", "people_guard",
+  /// "brake", "hover", "land", ...).
   void WriteSetpoint(const FlightSetpoint& setpoint, const char* source);
   /// Pose of the camera at one frame: position, yaw, fixed pitch, the viewpoint being
   /// captured (invalid between viewpoints) and whether this frame is part of a capture hold.

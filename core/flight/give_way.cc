@@ -57,6 +57,10 @@ Status GiveWayOptions::Validate() const {
     return bad("search_radius_m", "must be at most 500 * resolution_m (the grid's size)");
   }
   if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
+  if (!(std::isfinite(guard_clearance_m) && guard_clearance_m >= 0.0)) {
+    return bad("guard_clearance_m", "must be >= 0");
+  }
+  if (!positive(guard_decel_mps2)) return bad("guard_decel_mps2", "must be > 0");
   if (!positive(max_wait_s)) return bad("max_wait_s", "must be > 0");
   if (!(std::isfinite(uncertainty_growth_mps) && uncertainty_growth_mps >= 0.0)) {
     return bad("uncertainty_growth_mps", "must be >= 0");
@@ -128,6 +132,75 @@ double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vec
   const Eigen::Vector2d outside(std::max(0.0, std::abs(rel.x()) - half.x()),
                                 std::max(0.0, std::abs(rel.y()) - half.y()));
   return outside.norm();
+}
+
+PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const Eigen::Vector3d& p_W,
+                                          const std::vector<DynamicObstacleTrack>& tracks,
+                                          const DistanceField* field, double drone_radius_m,
+                                          double wall_clearance_m, double max_speed_mps,
+                                          double max_accel_mps2, Eigen::Vector3d* sp_p_W,
+                                          Eigen::Vector3d* sp_v_W, Eigen::Vector3d* sp_a_W) {
+  PeopleGuardResult result;
+  if (!options.enabled || !options.guard_enabled || !p_W.allFinite() || !sp_p_W->allFinite() ||
+      !sp_v_W->allFinite() || !sp_a_W->allFinite()) {
+    return result;
+  }
+  const double decel = options.guard_decel_mps2;
+  // How far back the drone looks before it backs away from a person [m].
+  constexpr double kBackOffCheckM = 0.3;
+  // Two passes, so that a change for one person is checked against the others.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const DynamicObstacleTrack& track : tracks) {
+      if (!track.center_W.allFinite() || !track.half_size_m.allFinite() ||
+          !track.velocity_W.allFinite()) {
+        continue;
+      }
+      const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
+      const Eigen::Vector2d rel = (p_W - track.center_W).head<2>();
+      const Eigen::Vector2d nearest(std::clamp(rel.x(), -half.x(), half.x()),
+                                    std::clamp(rel.y(), -half.y(), half.y()));
+      Eigen::Vector2d away = rel - nearest;
+      double dist = away.norm();
+      if (dist < 1e-9) {
+        // Inside the footprint: away from its centre (or, at the centre, a fixed way).
+        away = rel.norm() > 1e-9 ? Eigen::Vector2d(rel / rel.norm()) : Eigen::Vector2d::UnitX();
+        dist = 0.0;
+      } else {
+        away /= dist;
+      }
+      const double clearance = dist - drone_radius_m;
+      const Eigen::Vector3d n(-away.x(), -away.y(), 0.0);  // Toward the person.
+      const double slack = std::max(0.0, clearance - options.guard_clearance_m);
+      const double cap = std::sqrt(2.0 * decel * slack);
+      const double person_closing = std::max(0.0, -track.velocity_W.dot(n));
+      // The drone's own speed toward the person may be at most cap - person_closing: below
+      // zero it backs away, where there is room behind it.
+      double own_cap = cap - person_closing;
+      if (own_cap < 0.0) {
+        const bool room_behind = field == nullptr || field->Distance(p_W - kBackOffCheckM * n,
+                                                                     nullptr) >= wall_clearance_m;
+        if (!room_behind) own_cap = 0.0;
+      }
+      const double closing = sp_v_W->dot(n);
+      if (closing <= own_cap + 1e-9) continue;
+      const double removed = closing - own_cap;
+      *sp_v_W -= removed * n;
+      const double pull = (*sp_p_W - p_W).dot(n);
+      if (pull > 0.0) *sp_p_W -= pull * n;
+      const double push = sp_a_W->dot(n);
+      if (push > 0.0) *sp_a_W -= push * n;
+      result.active = true;
+      result.track_id = track.track_id;
+      result.clearance_m = clearance;
+      result.removed_mps = std::max(result.removed_mps, removed);
+    }
+  }
+  if (result.active) {
+    const double speed = sp_v_W->norm();
+    if (speed > max_speed_mps && speed > 0.0) *sp_v_W *= max_speed_mps / speed;
+    *sp_a_W = sp_a_W->cwiseMax(-max_accel_mps2).cwiseMin(max_accel_mps2);
+  }
+  return result;
 }
 
 GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,

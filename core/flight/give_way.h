@@ -96,6 +96,17 @@ struct GiveWayOptions {
   /// the MPC a last-moment dodge: in the office with people, one head-on contact in the 1.4 m
   /// corridor (seed 1).
   bool hold_without_refuge = true;
+  /// The people guard, a hard filter on every setpoint after the MPC, whose person cost is
+  /// soft and loses, now and then, to the pull of its reference (see GuardSetpointFromPeople):
+  /// the drone never closes on a person's column faster than it could stop from at
+  /// `guard_decel_mps2` before its clearance beyond its radius falls to `guard_clearance_m`,
+  /// and backs away from a person who closes in faster than that, where there is room.
+  /// Standing people count too (giving way looks only at people who walk). Defaults true,
+  /// 0.3 m (issue 12's clearance target) and 1.5 m/s^2 (half the default acceleration limit,
+  /// so that the vehicle's tracking lag fits in the other half).
+  bool guard_enabled = true;
+  double guard_clearance_m = 0.3;
+  double guard_decel_mps2 = 1.5;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -115,6 +126,31 @@ std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
 /// the horizontal distance to its footprint, metres; 0 inside.
 double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
                              const Eigen::Vector3d& p_W);
+
+/// What the people guard did to one setpoint.
+struct PeopleGuardResult {
+  bool active = false;       ///< The setpoint was changed.
+  int track_id = -1;         ///< The person the last change was for.
+  double clearance_m = 0.0;  ///< That person's clearance beyond the drone's radius [m].
+  double removed_mps = 0.0;  ///< Largest closing speed taken off [m/s].
+};
+
+/// The people guard (GiveWayOptions::guard_*), a braking-distance barrier per person. With n
+/// the horizontal unit vector from the drone at p_W toward the nearest point of a person's
+/// column and c its clearance beyond `drone_radius_m`, the setpoint's own closing speed
+/// v_sp . n is capped at sqrt(2 guard_decel_mps2 max(0, c - guard_clearance_m)) minus the
+/// speed at which the person closes in (v_person . -n, when positive); the excess is taken off
+/// v_sp along n, and so are the parts of the position offset p_sp - p_W and of a_sp that point
+/// at the person. A cap below zero makes the drone back away along -n, but only where `field`
+/// (may be null) reads at least `wall_clearance_m` 0.3 m behind it; else it only stops
+/// closing. Two passes over the tracks; then |v_sp| is capped at max_speed_mps and each axis
+/// of a_sp at max_accel_mps2. Pure; leaves non-finite inputs alone.
+PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const Eigen::Vector3d& p_W,
+                                          const std::vector<DynamicObstacleTrack>& tracks,
+                                          const DistanceField* field, double drone_radius_m,
+                                          double wall_clearance_m, double max_speed_mps,
+                                          double max_accel_mps2, Eigen::Vector3d* sp_p_W,
+                                          Eigen::Vector3d* sp_v_W, Eigen::Vector3d* sp_a_W);
 
 /// The first conflict found, if any.
 struct GiveWayConflict {

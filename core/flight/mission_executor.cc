@@ -1187,9 +1187,37 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
   return sp;
 }
 
+void MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, FlightSetpoint* sp,
+                                      const char** source) {
+  const bool guarded_phase =
+      phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome ||
+      phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
+  const double dt = std::max(0.0, t_s - last_guard_check_s_);
+  last_guard_check_s_ = t_s;
+  if (!guarded_phase || !state.p_W.allFinite()) return;
+  const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
+  if (tracks.empty()) return;
+  const VehicleLimits& lim = mission_.limits;
+  const PeopleGuardResult g = GuardSetpointFromPeople(
+      options_.give_way, state.p_W, tracks, map_.get(), lim.drone_radius_m, lim.clearance_m(),
+      lim.max_speed_mps, lim.max_accel_mps2, &sp->p_W, &sp->v_W, &sp->a_W);
+  if (!g.active) return;
+  *source = "people_guard";
+  summary_.people_guard_s += std::min(dt, 1.0);
+  if (t_s - last_guard_active_s_ > 1.0) {
+    ++summary_.people_guards;
+    Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+          Fmt("people guard: track %.0f", g.track_id) +
+              Fmt(" at %.2f m clearance; took %.2f m/s of closing speed off the setpoint",
+                  g.clearance_m, g.removed_mps));
+  }
+  last_guard_active_s_ = t_s;
+}
+
 FlightSetpoint MissionExecutor::Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
                                        const char* source) {
   sp.t_s = t_s;
+  GuardFromPeople(t_s, state, &sp, &source);
   std::string why;
   if (!fallback_why_.empty()) {
     why = fallback_why_;
@@ -1557,6 +1585,8 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"tracks_forgotten", W::Integer(s.tracks_forgotten)},
                      {"passive_safety_violations", W::Integer(s.passive_safety_violations)},
                      {"peeks", W::Integer(s.peeks)},
+                     {"people_guards", W::Integer(s.people_guards)},
+                     {"people_guard_s", W::Number(s.people_guard_s, 3)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},

@@ -173,6 +173,10 @@ struct MissionExecutorSummary {
   int passive_safety_violations = 0;
   /// Legs that stopped at the entry of a narrow place to look before entering it.
   int peeks = 0;
+  /// Times the people guard (give_way.guard_*) took over from the MPC (an episode starts when
+  /// it acts after a second without), and the setpoint time it acted [s].
+  int people_guards = 0;
+  double people_guard_s = 0.0;
   double passive_safety_violation_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
@@ -274,6 +278,9 @@ class MissionExecutor {
   bool CheckSetpoint(const FlightSetpoint& sp, std::string* why) const;
   FlightSetpoint Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
                         const char* source);
+  // The people guard on a setpoint (GuardSetpointFromPeople), in the phases that give way.
+  void GuardFromPeople(double t_s, const VehicleState& state, FlightSetpoint* sp,
+                       const char** source);
   void AfterGoalReached(double t_s, const VehicleState& state);
   void StartLanding(double t_s, const VehicleState& state);
   void LogCamera(double t_s, const VehicleState& state);
@@ -372,6 +379,9 @@ class MissionExecutor {
   bool people_seen_ = false;
   Eigen::Vector3d give_way_refuge_W_ = Eigen::Vector3d::Zero();
   double next_give_way_s_ = 0.0;
+  // The people guard's last check and last action [s].
+  double last_guard_check_s_ = 0.0;
+  double last_guard_active_s_ = -1e9;
   double next_give_way_release_s_ = 0.0;
   std::string last_give_way_failure_;
   // A conflict with no way to give way holds the reference (the vehicle brakes and lets the

@@ -164,6 +164,72 @@ TEST(GiveWayTest, NoRefugeInAClosedCorridorEndAndNothingToDoWhenAlreadyClear) {
   EXPECT_TRUE(clear.already_safe);
 }
 
+// The people guard's cap: sqrt(2 * decel * (clearance - guard_clearance)).
+TEST(GiveWayTest, TheGuardCapsTheClosingSpeedOnAStandingPerson) {
+  const GiveWayOptions o;
+  const Eigen::Vector3d p(0.0, 0.0, 1.0);
+  // The person's near face is at x = 1.25: 0.95 m of clearance beyond the 0.3 m radius.
+  const std::vector<DynamicObstacleTrack> people = {Person(1.5, 0.0, 0.0, 0.0)};
+  Eigen::Vector3d sp_p(0.2, 0.1, 1.0), sp_v(1.5, 0.4, 0.0), sp_a(1.0, 0.0, 0.0);
+  const PeopleGuardResult g =
+      GuardSetpointFromPeople(o, p, people, nullptr, 0.3, 0.5, 2.0, 3.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_EQ(g.track_id, 7);
+  EXPECT_NEAR(g.clearance_m, 0.95, 1e-9);
+  const double cap = std::sqrt(2.0 * o.guard_decel_mps2 * (0.95 - o.guard_clearance_m));
+  EXPECT_NEAR(sp_v.x(), cap, 1e-9);
+  EXPECT_NEAR(g.removed_mps, 1.5 - cap, 1e-9);
+  EXPECT_DOUBLE_EQ(sp_v.y(), 0.4);  // Sideways motion is left alone.
+  EXPECT_DOUBLE_EQ(sp_p.x(), 0.0);  // No position pull toward the person.
+  EXPECT_DOUBLE_EQ(sp_p.y(), 0.1);
+  EXPECT_DOUBLE_EQ(sp_a.x(), 0.0);
+
+  // Slow enough already, or moving away, or the guard off: nothing changes.
+  for (const Eigen::Vector3d& v :
+       {Eigen::Vector3d(0.5, 0.0, 0.0), Eigen::Vector3d(-1.0, 0.0, 0.0)}) {
+    Eigen::Vector3d pp = p, vv = v, aa = Eigen::Vector3d::Zero();
+    EXPECT_FALSE(
+        GuardSetpointFromPeople(o, p, people, nullptr, 0.3, 0.5, 2.0, 3.0, &pp, &vv, &aa).active);
+    EXPECT_EQ(vv, v);
+  }
+  GiveWayOptions off = o;
+  off.guard_enabled = false;
+  Eigen::Vector3d pp = p, vv(1.5, 0.0, 0.0), aa = Eigen::Vector3d::Zero();
+  EXPECT_FALSE(
+      GuardSetpointFromPeople(off, p, people, nullptr, 0.3, 0.5, 2.0, 3.0, &pp, &vv, &aa).active);
+}
+
+// A person walking at the drone inside the guard distance: it backs away, unless a wall is
+// right behind it, where it only stops closing.
+TEST(GiveWayTest, TheGuardBacksAwayFromAnApproachingPersonUnlessAWallIsBehind) {
+  const GiveWayOptions o;
+  const BoxField corridor = Corridor(false);
+  // At x = 4.3 the clearance is 4.75 - 4.3 - 0.3 = 0.15 m, inside guard_clearance_m.
+  const std::vector<DynamicObstacleTrack> people = {Person(5.0, 0.0, -0.8, 0.0)};
+  Eigen::Vector3d sp_p(4.3, 0.0, 1.0), sp_v(0.0, 0.0, 0.0), sp_a(0.0, 0.0, 0.0);
+  PeopleGuardResult g = GuardSetpointFromPeople(o, Eigen::Vector3d(4.3, 0.0, 1.0), people,
+                                                &corridor, 0.3, 0.5, 2.0, 3.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_NEAR(sp_v.x(), -0.8, 1e-9);  // Cap 0 minus the person's 0.8 m/s.
+  // Against the corridor's closed end at x = 0: no room behind, so it only stops.
+  const std::vector<DynamicObstacleTrack> near_end = {Person(1.2, 0.0, -0.8, 0.0)};
+  sp_p = Eigen::Vector3d(0.5, 0.0, 1.0);
+  sp_v = Eigen::Vector3d(0.3, 0.0, 0.0);
+  sp_a.setZero();
+  g = GuardSetpointFromPeople(o, Eigen::Vector3d(0.5, 0.0, 1.0), near_end, &corridor, 0.3, 0.5, 2.0,
+                              3.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_NEAR(sp_v.x(), 0.0, 1e-9);
+  EXPECT_TRUE(sp_v.allFinite() && sp_p.allFinite() && sp_a.allFinite());
+
+  GiveWayOptions bad = o;
+  bad.guard_decel_mps2 = 0.0;
+  EXPECT_NE(bad.Validate().message().find("guard_decel_mps2"), std::string::npos);
+  bad = o;
+  bad.guard_clearance_m = -0.1;
+  EXPECT_NE(bad.Validate().message().find("guard_clearance_m"), std::string::npos);
+}
+
 TEST(GiveWayTest, ValidateNamesTheBrokenField) {
   EXPECT_TRUE(GiveWayOptions().Validate().ok());
   GiveWayOptions o;
