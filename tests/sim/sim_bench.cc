@@ -1,6 +1,8 @@
 // Timings of the simulator's world queries and coverage metric on the shared maps, and the
-// review pictures of one scenario. Not a test: prints numbers for docs/coverage.md.
-//   sim_bench [output_dir]
+// review pictures of one scenario. Not a test: prints numbers for docs/coverage.md and
+// docs/benchmarks.md.
+//   sim_bench [output_dir] [--lidar-only]
+// --lidar-only times the LiDAR scans only (no distance queries, coverage or pictures).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,11 +26,21 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-// Mean time of one default LiDAR scan [s] with `threads` threads over `scans` scans from p
+// The two densities timed: the default 360 x 16 = 5,760 beams and the Livox Mid-360's 20,000
+// points per scan as 625 x 32.
+struct Density {
+  int horizontal_beams;
+  int vertical_beams;
+};
+constexpr Density kDensities[] = {{360, 16}, {625, 32}};
+
+// Mean time of one LiDAR scan [s] of `density` with `threads` threads over `scans` scans from p
 // (turning 0.1 rad and 0.1 s per scan); *points gets the mean number of returns.
-double ScanSeconds(const World& world, const Eigen::Vector3d& p, int threads, int scans,
-                   double* points) {
+double ScanSeconds(const World& world, const Eigen::Vector3d& p, const Density& density,
+                   int threads, int scans, double* points) {
   LidarOptions options;
+  options.horizontal_beams = density.horizontal_beams;
+  options.vertical_beams = density.vertical_beams;
   options.threads = threads;
   LidarModel lidar(options);
   size_t total = 0;
@@ -38,11 +50,29 @@ double ScanSeconds(const World& world, const Eigen::Vector3d& p, int threads, in
   return Seconds(t0, Clock::now()) / scans;
 }
 
-void BenchWorld(const std::string& label, const World& world, const Eigen::Vector3d& p) {
-  LidarModel lidar{LidarOptions()};
+// Prints the scan times of both densities with 1 and 2 threads from p, and flags a thread-count
+// mismatch in the number of returns.
+void BenchScans(const std::string& label, const World& world, const Eigen::Vector3d& p) {
   const int scans = 20;
-  double points_1 = 0.0;
-  const double scan_1_s = ScanSeconds(world, p, 1, scans, &points_1);
+  for (const Density& density : kDensities) {
+    double points_1 = 0.0, points_2 = 0.0;
+    const double scan_1_s = ScanSeconds(world, p, density, 1, scans, &points_1);
+    const double scan_2_s = ScanSeconds(world, p, density, 2, scans, &points_2);
+    const int beams = density.horizontal_beams * density.vertical_beams;
+    std::printf(
+        "%-28s lidar %5d beams: 1 thread %.2f ms/scan (%.2f Mrays/s), 2 threads %.2f ms/scan, "
+        "%.0f pts/scan%s\n",
+        label.c_str(), beams, 1e3 * scan_1_s, beams / scan_1_s / 1e6, 1e3 * scan_2_s, points_1,
+        points_1 == points_2 ? "" : " MISMATCH between 1 and 2 threads");
+  }
+}
+
+void BenchWorld(const std::string& label, const World& world, const Eigen::Vector3d& p,
+                bool lidar_only) {
+  std::printf("%-28s tris %8zu nodes %8d\n", label.c_str(), world.triangles().size(),
+              world.bvh_node_count());
+  BenchScans(label, world, p);
+  if (lidar_only) return;
   const auto t1 = Clock::now();
   const int queries = 20000;
   double sum = 0.0;
@@ -52,16 +82,8 @@ void BenchWorld(const std::string& label, const World& world, const Eigen::Vecto
     sum += world.Distance(q, 0.0).distance_m;
   }
   const auto t2 = Clock::now();
-  double points_2 = 0.0;
-  const double scan_2_s = ScanSeconds(world, p, 2, scans, &points_2);
-  std::printf(
-      "%-28s tris %8zu nodes %8d | lidar %zu rays: 1 thread %.2f ms/scan (%.1fx the 10 Hz "
-      "budget, %.2f Mrays/s), 2 threads %.2f ms/scan, %.0f pts/scan | distance %.2f us/query "
-      "(checksum %.1f)\n",
-      label.c_str(), world.triangles().size(), world.bvh_node_count(), lidar.directions_S().size(),
-      1e3 * scan_1_s, 0.1 / scan_1_s, lidar.directions_S().size() / scan_1_s / 1e6, 1e3 * scan_2_s,
-      points_2, 1e6 * Seconds(t1, t2) / queries, sum);
-  if (points_1 != points_2) std::printf("  MISMATCH: %.1f vs %.1f points\n", points_1, points_2);
+  std::printf("%-28s distance %.2f us/query (checksum %.1f)\n", label.c_str(),
+              1e6 * Seconds(t1, t2) / queries, sum);
 }
 
 }  // namespace
@@ -70,8 +92,16 @@ void BenchWorld(const std::string& label, const World& world, const Eigen::Vecto
 int main(int argc, char** argv) {
   using namespace vantage;
   const fs::path shared(VANTAGE_SHARED_DIR);
-  const fs::path out = argc > 1 ? fs::path(argv[1]) : fs::path("sim_bench_out");
-  fs::create_directories(out);
+  fs::path out = "sim_bench_out";
+  bool lidar_only = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--lidar-only") {
+      lidar_only = true;
+    } else {
+      out = argv[i];
+    }
+  }
+  if (!lidar_only) fs::create_directories(out);
   // World queries on every shared map.
   for (const char* name : {"floorplan1.ply", "floorplan2.ply", "tunnel_straight.ply", "tunnel.bt",
                            "office_surface.pcd", "mocap.stl"}) {
@@ -87,7 +117,7 @@ int main(int argc, char** argv) {
     std::printf("%-28s read+voxelise %.3f s, BVH build %.3f s\n", name, Seconds(t0, t1),
                 Seconds(t1, t2));
     const Eigen::Vector3d mid = 0.5 * (world.map_min_W() + world.map_max_W());
-    BenchWorld(name, world, Eigen::Vector3d(mid.x(), mid.y(), 1.0));
+    BenchWorld(name, world, Eigen::Vector3d(mid.x(), mid.y(), 1.0), lidar_only);
   }
   // Coverage metric on each scenario with a synthetic camera track: a 360 deg turn at the start
   // (72 frames), then the same at 4 points 3 m away. Only for timing and for the pictures.
@@ -99,14 +129,8 @@ int main(int argc, char** argv) {
     World world;
     if (!World::Build(d, &world).ok()) return 1;
     // LiDAR scans of the scenario world (map, static and moving boxes) from the start.
-    double points_1 = 0.0, points_2 = 0.0;
-    const double scan_1_s = ScanSeconds(world, s.start_W, 1, 20, &points_1);
-    const double scan_2_s = ScanSeconds(world, s.start_W, 2, 20, &points_2);
-    std::printf(
-        "%-28s lidar from the start: 1 thread %.2f ms/scan, 2 threads %.2f ms/scan, "
-        "%.0f pts/scan%s\n",
-        s.name.c_str(), 1e3 * scan_1_s, 1e3 * scan_2_s, points_1,
-        points_1 == points_2 ? "" : " MISMATCH between 1 and 2 threads");
+    BenchScans(s.name + " (start)", world, s.start_W);
+    if (lidar_only) continue;
     const CameraModel camera;
     const CoverageOptions options;
     const auto t0 = Clock::now();
