@@ -1,13 +1,18 @@
 // Timings of the simulator's world queries and coverage metric on the shared maps, and the
 // review pictures of one scenario. Not a test: prints numbers for docs/coverage.md and
 // docs/benchmarks.md.
-//   sim_bench [output_dir] [--lidar-only]
-// --lidar-only times the LiDAR scans only (no distance queries, coverage or pictures).
+//   sim_bench [output_dir] [--lidar-only] [--scans N] [--map NAME]...
+// --lidar-only times the LiDAR scans only (no distance queries, coverage or pictures); --scans
+// sets the scans per timing (default 20); --map keeps only the named shared maps and the
+// scenarios on them (e.g. --map tunnel.bt; for instruction counts under valgrind).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "core/sim/coverage.h"
 #include "core/sim/lidar.h"
@@ -36,6 +41,8 @@ constexpr Density kDensities[] = {{360, 16}, {625, 32}};
 
 // Mean time of one LiDAR scan [s] of `density` with `threads` threads over `scans` scans from p
 // (turning 0.1 rad and 0.1 s per scan); *points gets the mean number of returns.
+int g_scans = 20;
+
 double ScanSeconds(const World& world, const Eigen::Vector3d& p, const Density& density,
                    int threads, int scans, double* points) {
   LidarOptions options;
@@ -53,7 +60,7 @@ double ScanSeconds(const World& world, const Eigen::Vector3d& p, const Density& 
 // Prints the scan times of both densities with 1 and 2 threads from p, and flags a thread-count
 // mismatch in the number of returns.
 void BenchScans(const std::string& label, const World& world, const Eigen::Vector3d& p) {
-  const int scans = 20;
+  const int scans = g_scans;
   for (const Density& density : kDensities) {
     double points_1 = 0.0, points_2 = 0.0;
     const double scan_1_s = ScanSeconds(world, p, density, 1, scans, &points_1);
@@ -86,6 +93,11 @@ void BenchWorld(const std::string& label, const World& world, const Eigen::Vecto
               1e6 * Seconds(t1, t2) / queries, sum);
 }
 
+// Whether `name` is one of `maps` (all names when `maps` is empty).
+bool Selected(const std::vector<std::string>& maps, const std::string& name) {
+  return maps.empty() || std::find(maps.begin(), maps.end(), name) != maps.end();
+}
+
 }  // namespace
 }  // namespace vantage
 
@@ -94,9 +106,15 @@ int main(int argc, char** argv) {
   const fs::path shared(VANTAGE_SHARED_DIR);
   fs::path out = "sim_bench_out";
   bool lidar_only = false;
+  std::vector<std::string> maps;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--lidar-only") {
+    const std::string arg = argv[i];
+    if (arg == "--lidar-only") {
       lidar_only = true;
+    } else if (arg == "--scans" && i + 1 < argc) {
+      g_scans = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--map" && i + 1 < argc) {
+      maps.push_back(argv[++i]);
     } else {
       out = argv[i];
     }
@@ -106,7 +124,7 @@ int main(int argc, char** argv) {
   for (const char* name : {"floorplan1.ply", "floorplan2.ply", "tunnel_straight.ply", "tunnel.bt",
                            "office_surface.pcd", "mocap.stl"}) {
     const fs::path path = shared / "maps" / name;
-    if (!fs::exists(path)) continue;
+    if (!fs::exists(path) || !Selected(maps, name)) continue;
     const auto t0 = Clock::now();
     const SurfaceMap map = ReadSurfaceMap(path.string());
     const WorldDescription d = WorldFromMap(map, Scenario(), 0.1);
@@ -124,6 +142,7 @@ int main(int argc, char** argv) {
   for (const auto& entry : fs::directory_iterator(shared / "scenarios")) {
     if (entry.path().extension() != ".json") continue;
     const Scenario s = ReadScenario(entry.path().string());
+    if (!Selected(maps, fs::path(s.reference_map_path).filename().string())) continue;
     const SurfaceMap map = ReadSurfaceMap(s.reference_map_path);
     const WorldDescription d = WorldFromMap(map, s, 0.1);
     World world;
