@@ -15,6 +15,7 @@ packages=(
   nlohmann-json3-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libembree-dev libtbb-dev
   libpng-dev
   nodejs
   python3

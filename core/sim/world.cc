@@ -6,6 +6,9 @@
 #include <string>
 #include <unordered_set>
 
+#include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
+
 namespace vantage {
 namespace {
 
@@ -217,6 +220,21 @@ inline double RayTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   return s > 0.0 ? s : kInf;
 }
 
+// The distance RayTriangle computes, without its inside test: where the ray meets the plane of
+// the triangle a, a + e1, a + e2 (the same operations, so the same bits for a ray that hits);
+// +inf when the ray is parallel to the plane or meets it at s <= 0.
+inline double RayTrianglePlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                               const Eigen::Vector3d& a, const Eigen::Vector3d& e1,
+                               const Eigen::Vector3d& e2) {
+  const Eigen::Vector3d p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-14) return kInf;
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d q = (o - a).cross(e1);
+  const double s = e2.dot(q) * inv;
+  return s > 0.0 ? s : kInf;
+}
+
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
 Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                   const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
@@ -258,7 +276,73 @@ inline Eigen::Vector3d DirToBoxFrame(double c, double s, const Eigen::Vector3d& 
   return Eigen::Vector3d(c * d_W.x() + s * d_W.y(), -s * d_W.x() + c * d_W.y(), d_W.z());
 }
 
+// One Embree device for the process, made on first use; null if Embree refused (the error is
+// then reported by World::Build).
+RTCDevice SharedEmbreeDevice() {
+  struct Holder {
+    RTCDevice device = rtcNewDevice("verbose=0");
+    ~Holder() {
+      if (device) rtcReleaseDevice(device);
+    }
+  };
+  static Holder holder;
+  return holder.device;
+}
+
+// Widened far end of an Embree query whose double-precision bound is s [m] from origin o: Embree
+// computes in single precision, so a triangle nearer than s in double precision may come out a
+// few float roundings beyond s (about 1e-7 relative to the coordinates and the distance). The
+// margin is 100 times that; candidates beyond s are then dropped in double precision.
+inline float EmbreeFar(const Eigen::Vector3d& o, double s) {
+  return static_cast<float>(s + 1e-5 * (1.0 + s + o.cwiseAbs().maxCoeff()));
+}
+
 }  // namespace
+
+// The map triangles in an Embree scene, and the same triangles in double precision (first corner
+// and the two edges from it, exactly as the reference caster stores them) by triangle index.
+// Embree finds the nearest triangle in single precision with its watertight test; the distance
+// reported is then the reference caster's double-precision distance to that triangle's plane. An
+// intersection filter drops a candidate whose plane the double-precision ray meets at s <= 0 (a
+// ray starting on the surface, which Embree's float origin may put a little behind it), so that
+// Embree searches on behind it, as the reference caster does.
+struct World::EmbreeScene {
+  RTCScene scene = nullptr;
+  std::vector<PackedTriangle> triangles;
+
+  EmbreeScene() = default;
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+  ~EmbreeScene() {
+    if (scene) rtcReleaseScene(scene);
+  }
+
+  // The double-precision rays of one Embree call, found from the filter through the context
+  // (which must be the first member). Ray k of the call has ray.id = k: origin o_W, direction
+  // d_W[k] (unit).
+  struct Context {
+    RTCIntersectContext embree;
+    const Eigen::Vector3d* o_W = nullptr;
+    const Eigen::Vector3d* d_W = nullptr;
+  };
+
+  // Distance [m] along ray k of `context` to the plane of triangle `tri` (RayTrianglePlane).
+  double Distance(const Context& context, unsigned k, unsigned tri) const {
+    const PackedTriangle& t = triangles[tri];
+    return RayTrianglePlane(*context.o_W, context.d_W[k], t.a, t.e1, t.e2);
+  }
+
+  static void Filter(const RTCFilterFunctionNArguments* args) {
+    const EmbreeScene* self = static_cast<const EmbreeScene*>(args->geometryUserPtr);
+    const Context* context = reinterpret_cast<const Context*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] == 0) continue;
+      const unsigned k = RTCRayN_id(args->ray, args->N, i);
+      const unsigned tri = RTCHitN_primID(args->hit, args->N, i);
+      if (self->Distance(*context, k, tri) == kInf) args->valid[i] = 0;
+    }
+  }
+};
 
 bool MovingBoxDwells(const MovingBox& box) {
   for (double d : box.dwell_s) {
@@ -511,7 +595,61 @@ Status World::Build(const WorldDescription& d, World* world) {
     const Eigen::Vector3d& a = w.vertices_W_[t[0]];
     w.packed_[i] = {a, w.vertices_W_[t[1]] - a, w.vertices_W_[t[2]] - a};
   }
+  if (n > 0) {
+    status = w.BuildEmbree();
+    if (!status.ok()) return status;
+  }
   *world = std::move(w);
+  return Status::Ok();
+}
+
+Status World::BuildEmbree() {
+  RTCDevice device = SharedEmbreeDevice();
+  if (!device) {
+    return Status(StatusCode::kInternal, "Embree could not create a device (RTCError " +
+                                             std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  }
+  auto embree = std::make_shared<EmbreeScene>();
+  const size_t n = triangles_.size();
+  embree->triangles.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3i& t = triangles_[i];
+    const Eigen::Vector3d& a = vertices_W_[t[0]];
+    embree->triangles[i] = {a, vertices_W_[t[1]] - a, vertices_W_[t[2]] - a};
+  }
+  embree->scene = rtcNewScene(device);
+  // Robust: no traversal shortcuts that trade accuracy for speed.
+  rtcSetSceneFlags(embree->scene, RTC_SCENE_FLAG_ROBUST);
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  float* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                         vertices_W_.size()));
+  unsigned* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
+  if (v && index) {
+    for (size_t i = 0; i < vertices_W_.size(); ++i) {
+      for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(vertices_W_[i][k]);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) index[3 * i + k] = static_cast<unsigned>(triangles_[i][k]);
+    }
+  }
+  rtcSetGeometryUserData(geometry, embree.get());
+  rtcSetGeometryIntersectFilterFunction(geometry, &EmbreeScene::Filter);
+  rtcCommitGeometry(geometry);
+  rtcAttachGeometry(embree->scene, geometry);
+  rtcReleaseGeometry(geometry);
+  // Built on one thread, so that the BVH, and with it which of two equally near triangles a ray
+  // reports, does not depend on thread scheduling (the TBB arena keeps this local; Embree's own
+  // "threads" setting would limit every TBB user of the process).
+  tbb::task_arena arena(1);
+  arena.execute([&] { rtcCommitScene(embree->scene); });
+  const RTCError error = rtcGetDeviceError(device);
+  if (error != RTC_ERROR_NONE) {
+    return Status(StatusCode::kInternal,
+                  "Embree could not build the map scene (RTCError " + std::to_string(error) + ")");
+  }
+  embree_ = std::move(embree);
   return Status::Ok();
 }
 
@@ -690,10 +828,8 @@ void World::NearestMap(const Eigen::Vector3d& p, double* best_sq, int* best_tri)
   }
 }
 
-bool World::CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
-                        unsigned layers, const RaySetup& setup, WorldRayHit* hit) const {
-  WorldRayHit best;
-  double best_s = max_range_m;
+bool World::CastUnitRayAnalytic(const Eigen::Vector3d& o, const Eigen::Vector3d& d, unsigned layers,
+                                const RaySetup& setup, double* best_s, WorldRayHit* hit) const {
   bool found = false;
   // Boxes, floor and ceiling first, in this order, each taking over on a tie (`<=`); the map
   // last, taking over only when strictly nearer. This is the same result as testing the map
@@ -703,10 +839,10 @@ bool World::CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
     for (size_t i = 0; i < static_frames_.size(); ++i) {
       const BoxFrame& f = static_frames_[i];
       const double s =
-          RayBox(f, setup.static_origins ? setup.static_origins[i] : OriginInBox(f, o), d, best_s);
-      if (s <= best_s && s != kInf) {
-        best_s = s;
-        best = {s, WorldObject::kStaticBox, static_cast<int>(i)};
+          RayBox(f, setup.static_origins ? setup.static_origins[i] : OriginInBox(f, o), d, *best_s);
+      if (s <= *best_s && s != kInf) {
+        *best_s = s;
+        *hit = {s, WorldObject::kStaticBox, static_cast<int>(i)};
         found = true;
       }
     }
@@ -715,14 +851,14 @@ bool World::CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
     for (size_t i = 0; i < moving_boxes_.size(); ++i) {
       double s;
       if (setup.moving_frames) {
-        s = RayBox(setup.moving_frames[i], setup.moving_origins[i], d, best_s);
+        s = RayBox(setup.moving_frames[i], setup.moving_origins[i], d, *best_s);
       } else {
         const BoxFrame f = MovingFrameAt(static_cast<int>(i), setup.t_s);
-        s = RayBox(f, OriginInBox(f, o), d, best_s);
+        s = RayBox(f, OriginInBox(f, o), d, *best_s);
       }
-      if (s <= best_s && s != kInf) {
-        best_s = s;
-        best = {s, WorldObject::kMovingBox, static_cast<int>(i)};
+      if (s <= *best_s && s != kInf) {
+        *best_s = s;
+        *hit = {s, WorldObject::kMovingBox, static_cast<int>(i)};
         found = true;
       }
     }
@@ -730,36 +866,81 @@ bool World::CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
   if (layers & kLayerFloorCeiling) {
     if (floor_ && d.z() < 0.0) {
       const double s = -o.z() / d.z();
-      if (s > 0.0 && s <= best_s) {
-        best_s = s;
-        best = {s, WorldObject::kFloor, -1};
+      if (s > 0.0 && s <= *best_s) {
+        *best_s = s;
+        *hit = {s, WorldObject::kFloor, -1};
         found = true;
       }
     }
     if (ceiling_z_m_ && d.z() > 0.0) {
       const double s = (*ceiling_z_m_ - o.z()) / d.z();
-      if (s > 0.0 && s <= best_s) {
-        best_s = s;
-        best = {s, WorldObject::kCeiling, -1};
+      if (s > 0.0 && s <= *best_s) {
+        *best_s = s;
+        *hit = {s, WorldObject::kCeiling, -1};
         found = true;
       }
     }
   }
-  if ((layers & kLayerReferenceMap) && best_s > 0.0) {
-    // Node tests use a slightly wider bound than the acceptance bound while nothing of the map is
-    // accepted, so that a triangle on the floor plane (or a box face) is not lost to a rounding
-    // difference between its box's entry distance and its own distance.
-    const double prune_s = found ? best_s + 1e-9 * (1.0 + best_s) : best_s;
-    int tri = -1;
-    double s = best_s;
-    RayMap(o, d, prune_s, &s, &tri);
-    if (tri >= 0) {
-      best = {s, WorldObject::kReferenceMap, tri};
-      found = true;
-    }
-  }
-  if (found) *hit = best;
   return found;
+}
+
+bool World::ReferenceMapHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double best_s,
+                            bool found, WorldRayHit* hit) const {
+  // Node tests use a slightly wider bound than the acceptance bound while nothing of the map is
+  // accepted, so that a triangle on the floor plane (or a box face) is not lost to a rounding
+  // difference between its box's entry distance and its own distance.
+  const double prune_s = found ? best_s + 1e-9 * (1.0 + best_s) : best_s;
+  int tri = -1;
+  double s = best_s;
+  RayMap(o, d, prune_s, &s, &tri);
+  if (tri < 0) return false;
+  *hit = {s, WorldObject::kReferenceMap, tri};
+  return true;
+}
+
+namespace {
+
+// An Embree ray for the unit ray o + s d, 0 <= s <= far_s, with id k (see EmbreeScene::Context).
+inline void SetEmbreeRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double far_s,
+                         unsigned k, RTCRayHit* r) {
+  r->ray.org_x = static_cast<float>(o.x());
+  r->ray.org_y = static_cast<float>(o.y());
+  r->ray.org_z = static_cast<float>(o.z());
+  r->ray.tnear = 0.0f;
+  r->ray.dir_x = static_cast<float>(d.x());
+  r->ray.dir_y = static_cast<float>(d.y());
+  r->ray.dir_z = static_cast<float>(d.z());
+  r->ray.time = 0.0f;
+  r->ray.tfar = EmbreeFar(o, far_s);
+  r->ray.mask = 0xFFFFFFFFu;
+  r->ray.id = k;
+  r->ray.flags = 0;
+  r->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  r->hit.primID = RTC_INVALID_GEOMETRY_ID;
+}
+
+}  // namespace
+
+bool World::CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                        unsigned layers, const RaySetup& setup, WorldRayHit* hit) const {
+  double best_s = max_range_m;
+  bool found = CastUnitRayAnalytic(o, d, layers, setup, &best_s, hit);
+  if (!(layers & kLayerReferenceMap) || !(best_s > 0.0)) return found;
+  if (setup.reference || !embree_) return ReferenceMapHit(o, d, best_s, found, hit) || found;
+  EmbreeScene::Context context;
+  rtcInitIntersectContext(&context.embree);
+  context.o_W = &o;
+  context.d_W = &d;
+  RTCRayHit r;
+  SetEmbreeRay(o, d, best_s, 0, &r);
+  rtcIntersect1(embree_->scene, &context.embree, &r);
+  if (r.hit.geomID == RTC_INVALID_GEOMETRY_ID) return found;
+  // The filter accepted the triangle, so its double-precision distance is finite; the map wins
+  // only when strictly nearer than the analytic hit (or the range), as in the reference caster.
+  const double s = embree_->Distance(context, 0, r.hit.primID);
+  if (!(s < best_s)) return found;
+  *hit = {s, WorldObject::kReferenceMap, static_cast<int>(r.hit.primID)};
+  return true;
 }
 
 std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
@@ -776,26 +957,30 @@ std::optional<WorldRayHit> World::CastRay(const Eigen::Vector3d& origin_W,
   return hit;
 }
 
-void World::CastRays(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W,
-                     int count, double max_range_m, double t_s, unsigned layers,
-                     std::optional<WorldRayHit>* hits) const {
-  RaySetup setup;
-  setup.t_s = t_s;
-  std::vector<BoxOrigin> static_origins;
-  std::vector<BoxFrame> moving_frames;
-  std::vector<BoxOrigin> moving_origins;
+void World::PrepareRays(const Eigen::Vector3d& origin_W, unsigned layers, RaySetup* setup,
+                        std::vector<BoxOrigin>* static_origins,
+                        std::vector<BoxFrame>* moving_frames,
+                        std::vector<BoxOrigin>* moving_origins) const {
   if ((layers & kLayerStaticBoxes) && !static_frames_.empty()) {
-    for (const BoxFrame& f : static_frames_) static_origins.push_back(OriginInBox(f, origin_W));
-    setup.static_origins = static_origins.data();
+    for (const BoxFrame& f : static_frames_) static_origins->push_back(OriginInBox(f, origin_W));
+    setup->static_origins = static_origins->data();
   }
   if ((layers & kLayerMovingBoxes) && !moving_boxes_.empty()) {
     for (size_t i = 0; i < moving_boxes_.size(); ++i) {
-      moving_frames.push_back(MovingFrameAt(static_cast<int>(i), t_s));
-      moving_origins.push_back(OriginInBox(moving_frames.back(), origin_W));
+      moving_frames->push_back(MovingFrameAt(static_cast<int>(i), setup->t_s));
+      moving_origins->push_back(OriginInBox(moving_frames->back(), origin_W));
     }
-    setup.moving_frames = moving_frames.data();
-    setup.moving_origins = moving_origins.data();
+    setup->moving_frames = moving_frames->data();
+    setup->moving_origins = moving_origins->data();
   }
+}
+
+void World::CastRaysWith(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W,
+                         int count, double max_range_m, unsigned layers, const RaySetup& setup,
+                         std::optional<WorldRayHit>* hits) const {
+  // One rtcIntersect1 per ray: Embree's stream call (rtcIntersect1M, coherent or not) was not
+  // measurably faster for a scan's beams (docs/benchmarks.md), and a single-ray query does not
+  // depend on which other rays share the call.
   for (int k = 0; k < count; ++k) {
     hits[k].reset();
     const double norm = directions_W[k].norm();
@@ -805,6 +990,31 @@ void World::CastRays(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* dir
       hits[k] = hit;
     }
   }
+}
+
+void World::CastRays(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W,
+                     int count, double max_range_m, double t_s, unsigned layers,
+                     std::optional<WorldRayHit>* hits) const {
+  RaySetup setup;
+  setup.t_s = t_s;
+  std::vector<BoxOrigin> static_origins;
+  std::vector<BoxFrame> moving_frames;
+  std::vector<BoxOrigin> moving_origins;
+  PrepareRays(origin_W, layers, &setup, &static_origins, &moving_frames, &moving_origins);
+  CastRaysWith(origin_W, directions_W, count, max_range_m, layers, setup, hits);
+}
+
+void World::CastRaysReference(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W,
+                              int count, double max_range_m, double t_s, unsigned layers,
+                              std::optional<WorldRayHit>* hits) const {
+  RaySetup setup;
+  setup.t_s = t_s;
+  setup.reference = true;
+  std::vector<BoxOrigin> static_origins;
+  std::vector<BoxFrame> moving_frames;
+  std::vector<BoxOrigin> moving_origins;
+  PrepareRays(origin_W, layers, &setup, &static_origins, &moving_frames, &moving_origins);
+  CastRaysWith(origin_W, directions_W, count, max_range_m, layers, setup, hits);
 }
 
 void World::CastRays(const Eigen::Vector3d& origin_W,

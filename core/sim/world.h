@@ -1,5 +1,6 @@
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -116,9 +117,12 @@ struct WorldDescription {
   Status Validate() const;
 };
 
-/// The simulator's world: reference map triangles in a bounding volume hierarchy that this class
-/// builds itself (Eigen only), a few boxes tested one by one, a floor and a ceiling. Read-only
-/// after Build, so queries may run concurrently.
+/// The simulator's world: reference map triangles, a few boxes tested one by one, a floor and a
+/// ceiling. Rays against the map triangles are cast with Embree (single-precision traversal; every
+/// candidate triangle is confirmed and its distance computed in double precision, see
+/// docs/simulator.md); distance queries and the reference caster use a bounding volume hierarchy
+/// that this class builds itself (Eigen only). Read-only after Build, so queries may run
+/// concurrently.
 class World {
  public:
   World() = default;
@@ -143,6 +147,12 @@ class World {
   void CastRays(const Eigen::Vector3d& origin_W, const std::vector<Eigen::Vector3d>& directions_W,
                 double max_range_m, double t_s, unsigned layers,
                 std::vector<std::optional<WorldRayHit>>* hits) const;
+  /// CastRays with the reference caster: the map triangles through this class's own
+  /// double-precision BVH instead of Embree. Kept to check the Embree caster against (its hits
+  /// agree within float rounding, docs/simulator.md); the simulator does not use it.
+  void CastRaysReference(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W,
+                         int count, double max_range_m, double t_s, unsigned layers,
+                         std::optional<WorldRayHit>* hits) const;
 
   /// True when nothing on the selected layers lies strictly between a_W and b_W, leaving out
   /// `end_tolerance_m` at both ends (so that a surface point itself does not block its ray).
@@ -190,14 +200,18 @@ class World {
     double radius_sq = 0.0;
   };
   /// Where the moving boxes are at one time, and a ray origin in every box frame. Arrays may be
-  /// null: the ray caster then evaluates them per ray.
+  /// null: the ray caster then evaluates them per ray. `reference` selects the own BVH for the
+  /// map instead of Embree.
   struct RaySetup {
     double t_s = 0.0;
+    bool reference = false;
     const BoxOrigin* static_origins = nullptr;
     const BoxFrame* moving_frames = nullptr;
     const BoxOrigin* moving_origins = nullptr;
   };
   int BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids, int depth);
+  /// Puts the map triangles into embree_ (after the own BVH is built).
+  Status BuildEmbree();
   /// Map triangles nearer than *best_s; `prune_s` (>= *best_s) bounds the box tests until the
   /// first triangle is accepted.
   void RayMap(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double prune_s, double* best_s,
@@ -205,6 +219,23 @@ class World {
   /// CastRay after the normalisation, for a unit direction d.
   bool CastUnitRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
                    unsigned layers, const RaySetup& setup, WorldRayHit* hit) const;
+  /// The boxes, floor and ceiling part of CastUnitRay: *best_s starts at the range and ends at
+  /// the nearest of their hits, which goes to *hit; returns whether there was one.
+  bool CastUnitRayAnalytic(const Eigen::Vector3d& o, const Eigen::Vector3d& d, unsigned layers,
+                           const RaySetup& setup, double* best_s, WorldRayHit* hit) const;
+  /// The map part of CastUnitRay with the own BVH: replaces *hit with a map triangle strictly
+  /// nearer than best_s; `found` tells whether *hit holds an analytic hit.
+  bool ReferenceMapHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double best_s,
+                       bool found, WorldRayHit* hit) const;
+  /// CastRays after the set-up, with the map through Embree or (setup.reference) the own BVH.
+  void CastRaysWith(const Eigen::Vector3d& origin_W, const Eigen::Vector3d* directions_W, int count,
+                    double max_range_m, unsigned layers, const RaySetup& setup,
+                    std::optional<WorldRayHit>* hits) const;
+  /// Places the moving boxes at setup->t_s and moves origin_W into every box frame; the arrays
+  /// hold what setup points to.
+  void PrepareRays(const Eigen::Vector3d& origin_W, unsigned layers, RaySetup* setup,
+                   std::vector<BoxOrigin>* static_origins, std::vector<BoxFrame>* moving_frames,
+                   std::vector<BoxOrigin>* moving_origins) const;
   BoxFrame MovingFrameAt(int i, double t_s) const;
   static BoxFrame FrameOf(const OrientedBox& box);
   static BoxOrigin OriginInBox(const BoxFrame& box, const Eigen::Vector3d& p_W);
@@ -233,6 +264,10 @@ class World {
   Eigen::Vector3d map_max_W_ = Eigen::Vector3d::Zero();
   bool floor_ = true;
   std::optional<double> ceiling_z_m_;
+  /// The map triangles in an Embree scene (defined in world.cc; null without triangles). Shared
+  /// by copies of the world: it is immutable after Build.
+  struct EmbreeScene;
+  std::shared_ptr<const EmbreeScene> embree_;
 };
 
 /// Distance from p_W to the box surface, 0 inside [m].

@@ -166,6 +166,44 @@ TEST_F(SimSystemTest, AblationFlagsReachTheFlightStack) {
   EXPECT_LE(report["flight_time_s"].get<double>(), 15.1);
 }
 
+// Report and logs without the wall-clock measurements: report.json without "planner_timing"
+// and "real_time_factor", the flight log without its timing records, and the trajectory.
+std::string DeterministicOutput(const fs::path& out) {
+  nlohmann::json report = nlohmann::json::parse(ReadText(out / "report.json"));
+  report.erase("planner_timing");
+  report.erase("real_time_factor");
+  std::istringstream log(ReadText(out / "flight_log.jsonl"));
+  std::string kept, line;
+  while (std::getline(log, line)) {
+    if (line.find("\"type\":\"timing") == std::string::npos) kept += line + "\n";
+  }
+  return report.dump(1) + "\n" + kept + ReadText(out / "trajectory.csv") +
+         ReadText(out / "coverage.ply");
+}
+
+// The same seed gives the same report, flight log, trajectory and coverage run to run and with
+// one or two LiDAR threads (boxes and a walking person, so that every ray-casting layer is in).
+TEST_F(SimSystemTest, SameSeedGivesTheSameRunAtAnyLidarThreadCount) {
+  std::vector<std::string> outputs;
+  for (const int threads : {1, 2, 2}) {
+    const fs::path scenario = *dir_ / ("threads_" + std::to_string(threads) + "_" +
+                                       std::to_string(outputs.size()) + ".json");
+    WriteText(scenario,
+              "{\"format\": \"vantage.scenario\", \"version\": 1, \"name\": \"threads\", "
+              "\"reference_map\": \"maps/room.ply\", \"start\": [4.0, 4.0, 1.0], "
+              "\"static_obstacles\": [" +
+                  std::string(kBoxes) + "], \"dynamic_obstacles\": [" + kPerson +
+                  "], \"lidar\": {\"threads\": " + std::to_string(threads) + "}}");
+    const fs::path out = *dir_ / ("out_threads_" + std::to_string(outputs.size()));
+    const RunResult r = Sim(scenario, out, "--seed 7 --max-time 20");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    outputs.push_back(DeterministicOutput(out));
+  }
+  EXPECT_GT(outputs[0].size(), 1000u);
+  EXPECT_TRUE(outputs[0] == outputs[1]) << "1 and 2 LiDAR threads differ";
+  EXPECT_TRUE(outputs[1] == outputs[2]) << "two runs with 2 LiDAR threads differ";
+}
+
 TEST_F(SimSystemTest, MalformedScenarioIsRefusedWithoutOutput) {
   const fs::path scenario = *dir_ / "malformed.json";
   WriteText(scenario,
