@@ -821,8 +821,46 @@ void MissionExecutor::StartLanding(double t_s, const VehicleState& state) {
     return;
   }
   goal_ = Goal();
-  goal_.p_W = Eigen::Vector3d(state.p_W.x(), state.p_W.y(), home_p_W_.z() + options_.land_height_m);
+  const double land_z = home_p_W_.z() + options_.land_height_m;
+  goal_.p_W = Eigen::Vector3d(state.p_W.x(), state.p_W.y(), land_z);
   goal_.p_W = goal_.p_W.cwiseMax(mission_.bounds_min_W).cwiseMin(mission_.bounds_max_W);
+  // The column below must be clear down to the landing height: the mission's clearance down
+  // to that much above it, the drone's radius below (where the floor itself may be that close).
+  // The last viewpoint may stand above an unforeseen box. Else land at the nearest place whose
+  // column is clear (rings of 0.2 m up to 3 m, a fixed order); the static planner finds the
+  // way there.
+  const VehicleLimits& lim = mission_.limits;
+  const double low_z = land_z + lim.clearance_m();
+  auto column_clear = [&](const Eigen::Vector2d& xy) {
+    const double top = std::max(state.p_W.z(), land_z);
+    for (double z = top; z >= land_z - 1e-9; z -= 0.1) {
+      const Eigen::Vector3d p(xy.x(), xy.y(), z);
+      const double need = z >= low_z ? lim.clearance_m() : lim.drone_radius_m;
+      if (!InFence(p, 0.0) || map_->Distance(p, nullptr) < need) return false;
+    }
+    return true;
+  };
+  const Eigen::Vector2d here = goal_.p_W.head<2>();
+  if (!column_clear(here)) {
+    constexpr int kAngles = 16;
+    bool found = false;
+    for (int ring = 1; ring <= 15 && !found; ++ring) {
+      for (int k = 0; k < kAngles && !found; ++k) {
+        const double a = 2.0 * kPi * k / kAngles;
+        const Eigen::Vector2d xy = here + 0.2 * ring * Eigen::Vector2d(std::cos(a), std::sin(a));
+        if (!column_clear(xy)) continue;
+        found = true;
+        goal_.p_W.head<2>() = xy;
+        Event(t_s, FlightEventType::kFallback, ViewpointId(),
+              Fmt("landing at (%.2f, ", xy.x()) +
+                  Fmt("%.2f): the column below the drone is not clear", xy.y()));
+      }
+    }
+    if (!found) {
+      Event(t_s, FlightEventType::kFallback, ViewpointId(),
+            "no clear landing column within 3 m: landing where the drone is");
+    }
+  }
   goal_.yaw_rad = yaw_cmd_rad_;
   SetPhase(t_s, ExecutorPhase::kLand);
   PlanTo(t_s, state, goal_, "landing");
@@ -1159,7 +1197,13 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
     KinematicState ks;
     ks.p_W = state.p_W;
     ks.v_W = state.v_W;
-    const bool near_floor = phase_ == ExecutorPhase::kTakeoff || phase_ == ExecutorPhase::kLand;
+    // Take-off and the last clearance above the landing height fly without the map (the floor
+    // is where the drone must go); the rest of a landing keeps the walls and boxes, which it may
+    // pass on its way down to a landing place moved off an obstacle (StartLanding).
+    const bool near_floor =
+        phase_ == ExecutorPhase::kTakeoff ||
+        (phase_ == ExecutorPhase::kLand &&
+         state.p_W.z() < home_p_W_.z() + options_.land_height_m + mission_.limits.clearance_m());
     const double t0 = NowMs();
     const MpcSummary s = mpc_->Solve(t_s, ks, reference, near_floor ? nullptr : map_.get(), tracks);
     const double ms = NowMs() - t0;

@@ -623,6 +623,40 @@ TEST(MissionExecutorTest, TakesOffReturnsHomeAndLands) {
   EXPECT_NE(r.log.find("\"detail\":\"landed\""), std::string::npos);
 }
 
+// The event records of a flight log, one a line (for failure messages).
+std::string EventLines(const std::string& log) {
+  std::string out;
+  size_t at = 0;
+  while ((at = log.find("\"type\":\"event\"", at)) != std::string::npos) {
+    const size_t end = log.find('\n', at);
+    out += log.substr(at, end - at) + "\n";
+    at = end;
+  }
+  return out;
+}
+
+// The last viewpoint stands above an unforeseen box and the mission ends there: the drone
+// does not land straight down onto the box (the MPC flies take-off and landing without the
+// map) but beside it. (Before the column check it came down onto the box: the grid's tunnel
+// bend with people, t = 1255 s.)
+TEST(MissionExecutorTest, LandsBesideAnUnforeseenBoxUnderTheLastViewpoint) {
+  World world;
+  world.reference = CorridorWalls();
+  world.vehicle_start_z = 0.35;
+  world.unforeseen = {{{5.6, -0.5, 0.0}, {6.4, 0.5, 1.0}}};
+  const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, 0.0, 1.8}}, {kPi / 2, kPi / 2});
+  MissionExecutorOptions options = TestOptions();
+  options.land_at_end = true;
+  const RunResult r = Fly(world, mission, options, 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_NE(r.log.find("the column below the drone is not clear"), std::string::npos)
+      << EventLines(r.log);
+  EXPECT_NE(r.log.find("\"detail\":\"landed\""), std::string::npos);
+  EXPECT_LT(r.final_p_W.z(), 0.6);
+  EXPECT_GE(world.TrueDistance(r.final_p_W, 0.0), mission.limits.drone_radius_m);
+}
+
 std::string WithoutTimings(const std::string& log) {
   std::istringstream in(log);
   std::string line, out;
