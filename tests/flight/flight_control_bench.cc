@@ -4,6 +4,9 @@
 //   mpc_solve_ms       one MpcController::Solve at N = 30, dt = 0.1 s, 5 dynamic obstacles and
 //                      static walls and pillars nearby, in a closed loop at 10 Hz;
 //   bspline_replan_ms  one BsplinePlanner::Plan of a 10 m segment that passes pillars.
+//   Both run with the solvers' wall-time caps lifted: iteration caps decide every solution, so
+//   the outcome counts and the checksums are the same on every run of one build, whatever the
+//   machine's speed or load, and the times are what a solve to its iteration cap costs.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -150,15 +153,34 @@ struct MpcBench {
   int braking = 0;
   int with_violation = 0;
   double mean_iterations = 0.0;
+  /// Sum of the closed loop's positions [m]: equal across runs and machines of one build, since
+  /// iteration caps, not wall-time caps, decide the solutions.
+  double checksum = 0.0;
 };
 
-MpcBench RunMpcBench() {
-  const BenchField field = CorridorScene();
+// Solver options of the benches: the wall-time caps lifted (as the executor's deterministic
+// mode does), so that the iteration caps alone decide each solution and the outcome counts and
+// checksums do not depend on the machine's speed or load; the times are then what a solve to
+// its iteration cap costs on this machine.
+MpcControllerOptions BenchMpcOptions() {
   MpcControllerOptions options;
   options.horizon_steps = 30;
   options.step_s = 0.1;
+  options.max_solver_time_s = 1e3;
+  return options;
+}
+
+BsplinePlannerOptions BenchSplineOptions() {
+  BsplinePlannerOptions options;
+  options.max_solver_time_s = 1e3;
+  return options;
+}
+
+MpcBench RunMpcBench() {
+  const BenchField field = CorridorScene();
+  const MpcControllerOptions options = BenchMpcOptions();
   // Reference: the static planner's spline through the corridor.
-  BsplinePlanner planner;
+  BsplinePlanner planner(BenchSplineOptions());
   KinematicState start, goal;
   start.p_W = Eigen::Vector3d(0.0, 0.0, 1.2);
   goal.p_W = Eigen::Vector3d(11.0, 0.0, 1.2);
@@ -189,6 +211,7 @@ MpcBench RunMpcBench() {
       const MpcSetpoint next = mpc.Sample(t + 0.1);
       state.p_W = next.p_W;
       state.v_W = next.v_W;
+      bench.checksum += state.p_W.sum();
     }
   }
   bench.stats = Summarize(times.wall_ms);
@@ -205,11 +228,13 @@ struct SplineBench {
   double mean_iterations = 0.0;
   double min_clearance_m = 1e9;
   int control_points = 0;
+  /// Sum of the plans' end-of-trajectory positions and durations (see MpcBench::checksum).
+  double checksum = 0.0;
 };
 
 SplineBench RunSplineBench() {
   const BenchField field = CorridorScene();
-  BsplinePlanner planner;
+  BsplinePlanner planner(BenchSplineOptions());
   SplineBench bench;
   Timings times;
   double iterations = 0.0;
@@ -230,6 +255,10 @@ SplineBench RunSplineBench() {
     iterations += s.iterations;
     bench.min_clearance_m = std::min(bench.min_clearance_m, s.min_clearance_m);
     bench.control_points = s.num_control_points;
+    if (s.status.ok()) {
+      bench.checksum +=
+          trajectory.Position(0.5 * trajectory.duration_s()).sum() + trajectory.duration_s();
+    }
   }
   bench.stats = Summarize(times.wall_ms);
   bench.cpu = Summarize(times.cpu_ms);
@@ -262,12 +291,13 @@ std::string FlightControlBenchJsonFields() {
                 "\"bspline_replan_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
                 "\"bspline_replan_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
                 "\"bspline_plans\": %d, \"bspline_ok\": %d, \"bspline_control_points\": %d, "
-                "\"bspline_mean_iterations\": %.2f, \"bspline_min_clearance_m\": %.3f",
+                "\"bspline_mean_iterations\": %.2f, \"bspline_min_clearance_m\": %.3f, "
+                "\"mpc_checksum\": %.6f, \"bspline_checksum\": %.6f",
                 mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count,
                 mpc.solved, mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations,
                 spline.stats.median, spline.stats.p99, spline.cpu.median, spline.cpu.p99,
                 spline.stats.count, spline.ok, spline.control_points, spline.mean_iterations,
-                spline.min_clearance_m);
+                spline.min_clearance_m, mpc.checksum, spline.checksum);
   return buffer;
 }
 
@@ -296,11 +326,12 @@ int main(int argc, char** argv) {
         "\"bspline_replan_ms\": {\"median\": %.3f, \"p99\": %.3f, \"cpu_median\": %.3f, "
         "\"cpu_p99\": %.3f, \"count\": %d, \"ok\": %d, "
         "\"control_points\": %d, \"mean_iterations\": %.2f, \"min_clearance_m\": %.3f}, "
-        "\"peak_rss_mb\": %.1f}\n",
+        "\"mpc_checksum\": %.6f, \"bspline_checksum\": %.6f, \"peak_rss_mb\": %.1f}\n",
         mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count, mpc.solved,
         mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations, spline.stats.median,
         spline.stats.p99, spline.cpu.median, spline.cpu.p99, spline.stats.count, spline.ok,
-        spline.control_points, spline.mean_iterations, spline.min_clearance_m, rss);
+        spline.control_points, spline.mean_iterations, spline.min_clearance_m, mpc.checksum,
+        spline.checksum, rss);
     return 0;
   }
   std::printf(
@@ -316,6 +347,8 @@ int main(int argc, char** argv) {
       spline.control_points, spline.stats.median, spline.stats.p99, spline.cpu.median,
       spline.cpu.p99, spline.stats.count, spline.ok, spline.mean_iterations,
       spline.min_clearance_m);
+  std::printf("checksums (equal across runs of one build): MPC %.6f, B-spline %.6f\n", mpc.checksum,
+              spline.checksum);
   std::printf("peak RSS %.1f MB\n", rss);
   return 0;
 }
