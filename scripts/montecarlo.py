@@ -898,7 +898,9 @@ def summarize(results):
     ratios = [time_ratio(r) for r in flown]
     ratios = [x for x in ratios if x is not None]
     s["mean_time_ratio"] = math.fsum(ratios) / len(ratios) if ratios else None
-    s["time_outs"] = s["outcomes"]["time_out"]
+    # Flights stopped by the time limit, whatever their outcome (a flight with a contact that
+    # also ran out of time counts as a collision in the outcomes, and here too).
+    s["time_outs"] = sum(1 for r in flown if r["flights"]["obstacles"].get("timed_out"))
     person = [r["flights"]["obstacles"].get("min_clearance_person_m") for r in flown]
     person = [x for x in person if x is not None]
     s["min_person_clearance_m"] = min(person) if person else None
@@ -921,7 +923,7 @@ def summarize(results):
         "unaccounted": [r["world"]["id"] for r in flown if unaccounted_viewpoints(r)],
         "time_ratio": [r["world"]["id"] for r in flown
                        if time_ratio(r) is not None and time_ratio(r) > TARGET_TIME_RATIO],
-        "time_out": [r["world"]["id"] for r in flown if obs(r)["outcome"] == "time_out"],
+        "time_out": [r["world"]["id"] for r in flown if obs(r).get("timed_out")],
         "adapt_losses": [r["world"]["id"] for r in flown if r["world"].get("static_boxes", 0) > 0
                          and round(adapt_difference(r), TIE_DECIMALS) < 0],
     }
@@ -1054,7 +1056,8 @@ def targets(s):
                  verdict(ratio is not None and ratio <= TARGET_TIME_RATIO)
                  if ratio is not None else "**not shown**"))
     rows.append(("No mission stopped by the time limit",
-                 "%d time-outs" % s["time_outs"] + worlds_note(s["ids"]["time_out"]),
+                 "%d flights with people stopped by it (of them, outcome time-out: %d)" %
+                 (s["time_outs"], s["outcomes"]["time_out"]) + worlds_note(s["ids"]["time_out"]),
                  verdict(s["time_outs"] == 0)))
     if s["boxes_n"] >= 2:
         ok = s["adapt_low"] > 0

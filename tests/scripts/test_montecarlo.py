@@ -92,6 +92,30 @@ class OutcomeTest(unittest.TestCase):
         self.assertEqual(mc.skip_reason_category(""), "no reason given")
 
 
+def flown(wid, outcome, timed_out):
+    people = {"outcome": outcome, "timed_out": timed_out, "coverage": 0.99,
+              "collisions": 1 if outcome == "collision" else 0, "flight_time_s": 200.0,
+              "viewpoints_skipped": 0, "viewpoints_visited": 10, "skipped": [],
+              "min_clearance_person_m": 0.5, "min_clearance_box_m": 0.5}
+    r = result(wid)
+    r["plan"] = {"viewpoints": 10}
+    r["flights"] = {"obstacles": people,
+                    "static": {"coverage": 1.0, "collisions": 0, "flight_time_s": 100.0},
+                    "no_view_adapt": {"coverage": 0.99, "collisions": 0}}
+    return r
+
+
+class TimeOutTest(unittest.TestCase):
+    def test_a_flight_stopped_by_its_limit_counts_whatever_its_outcome(self):
+        results = {"worlds": [flown("office-000001", "collision", True),
+                              flown("office-000002", "time_out", True),
+                              flown("office-000003", "completed", False)]}
+        s = mc.summarize(results)
+        self.assertEqual(s["outcomes"]["time_out"], 1)  # Outcomes sum to one per world...
+        self.assertEqual(s["time_outs"], 2)  # ... but the target counts every stopped flight.
+        self.assertEqual(s["ids"]["time_out"], ["office-000001", "office-000002"])
+
+
 class ShardTest(unittest.TestCase):
     def test_round_robin_covers_every_world_once(self):
         worlds = mc.world_list(["office", "tunnel", "hall"], 7, 1)
