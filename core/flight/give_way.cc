@@ -123,15 +123,25 @@ std::vector<Eigen::Vector3d> PredictTrackPath(const DynamicObstacleTrack& track,
   return path;
 }
 
+namespace {
+
+// Horizontal vector from the nearest point of the track's footprint (centred at center_W) to
+// p_W; zero inside. Horizontal only: a person's column reaches from the floor to the sky,
+// whatever height the (noisy) track puts the box at.
+Eigen::Vector2d FromFootprint(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
+                              const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
+  const Eigen::Vector2d rel = (p_W - center_W).head<2>();
+  const Eigen::Vector2d nearest(std::clamp(rel.x(), -half.x(), half.x()),
+                                std::clamp(rel.y(), -half.y(), half.y()));
+  return rel - nearest;
+}
+
+}  // namespace
+
 double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
                              const Eigen::Vector3d& p_W) {
-  const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
-  const Eigen::Vector3d rel = p_W - center_W;
-  // Horizontal only: a person's column reaches from the floor to the sky, whatever height the
-  // (noisy) track puts the box at.
-  const Eigen::Vector2d outside(std::max(0.0, std::abs(rel.x()) - half.x()),
-                                std::max(0.0, std::abs(rel.y()) - half.y()));
-  return outside.norm();
+  return FromFootprint(track, center_W, p_W).norm();
 }
 
 PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const Eigen::Vector3d& p_W,
@@ -155,14 +165,11 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
           !track.velocity_W.allFinite()) {
         continue;
       }
-      const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
-      const Eigen::Vector2d rel = (p_W - track.center_W).head<2>();
-      const Eigen::Vector2d nearest(std::clamp(rel.x(), -half.x(), half.x()),
-                                    std::clamp(rel.y(), -half.y(), half.y()));
-      Eigen::Vector2d away = rel - nearest;
+      Eigen::Vector2d away = FromFootprint(track, track.center_W, p_W);
       double dist = away.norm();
       if (dist < 1e-9) {
         // Inside the footprint: away from its centre (or, at the centre, a fixed way).
+        const Eigen::Vector2d rel = (p_W - track.center_W).head<2>();
         away = rel.norm() > 1e-9 ? Eigen::Vector2d(rel / rel.norm()) : Eigen::Vector2d::UnitX();
         dist = 0.0;
       } else {
