@@ -107,6 +107,36 @@ struct GiveWayOptions {
   bool guard_enabled = true;
   double guard_clearance_m = 0.3;
   double guard_decel_mps2 = 1.5;
+  /// Room to react, metres beyond guard_clearance_m: the barrier stops the drone at
+  /// guard_clearance_m + guard_margin_m from a person, and backs it away (at up to
+  /// guard_restore_gain_hz times the shortfall, m/s) when the person comes nearer, so that a
+  /// person who starts walking, or turns round, toward the drone at up to
+  /// `person_max_speed_mps` does not reach it: the drone needs about v^2 / (2 a) =
+  /// 1.5^2 / (2 * 2.5) = 0.45 m to reach their speed at the evasion acceleration, 0.3 m for
+  /// 0.2 s of latency (perception, then the vehicle's lag) at 1.5 m/s, and about 0.15 m for
+  /// the track's position noise and the speed it may still be closing at. The margin fades
+  /// out for a person walking away from the drone (gone at 0.5 m/s away), and is not kept
+  /// from a person the drone is stepping aside from (below): backing away ahead of a walker
+  /// leads to the end of their walk, a wall where they turn round. Defaults 0.9 m and 1.5 Hz.
+  double guard_margin_m = 0.9;
+  double guard_restore_gain_hz = 1.5;
+  /// Evasion limits. The mission's limits (1 m/s, 1 m/s^2 by default) are the cruise of an
+  /// inspection, not the airframe's: a person walks at up to `person_max_speed_mps`, and a
+  /// drone that may not fly faster cannot back away from them. When the guard backs the drone
+  /// away or steps it aside, its setpoint may reach `evasion_speed_mps` and
+  /// `evasion_accel_mps2`, which the airframe must be able to fly (a small indoor quadrotor
+  /// flies 3-5 m/s). evasion_speed_mps must exceed person_max_speed_mps. Defaults 1.8 m/s,
+  /// 2.5 m/s^2 and 1.5 m/s (the world generator's fastest walker; docs/flight-control.md).
+  double evasion_speed_mps = 1.8;
+  double evasion_accel_mps2 = 2.5;
+  double person_max_speed_mps = 1.5;
+  /// Stepping aside: a person who walks toward the drone with the drone inside the band they
+  /// sweep (their footprint across their heading, plus the drone's radius, plus
+  /// guard_clearance_m + guard_margin_m) has the drone step out of it sideways, on the side it
+  /// is on, at up to `guard_aside_gain_hz` times the distance still to go (m/s), where the
+  /// distance field shows room there. Backing away alone loses to a person faster than the
+  /// drone, and to a wall behind it. Default 2 Hz.
+  double guard_aside_gain_hz = 2.0;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -129,7 +159,10 @@ double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vec
 
 /// What the people guard did to one setpoint.
 struct PeopleGuardResult {
-  bool active = false;       ///< The setpoint was changed.
+  bool active = false;  ///< The setpoint was changed.
+  /// The drone is backed away or stepped aside: the setpoint is held to the evasion limits
+  /// (evasion_speed_mps, evasion_accel_mps2), not the mission's.
+  bool evading = false;
   int track_id = -1;         ///< The person the last change was for.
   double clearance_m = 0.0;  ///< That person's clearance beyond the drone's radius [m].
   double removed_mps = 0.0;  ///< Largest closing speed taken off [m/s].
@@ -137,14 +170,22 @@ struct PeopleGuardResult {
 
 /// The people guard (GiveWayOptions::guard_*), a braking-distance barrier per person. With n
 /// the horizontal unit vector from the drone at p_W toward the nearest point of a person's
-/// column and c its clearance beyond `drone_radius_m`, the setpoint's own closing speed
-/// v_sp . n is capped at sqrt(2 guard_decel_mps2 max(0, c - guard_clearance_m)) minus the
-/// speed at which the person closes in (v_person . -n, when positive); the excess is taken off
-/// v_sp along n, and so are the parts of the position offset p_sp - p_W and of a_sp that point
-/// at the person. A cap below zero makes the drone back away along -n, but only where `field`
-/// (may be null) reads at least `wall_clearance_m` 0.3 m behind it; else it only stops
-/// closing. Two passes over the tracks; then |v_sp| is capped at max_speed_mps and each axis
-/// of a_sp at max_accel_mps2. Pure; leaves non-finite inputs alone.
+/// column, c its clearance beyond `drone_radius_m` and c* = guard_clearance_m +
+/// guard_margin_m (the margin faded or dropped as guard_margin_m says), the setpoint's own
+/// closing speed v_sp . n is capped at
+/// sqrt(2 guard_decel_mps2 (c - c*)) for c >= c*, else at guard_restore_gain_hz (c - c*)
+/// (below zero: back away), minus the speed at which the person closes in (v_person . -n,
+/// when positive); the excess is taken off v_sp along n, and so are the parts of the position
+/// offset p_sp - p_W and of a_sp that point at the person. The drone backs away along -n only
+/// where `field` (may be null) reads at least `wall_clearance_m` 0.3 m behind it; else it only
+/// stops closing. A person walking at the drone, with the drone in the band they sweep, also
+/// has it step aside (guard_aside_gain_hz), where there is room 0.3 m that way, with what
+/// the evasion speed leaves after the backing away the barrier needs. Two passes
+/// over the tracks, the second with the barriers only; then |v_sp| is capped at max_speed_mps
+/// and each axis of a_sp at max_accel_mps2, or, while backing away or stepping aside, at the
+/// evasion limits (the sideways part kept first) and at the speed from which the evasion
+/// deceleration stops the drone 0.3 m short of where, along its way, `field` reads less than
+/// wall_clearance_m (or than it reads here, if less). Pure; leaves non-finite inputs alone.
 PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const Eigen::Vector3d& p_W,
                                           const std::vector<DynamicObstacleTrack>& tracks,
                                           const DistanceField* field, double drone_radius_m,

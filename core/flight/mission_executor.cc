@@ -58,6 +58,10 @@ std::vector<std::pair<double, Eigen::Vector3d>> NearestFirstGrid(const Eigen::Ve
 
 // The next time of a periodic task due at `next_s` and run at `t_s`: one period later, or one
 // period after now when the task fell behind (a paused phase), so it never runs every tick.
+// How long after the people guard's last evasion setpoint the evasion limits still hold:
+// time to brake from the evasion speed [s].
+constexpr double kEvasionSettleS = 2.0;
+
 double NextTick(double next_s, double t_s, double period_s) {
   next_s += period_s;
   return next_s <= t_s ? t_s + period_s : next_s;
@@ -336,7 +340,12 @@ FlightSetpoint MissionExecutor::Brake(double t_s, const VehicleState& state) con
   const Eigen::Vector3d dir = state.v_W / speed;
   sp.p_W = state.p_W;
   sp.v_W = dir * std::min(speed, mission_.limits.max_speed_mps);
-  sp.a_W = -dir * mission_.limits.max_accel_mps2;
+  // Faster than the cruise: braking from the people guard's evasion, at its deceleration.
+  const bool from_evasion = t_s - last_evasion_s_ <= kEvasionSettleS &&
+                            speed > mission_.limits.max_speed_mps;
+  sp.a_W = -dir * (from_evasion ? std::max(mission_.limits.max_accel_mps2,
+                                           options_.give_way.evasion_accel_mps2)
+                                : mission_.limits.max_accel_mps2);
   return sp;
 }
 
@@ -347,11 +356,18 @@ bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) 
     *why = "non-finite setpoint";
     return false;
   }
-  if (sp.v_W.norm() > lim.max_speed_mps * options_.limit_tolerance) {
+  // The people guard's evasion may use the airframe's evasion limits, not the cruise.
+  const GiveWayOptions& gw = options_.give_way;
+  const bool evasion = guard_evading_ || sp.t_s - last_evasion_s_ <= kEvasionSettleS;
+  const double max_speed = evasion ? std::max(lim.max_speed_mps, gw.evasion_speed_mps)
+                                   : lim.max_speed_mps;
+  const double max_accel = evasion ? std::max(lim.max_accel_mps2, gw.evasion_accel_mps2)
+                                   : lim.max_accel_mps2;
+  if (sp.v_W.norm() > max_speed * options_.limit_tolerance) {
     *why = Fmt("setpoint speed %.3f m/s above the limit", sp.v_W.norm());
     return false;
   }
-  if (sp.a_W.cwiseAbs().maxCoeff() > lim.max_accel_mps2 * options_.limit_tolerance) {
+  if (sp.a_W.cwiseAbs().maxCoeff() > max_accel * options_.limit_tolerance) {
     *why = Fmt("setpoint acceleration %.3f m/s^2 above the limit", sp.a_W.cwiseAbs().maxCoeff());
     return false;
   }
@@ -1238,6 +1254,7 @@ void MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, Fli
       phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
   const double dt = std::max(0.0, t_s - last_guard_check_s_);
   last_guard_check_s_ = t_s;
+  guard_evading_ = false;
   if (!guarded_phase || !state.p_W.allFinite()) return;
   const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
   if (tracks.empty()) return;
@@ -1247,6 +1264,8 @@ void MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, Fli
       lim.max_speed_mps, lim.max_accel_mps2, &sp->p_W, &sp->v_W, &sp->a_W);
   if (!g.active) return;
   *source = "people_guard";
+  guard_evading_ = g.evading;
+  if (g.evading) last_evasion_s_ = t_s;
   summary_.people_guard_s += std::min(dt, 1.0);
   if (t_s - last_guard_active_s_ > 1.0) {
     ++summary_.people_guards;

@@ -382,6 +382,10 @@ class MissionExecutor {
   // The people guard's last check and last action [s].
   double last_guard_check_s_ = 0.0;
   double last_guard_active_s_ = -1e9;
+  // The people guard's evasion: setpoints are held to the evasion limits on its ticks and for
+  // kEvasionSettleS after the last one (the drone brakes from evasion speed).
+  bool guard_evading_ = false;
+  double last_evasion_s_ = -1e9;
   double next_give_way_release_s_ = 0.0;
   std::string last_give_way_failure_;
   // A conflict with no way to give way holds the reference (the vehicle brakes and lets the

@@ -167,16 +167,18 @@ TEST(GiveWayTest, NoRefugeInAClosedCorridorEndAndNothingToDoWhenAlreadyClear) {
 // The people guard's cap: sqrt(2 * decel * (clearance - guard_clearance)).
 TEST(GiveWayTest, TheGuardCapsTheClosingSpeedOnAStandingPerson) {
   const GiveWayOptions o;
+  const double target = o.guard_clearance_m + o.guard_margin_m;
   const Eigen::Vector3d p(0.0, 0.0, 1.0);
-  // The person's near face is at x = 1.25: 0.95 m of clearance beyond the 0.3 m radius.
-  const std::vector<DynamicObstacleTrack> people = {Person(1.5, 0.0, 0.0, 0.0)};
+  // The person's near face is at x = 1.75: 1.45 m of clearance beyond the 0.3 m radius.
+  const std::vector<DynamicObstacleTrack> people = {Person(2.0, 0.0, 0.0, 0.0)};
   Eigen::Vector3d sp_p(0.2, 0.1, 1.0), sp_v(1.5, 0.4, 0.0), sp_a(1.0, 0.0, 0.0);
   const PeopleGuardResult g =
       GuardSetpointFromPeople(o, p, people, nullptr, 0.3, 0.5, 2.0, 3.0, &sp_p, &sp_v, &sp_a);
   ASSERT_TRUE(g.active);
+  EXPECT_FALSE(g.evading);
   EXPECT_EQ(g.track_id, 7);
-  EXPECT_NEAR(g.clearance_m, 0.95, 1e-9);
-  const double cap = std::sqrt(2.0 * o.guard_decel_mps2 * (0.95 - o.guard_clearance_m));
+  EXPECT_NEAR(g.clearance_m, 1.45, 1e-9);
+  const double cap = std::sqrt(2.0 * o.guard_decel_mps2 * (1.45 - target));
   EXPECT_NEAR(sp_v.x(), cap, 1e-9);
   EXPECT_NEAR(g.removed_mps, 1.5 - cap, 1e-9);
   EXPECT_DOUBLE_EQ(sp_v.y(), 0.4);  // Sideways motion is left alone.
@@ -199,19 +201,51 @@ TEST(GiveWayTest, TheGuardCapsTheClosingSpeedOnAStandingPerson) {
       GuardSetpointFromPeople(off, p, people, nullptr, 0.3, 0.5, 2.0, 3.0, &pp, &vv, &aa).active);
 }
 
-// A person walking at the drone inside the guard distance: it backs away, unless a wall is
-// right behind it, where it only stops closing.
+// A standing person may start walking at the drone at any moment: a drone that hovers nearer
+// than guard_clearance_m + guard_margin_m is backed away, gently, to that distance.
+TEST(GiveWayTest, TheGuardBacksAwayToTheMarginFromAStandingPerson) {
+  const GiveWayOptions o;
+  const double target = o.guard_clearance_m + o.guard_margin_m;
+  // Near face at x = 0.75: clearance 0.45 m, 0.45 m short of the target.
+  const std::vector<DynamicObstacleTrack> people = {Person(1.0, 0.0, 0.0, 0.0)};
+  const Eigen::Vector3d p(0.0, 0.0, 1.0);
+  Eigen::Vector3d sp_p = p, sp_v = Eigen::Vector3d::Zero(), sp_a = Eigen::Vector3d::Zero();
+  const PeopleGuardResult g =
+      GuardSetpointFromPeople(o, p, people, nullptr, 0.3, 0.5, 1.0, 1.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_TRUE(g.evading);
+  EXPECT_NEAR(sp_v.x(), o.guard_restore_gain_hz * (0.45 - target), 1e-9);
+  EXPECT_NEAR(sp_v.y(), 0.0, 1e-12);  // A standing person: nobody to step aside from.
+}
+
+// A person walking at the drone in a corridor too narrow to step aside: the drone backs away
+// ahead of them faster than they walk (the evasion speed, above the 1 m/s cruise), unless a
+// wall is right behind it, where it only stops closing.
 TEST(GiveWayTest, TheGuardBacksAwayFromAnApproachingPersonUnlessAWallIsBehind) {
   const GiveWayOptions o;
   const BoxField corridor = Corridor(false);
-  // At x = 4.3 the clearance is 4.75 - 4.3 - 0.3 = 0.15 m, inside guard_clearance_m.
-  const std::vector<DynamicObstacleTrack> people = {Person(5.0, 0.0, -0.8, 0.0)};
+  // At x = 4.3 the clearance is 4.75 - 4.3 - 0.3 = 0.15 m; the person walks at 1.4 m/s.
+  const std::vector<DynamicObstacleTrack> people = {Person(5.0, 0.0, -1.4, 0.0)};
   Eigen::Vector3d sp_p(4.3, 0.0, 1.0), sp_v(0.0, 0.0, 0.0), sp_a(0.0, 0.0, 0.0);
   PeopleGuardResult g = GuardSetpointFromPeople(o, Eigen::Vector3d(4.3, 0.0, 1.0), people,
-                                                &corridor, 0.3, 0.5, 2.0, 3.0, &sp_p, &sp_v, &sp_a);
+                                                &corridor, 0.3, 0.5, 1.0, 1.0, &sp_p, &sp_v, &sp_a);
   ASSERT_TRUE(g.active);
-  EXPECT_NEAR(sp_v.x(), -0.8, 1e-9);  // Cap 0 minus the person's 0.8 m/s.
-  // Against the corridor's closed end at x = 0: no room behind, so it only stops.
+  EXPECT_TRUE(g.evading);
+  // Neither side has 0.5 m of room 0.3 m off the centre line: no stepping aside.
+  EXPECT_NEAR(sp_v.y(), 0.0, 1e-12);
+  EXPECT_NEAR(sp_v.x(), -o.evasion_speed_mps, 1e-9);  // Capped at the evasion speed.
+  EXPECT_LT(sp_v.x(), -1.4);                          // Faster than the person.
+  // 1.2 m from the corridor's closed end at x = 0: no faster than it can stop from, at the
+  // evasion deceleration, 0.3 m short of where it would come within 0.5 m of the end wall.
+  const std::vector<DynamicObstacleTrack> coming = {Person(1.9, 0.0, -1.4, 0.0)};
+  sp_p = Eigen::Vector3d(1.2, 0.0, 1.0);
+  sp_v.setZero();
+  g = GuardSetpointFromPeople(o, Eigen::Vector3d(1.2, 0.0, 1.0), coming, &corridor, 0.3, 0.5, 1.0,
+                              1.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.evading);
+  EXPECT_LT(sp_v.x(), -1.0);
+  EXPECT_LE(-sp_v.x(), std::sqrt(2.0 * o.evasion_accel_mps2 * (1.2 - 0.5 - 0.3)) + 1e-9);
+  // Against the end wall: no room behind, so it only stops.
   const std::vector<DynamicObstacleTrack> near_end = {Person(1.2, 0.0, -0.8, 0.0)};
   sp_p = Eigen::Vector3d(0.5, 0.0, 1.0);
   sp_v = Eigen::Vector3d(0.3, 0.0, 0.0);
@@ -228,6 +262,59 @@ TEST(GiveWayTest, TheGuardBacksAwayFromAnApproachingPersonUnlessAWallIsBehind) {
   bad = o;
   bad.guard_clearance_m = -0.1;
   EXPECT_NE(bad.Validate().message().find("guard_clearance_m"), std::string::npos);
+  bad = o;
+  bad.evasion_speed_mps = 1.2;  // Slower than the fastest person.
+  EXPECT_NE(bad.Validate().message().find("evasion_speed_mps"), std::string::npos);
+  bad = o;
+  bad.guard_margin_m = -0.2;
+  EXPECT_NE(bad.Validate().message().find("guard_margin_m"), std::string::npos);
+}
+
+// In the open, a person walking at the drone has it step out of the band they sweep, on the
+// side it is on, as well as back away.
+TEST(GiveWayTest, TheGuardStepsAsideFromAPersonWalkingAtTheDrone) {
+  const GiveWayOptions o;
+  // The person at x = 1.5 walks -x at 1.2 m/s; the drone is 0.2 m north of their line.
+  const std::vector<DynamicObstacleTrack> people = {Person(1.5, 0.0, -1.2, 0.0)};
+  const Eigen::Vector3d p(0.0, 0.2, 1.0);
+  Eigen::Vector3d sp_p = p, sp_v(0.3, 0.0, 0.0), sp_a = Eigen::Vector3d::Zero();
+  const PeopleGuardResult g =
+      GuardSetpointFromPeople(o, p, people, nullptr, 0.3, 0.5, 1.0, 1.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_TRUE(g.evading);
+  EXPECT_GT(sp_v.y(), 0.5);  // North, the side it is on.
+  // Not closing faster than the barrier allows while it steps aside: it keeps only
+  // guard_clearance_m then (0.95 m of clearance now, the person closing at 1.2 m/s).
+  EXPECT_LE(sp_v.x(),
+            std::sqrt(2.0 * o.guard_decel_mps2 * (0.95 - o.guard_clearance_m)) - 1.2 + 1e-9);
+  EXPECT_LE(sp_v.norm(), o.evasion_speed_mps + 1e-9);
+  // Behind the person, or beside them outside the band: no stepping aside.
+  for (const Eigen::Vector3d& q :
+       {Eigen::Vector3d(4.0, 0.0, 1.0), Eigen::Vector3d(0.0, 2.0, 1.0)}) {
+    Eigen::Vector3d pp = q, vv = Eigen::Vector3d::Zero(), aa = Eigen::Vector3d::Zero();
+    GuardSetpointFromPeople(o, q, people, nullptr, 0.3, 0.5, 1.0, 1.0, &pp, &vv, &aa);
+    EXPECT_NEAR(vv.y(), 0.0, 1e-12);
+  }
+}
+
+// With a wall right behind it, the drone backs away along the wall: the part of "straight
+// away from the person" that points into the wall is dropped, the rest still opens the
+// distance.
+TEST(GiveWayTest, TheGuardBacksAwayAlongAWallBehindTheDrone) {
+  const GiveWayOptions o;
+  const BoxField corridor = Corridor(false, /*with_gradient=*/true);
+  // 0.5 m from the south wall (y = -0.7); the person comes from the north-east.
+  const Eigen::Vector3d p(5.0, -0.2, 1.0);
+  const std::vector<DynamicObstacleTrack> people = {Person(5.6, 0.4, -0.7, -0.7)};
+  Eigen::Vector3d sp_p = p, sp_v = Eigen::Vector3d::Zero(), sp_a = Eigen::Vector3d::Zero();
+  const PeopleGuardResult g =
+      GuardSetpointFromPeople(o, p, people, &corridor, 0.3, 0.5, 1.0, 1.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_TRUE(g.evading);
+  const Eigen::Vector3d to_person = Eigen::Vector3d(0.35, 0.35, 0.0).normalized();
+  EXPECT_LT(sp_v.dot(to_person), -0.3);  // Opening the distance,
+  EXPECT_GE(sp_v.y(), -1e-9);            // not into the wall behind,
+  EXPECT_LT(sp_v.x(), -0.3);             // but along it.
 }
 
 TEST(GiveWayTest, ValidateNamesTheBrokenField) {

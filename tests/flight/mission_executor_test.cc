@@ -257,8 +257,15 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
       break;
     }
     const VehicleLimits& lim = mission.limits;
-    if (sp.v_W.norm() > lim.max_speed_mps * options.limit_tolerance + 1e-9 ||
-        sp.a_W.cwiseAbs().maxCoeff() > lim.max_accel_mps2 * options.limit_tolerance + 1e-9 ||
+    // With people about, the people guard may evade at the airframe's evasion limits.
+    const double v_lim = world.people.empty()
+                             ? lim.max_speed_mps
+                             : std::max(lim.max_speed_mps, options.give_way.evasion_speed_mps);
+    const double a_lim = world.people.empty()
+                             ? lim.max_accel_mps2
+                             : std::max(lim.max_accel_mps2, options.give_way.evasion_accel_mps2);
+    if (sp.v_W.norm() > v_lim * options.limit_tolerance + 1e-9 ||
+        sp.a_W.cwiseAbs().maxCoeff() > a_lim * options.limit_tolerance + 1e-9 ||
         std::abs(sp.yaw_rate_radps) > lim.max_yaw_rate_radps + 1e-9) {
       result.within_limits = false;
     }
@@ -432,9 +439,10 @@ TEST(MissionExecutorTest, AvoidsAPersonCrossingTheLeg) {
   ExpectSafe(r, mission.limits.drone_radius_m);
   EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
   EXPECT_EQ(r.summary.viewpoints_visited, 1);
-  // It came close (the MPC had to give way) but never within the drone radius.
-  EXPECT_LT(r.min_person_distance_m, 1.0);
-  EXPECT_GT(r.min_person_distance_m, mission.limits.drone_radius_m);
+  // It came close (the MPC had to give way) but kept the guard's clearance beyond its radius.
+  EXPECT_LT(r.min_person_distance_m, 1.5);
+  EXPECT_GT(r.min_person_distance_m,
+            mission.limits.drone_radius_m + TestOptions().give_way.guard_clearance_m);
   // The person was never burned into the map as a static obstacle.
   EXPECT_EQ(r.summary.viewpoints_blocked, 0);
 }
