@@ -3,6 +3,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
+
+#include <unistd.h>
 
 #include "cli/commands.h"
 #include "cli/terminal_progress.h"
@@ -117,6 +120,15 @@ ReferenceSurface ToReference(SurfaceMap&& map) {
 
 int RunPlan(const PlanArgs& args) {
   TerminalProgress progress(args.quiet);
+  // Neither the mission nor the reference OctoMap beside it may overwrite an input.
+  std::filesystem::path bt_path(args.output_path);
+  bt_path.replace_extension(".reference.bt");
+  RefuseOutputOverInput(args.output_path, {args.map_path, args.config_path}, "-o");
+  if (!args.no_octomap) {
+    RefuseOutputOverInput(bt_path.string(), {args.map_path, args.config_path},
+                          "-o (the reference OctoMap is written beside the mission, as " +
+                              bt_path.filename().string() + ")");
+  }
   const PlannerOptions options = BuildOptions(args);
   MapReadOptions read_options;
   read_options.scale_to_m = args.map_scale;
@@ -140,12 +152,12 @@ int RunPlan(const PlanArgs& args) {
   mission.planner_options_json = PlannerOptionsToJson(options);
 
   // The reference OctoMap for the onboard runtime, beside the mission.
-  std::filesystem::path out(args.output_path);
+  // Written to a temporary file first and moved into place only after the mission: a failed
+  // run leaves an earlier .reference.bt as it was.
   std::string octomap_path;
   if (!args.no_octomap) {
-    std::filesystem::path bt = out;
-    bt.replace_extension(".reference.bt");
-    octomap_path = bt.string();
+    const std::filesystem::path bt = bt_path;
+    octomap_path = bt.string() + ".tmp." + std::to_string(::getpid());
     OctomapWriteOptions ow;
     // The floor and the ceiling of the geofence are part of the world the plan assumes (a floor
     // plan carries only walls), so the onboard map knows them from the start: they are neither
@@ -164,8 +176,20 @@ int RunPlan(const PlanArgs& args) {
   try {
     WriteFileAtomically(args.output_path, MissionToJson(mission));
   } catch (...) {
-    if (!octomap_path.empty()) std::filesystem::remove(octomap_path);
+    std::error_code ec;
+    if (!octomap_path.empty()) std::filesystem::remove(octomap_path, ec);
     throw;
+  }
+  if (!octomap_path.empty()) {
+    std::error_code ec;
+    std::filesystem::rename(octomap_path, bt_path, ec);
+    if (ec) {
+      const std::string why = ec.message();
+      std::filesystem::remove(octomap_path, ec);
+      std::filesystem::remove(args.output_path, ec);
+      throw InputError(bt_path.string(), "cannot move the reference OctoMap into place (" + why +
+                                             "); check that the folder is writable");
+    }
   }
 
   const MissionStats& s = mission.stats;

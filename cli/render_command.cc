@@ -66,6 +66,7 @@ void AddDiffLayers(const Mission& other, const Mission& mission, RenderScene* sc
 }
 
 int RunRender(const RenderArgs& args) {
+  RefuseOutputOverInput(args.output_path, {args.mission_path, args.map_path, args.diff_path}, "-o");
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path), args.mission_path);
   std::vector<Eigen::Vector3i> triangles;
   std::vector<Eigen::Vector3d> vertices;

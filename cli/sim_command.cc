@@ -120,6 +120,9 @@ int RunSim(const SimArgs& args) {
   ScenarioCheckOptions check;
   check.drone_radius_m = mission.limits.drone_radius_m;
   const Scenario scenario = ReadScenario(args.scenario_path, check);
+  // The output replaces the whole folder: it must hold none of the inputs.
+  RefuseOutputDirHoldingInput(
+      out_dir.string(), {args.mission_path, args.scenario_path, scenario.reference_map_path}, "-o");
   const std::string map_sha = Sha256OfFile(scenario.reference_map_path);
   if (map_sha != mission.provenance.input_sha256) {
     throw InputError(args.scenario_path,

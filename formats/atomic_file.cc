@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -31,6 +32,63 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
     const int err = errno;
     std::remove(tmp.c_str());
     throw InputError(path, std::string("cannot move the output into place: ") + std::strerror(err));
+  }
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The path made absolute and free of "." and "..", with links resolved as far as it exists.
+fs::path Resolved(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) p = fs::absolute(path).lexically_normal();
+  return p;
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool same = fs::equivalent(a, b, ec);
+    if (!ec) return same;
+  }
+  return Resolved(a) == Resolved(b);
+}
+
+}  // namespace
+
+void RefuseOutputOverInput(const std::string& output_path,
+                           const std::vector<std::string>& input_paths, const std::string& option) {
+  if (output_path.empty()) return;
+  for (const std::string& input : input_paths) {
+    if (input.empty() || !SameFile(output_path, input)) continue;
+    throw InputError(output_path, "is also an input (" + input +
+                                      "); writing it would destroy the input: choose another " +
+                                      option);
+  }
+}
+
+void RefuseOutputDirHoldingInput(const std::string& output_dir,
+                                 const std::vector<std::string>& input_paths,
+                                 const std::string& option) {
+  if (output_dir.empty()) return;
+  fs::path dir = Resolved(output_dir);
+  if (dir.filename().empty()) dir = dir.parent_path();  // "out/"
+  for (const std::string& input : input_paths) {
+    if (input.empty()) continue;
+    const fs::path in = Resolved(input);
+    // `in` lies inside `dir` when `dir` is a prefix of it, element by element.
+    auto d = dir.begin();
+    auto i = in.begin();
+    for (; d != dir.end() && i != in.end() && *d == *i; ++d, ++i) {
+    }
+    if (d == dir.end()) {
+      throw InputError(output_dir, "holds an input (" + input +
+                                       "), and the output replaces the whole folder: choose "
+                                       "another " +
+                                       option + " or move the input out of it");
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace vantage {
 
@@ -8,6 +9,18 @@ namespace vantage {
 /// so that readers never see a partial file and a failed run leaves nothing behind.
 /// Throws InputError(path, ...) when the directory is not writable.
 void WriteFileAtomically(const std::string& path, const std::string& contents);
+
+/// Refuses to write `output_path` when it is one of `input_paths` (the same file, through
+/// any path or link): writing it would destroy an input. Throws InputError(output_path, ...)
+/// naming the input and `option` (the flag to change, e.g. "-o"). Empty paths are ignored.
+void RefuseOutputOverInput(const std::string& output_path,
+                           const std::vector<std::string>& input_paths, const std::string& option);
+
+/// Refuses an output folder that holds one of `input_paths` (at any depth), for outputs that
+/// replace the whole folder. Throws InputError(output_dir, ...) naming the input and `option`.
+void RefuseOutputDirHoldingInput(const std::string& output_dir,
+                                 const std::vector<std::string>& input_paths,
+                                 const std::string& option);
 
 /// Reads a whole file. Throws InputError(path, ...) when it cannot be read.
 std::string ReadFileToString(const std::string& path);

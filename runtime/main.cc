@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -47,8 +48,15 @@ int Fly(const FlyArgs& args) {
   if (!(std::isfinite(args.rate_hz) && args.rate_hz >= 20.0 && args.rate_hz <= 200.0)) {
     throw InputError("", "--rate-hz must be between 20 and 200 (setpoints at 50-100 Hz)");
   }
+  RefuseOutputOverInput(args.log_file, {args.mission_file}, "--log");
   const Mission mission =
       MissionFromJson(ReadFileToString(args.mission_file), FileNameOf(args.mission_file));
+  if (mission.reference_octomap.has_value()) {
+    const std::string reference =
+        (std::filesystem::path(args.mission_file).parent_path() / mission.reference_octomap->file)
+            .string();
+    RefuseOutputOverInput(args.log_file, {reference}, "--log");
+  }
   std::unique_ptr<OccupancyMap> map = LoadOnboardMap(mission, args.mission_file);
 
   Mission flown = mission;

@@ -298,6 +298,88 @@ std::vector<BadCase> BadCases() {
   };
 }
 
+// ---- No command overwrites its own input (issue 15: "inputs destroyed"). ----
+
+using system_test::ReadText;
+
+std::string Sha(const fs::path& p) { return fs::exists(p) ? ReadText(p) : std::string("<none>"); }
+
+TEST(OutputSafetySystemTest, NoCommandOverwritesItsInput) {
+  const fs::path dir = TempDir("output_safety");
+  const fs::path map = dir / "room.ply";
+  std::ofstream(map) << BoxRoomPly(6, 4, 2.5);
+  const fs::path mission = dir / "m.json";
+  const RunResult planned = RunVantage("plan " + map.string() + " -q -o " + mission.string());
+  ASSERT_EQ(planned.exit_code, 0) << planned.output;
+  const fs::path bt = dir / "m.reference.bt";
+  ASSERT_TRUE(fs::exists(bt));
+  const std::string map_text = ReadText(map), mission_text = ReadText(mission);
+  const std::string bt_bytes = Sha(bt);
+
+  struct Case {
+    std::string what;
+    std::string command;
+    std::string expect;
+  };
+  const fs::path svg_mission = dir / "m.svg";  // A mission that happens to end in .svg.
+  fs::copy_file(mission, svg_mission);
+  // An earlier sim output that also holds the inputs.
+  const fs::path run = dir / "run";
+  fs::create_directories(run);
+  std::ofstream(run / "report.json") << "{}";
+  fs::copy_file(mission, run / "m.json");
+  fs::copy_file(bt, run / "m.reference.bt");
+  std::ofstream(run / "s.json")
+      << "{\"format\": \"vantage.scenario\", \"version\": 1, \"name\": \"s\", \"reference_map\": \""
+      << map.string() << "\", \"start\": [1, 1, 1], \"static_obstacles\": [], "
+      << "\"dynamic_obstacles\": []}";
+  const std::vector<Case> cases = {
+      {"plan -o MAP", "plan " + map.string() + " -q -o " + map.string(), "is also an input"},
+      {"plan X.reference.bt -o X.json", "plan " + bt.string() + " -q -o " + mission.string(),
+       "is also an input"},
+      {"render M -o M", "render " + svg_mission.string() + " -o " + svg_mission.string(),
+       "is also an input"},
+      {"sim -o DIR holding the mission",
+       "sim " + (run / "m.json").string() + " --scenario " + (run / "s.json").string() + " -q -o " +
+           run.string(),
+       "holds an input"},
+  };
+  for (const Case& c : cases) {
+    const std::string svg_before = ReadText(svg_mission);
+    const RunResult r = RunVantage(c.command);
+    EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find("vantage: error: "), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_EQ(ReadText(map), map_text) << c.what;
+    EXPECT_EQ(ReadText(mission), mission_text) << c.what;
+    EXPECT_EQ(Sha(bt), bt_bytes) << c.what;
+    EXPECT_EQ(ReadText(svg_mission), svg_before) << c.what;
+    EXPECT_TRUE(fs::exists(run / "m.json")) << c.what;
+  }
+  const std::string fly = std::string(VANTAGE_BINARY_DIR) + "/runtime/vantage-fly";
+  for (const fs::path& log : {mission, bt}) {
+    const RunResult r =
+        system_test::RunBinary(fly, mission.string() + " --dry-run --log " + log.string());
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("is also an input"), std::string::npos) << r.output;
+    EXPECT_EQ(ReadText(mission), mission_text);
+    EXPECT_EQ(Sha(bt), bt_bytes);
+  }
+
+  // A plan that fails to write its mission (-o names a folder) leaves the reference OctoMap
+  // of an earlier run beside it as it was: it used to be overwritten, then removed.
+  fs::create_directories(dir / "folder");
+  fs::copy_file(bt, dir / "folder.reference.bt");
+  const RunResult failed =
+      RunVantage("plan " + map.string() + " -q -o " + (dir / "folder").string());
+  EXPECT_EQ(failed.exit_code, 2) << failed.output;
+  EXPECT_EQ(Sha(dir / "folder.reference.bt"), bt_bytes);
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+  }
+  fs::remove_all(dir);
+}
+
 INSTANTIATE_TEST_SUITE_P(Plan, BadInputTest, ::testing::ValuesIn(BadCases()),
                          [](const ::testing::TestParamInfo<BadCase>& param_info) {
                            return param_info.param.name;
