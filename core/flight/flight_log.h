@@ -59,7 +59,7 @@ class FlightLogWriter {
   /// Vehicle state as received.
   void WriteState(const VehicleState& state);
   /// A setpoint as sent; `source` says who made it ("mpc", "mpc_brake", "people_guard",
-  /// "brake", "hover", "land", ...).
+  /// "evasion_brake", "brake", "hover", "land", ...).
   void WriteSetpoint(const FlightSetpoint& setpoint, const char* source);
   /// Pose of the camera at one frame: position, yaw, fixed pitch, the viewpoint being
   /// captured (invalid between viewpoints) and whether this frame is part of a capture hold.

@@ -524,6 +524,31 @@ TEST(MissionExecutorTest, GivesWayInAnAlcoveToAPersonComingDownANarrowCorridor) 
   EXPECT_EQ(r.log.find("a retreat"), std::string::npos);
 }
 
+// A person walks head-on at the drone down a 3 m corridor at 1.4 m/s, faster than its 1 m/s
+// cruise: the people guard steps it aside and backs it away faster than the cruise (within
+// the evasion limits), keeps the guard's clearance, and the mission goes on.
+TEST(MissionExecutorTest, EvadesAPersonWalkingAtItFasterThanTheCruise) {
+  World world;
+  world.reference = CorridorWalls();
+  Person person;
+  person.start_W = Eigen::Vector3d(7.0, 0.0, 0.9);
+  person.velocity_W = Eigen::Vector3d(-1.4, 0.0, 0.0);
+  person.t_begin_s = 1.0;
+  person.t_end_s = 8.0;
+  world.people = {person};
+  const Mission mission = CorridorMission({{8.0, 0.0, 1.2}}, {kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 90.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 1);
+  EXPECT_GT(r.min_person_distance_m,
+            mission.limits.drone_radius_m + TestOptions().give_way.guard_clearance_m);
+  EXPECT_GT(r.max_speed_mps, 1.1 * mission.limits.max_speed_mps);  // An evasion, not a cruise.
+  EXPECT_GE(r.summary.people_guards, 1);
+  // And it braked at the evasion deceleration before the MPC took over again.
+  EXPECT_NE(r.log.find("evasion_brake"), std::string::npos);
+}
+
 TEST(MissionExecutorTest, BrakesForAPersonWhenThereIsNoRefugeToGiveWayIn) {
   // The 1.4 m corridor without its alcove: the drone sets off east from 1 m off the closed
   // west end; a person steps in 3 m ahead of it and walks west towards it. No place within
