@@ -168,6 +168,7 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
     return result;
   }
   const double decel = options.guard_decel_mps2;
+  const double target_m = options.guard_clearance_m + options.guard_margin_m;
   // How far back (or aside) the drone looks before it backs away from (steps aside from) a
   // person [m]; how fast it may then go is set by the room along its way, below.
   constexpr double kBackOffCheckM = 0.3;
@@ -180,10 +181,6 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   // drone takes the side with more room kSideLookM across, unless the two differ by less than
   // kSideRoomTieM [m].
   constexpr double kHeadOnM = 0.25;
-  // A walker's band is kPassBufferM wider than contact at guard_clearance_m; the drone steps
-  // out of it at guard_aside_gain_hz times the distance to go plus kAsideMinMps.
-  constexpr double kPassBufferM = 0.15;
-  constexpr double kAsideMinMps = 0.2;
   constexpr double kSideLookM = 0.8;
   constexpr double kSideRoomTieM = 0.1;
   // Room to evade into: the field reads at least wall_clearance_m there, or, where the drone
@@ -203,7 +200,6 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   // Per track: the drone steps aside from them (decided in the first pass), so the barrier
   // keeps guard_clearance_m from them rather than the margin too.
   std::vector<char> stepping_aside(tracks.size(), 0);
-  std::vector<char> passing_by(tracks.size(), 0);
   // Two passes, so that a change for one person is checked against the others; the second
   // applies the barriers only, so that stepping aside from one person never closes on another.
   for (int pass = 0; pass < 2; ++pass) {
@@ -233,40 +229,32 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
       Eigen::Vector3d side = Eigen::Vector3d::Zero();
       double aside_want = 0.0;
       const Eigen::Vector2d rel = (p_W - track.center_W).head<2>();
-      // A walker passes beside the drone when it is out of the band they sweep (their
-      // footprint across their heading, the drone's radius, guard_clearance_m, and
-      // kPassBufferM), or behind them: the margin, which is for a person who may come at the
-      // drone, is then not kept from them.
-      bool passing = false;
-      if (person_speed >= options.min_track_speed_mps) {
+      if (pass == 0 && person_speed >= options.min_track_speed_mps && person_closing > 0.0 &&
+          rel.dot(u) > 0.0) {
         const Eigen::Vector2d heading = u / person_speed;
         const Eigen::Vector2d across(-heading.y(), heading.x());
         const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
         const double band_m = std::abs(half.x() * across.x()) + std::abs(half.y() * across.y()) +
-                              drone_radius_m + options.guard_clearance_m + kPassBufferM;
+                              drone_radius_m + target_m;
         const double offset = rel.dot(across);
         const double to_go = band_m - std::abs(offset);
-        passing = to_go <= 0.0 || rel.dot(u) <= 0.0;
-        if (pass == 0 && !passing && person_closing > 0.0) {
+        if (to_go > 0.0) {
           side = Eigen::Vector3d(across.x(), across.y(), 0.0);
-          if (std::abs(offset) < kHeadOnM) {
-            // Nearly head-on: the side with more room, and with about as much on both, the
-            // person's right (`side` is their left). The room is measured from the person's
-            // line abreast of the drone, not from the drone, and never by the side the drone
-            // is on: both change as the drone moves, and it flipped from one side to the other
-            // between two walls 3 m apart until the person walked into it.
-            const Eigen::Vector3d on_line = p_W - offset * side;
-            const double room_left =
-                field != nullptr ? field->Distance(on_line + kSideLookM * side, nullptr) : 0.0;
-            const double room_right =
-                field != nullptr ? field->Distance(on_line - kSideLookM * side, nullptr) : 0.0;
-            if (room_left <= room_right + kSideRoomTieM) side = -side;
+          if (std::abs(offset) < kHeadOnM && field != nullptr) {
+            // Nearly head-on: the side with more room. Not the side the drone is on: within
+            // the track's position noise that flips from one tick to the next, and so would
+            // the drone.
+            const double room_left = field->Distance(p_W + kSideLookM * side, nullptr);
+            const double room_right = field->Distance(p_W - kSideLookM * side, nullptr);
+            if (room_right > room_left + kSideRoomTieM ||
+                (std::abs(room_right - room_left) <= kSideRoomTieM && offset < 0.0)) {
+              side = -side;
+            }
           } else if (offset < 0.0) {
             side = -side;
           }
-          if (room_at(p_W + std::min(kBackOffCheckM, to_go) * side)) {
-            aside_want = std::min(options.evasion_speed_mps,
-                                  options.guard_aside_gain_hz * to_go + kAsideMinMps);
+          if (room_at(p_W + kBackOffCheckM * side)) {
+            aside_want = std::min(options.evasion_speed_mps, options.guard_aside_gain_hz * to_go);
           } else {
             side.setZero();
           }
@@ -281,9 +269,7 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
       const double walking_away = std::max(0.0, track.velocity_W.dot(n));
       const double margin_m =
           options.guard_margin_m * std::max(0.0, 1.0 - walking_away / kAwayNoMarginMps);
-      if (pass == 0) passing_by[k] = passing ? 1 : 0;
-      const double keep_m = options.guard_clearance_m +
-                            (stepping_aside[k] != 0 || passing_by[k] != 0 ? 0.0 : margin_m);
+      const double keep_m = options.guard_clearance_m + (stepping_aside[k] != 0 ? 0.0 : margin_m);
       const double slack = clearance - keep_m;
       const double cap =
           slack >= 0.0 ? std::sqrt(2.0 * decel * slack) : options.guard_restore_gain_hz * slack;

@@ -342,8 +342,9 @@ FlightSetpoint MissionExecutor::Brake(double t_s, const VehicleState& state) con
   const Eigen::Vector3d dir = state.v_W / speed;
   sp.p_W = state.p_W;
   sp.v_W = dir * std::min(speed, mission_.limits.max_speed_mps);
-  // Braking from the people guard's evasion: at its deceleration.
-  const bool from_evasion = t_s - last_evasion_s_ <= kEvasionSettleS;
+  // Faster than the cruise: braking from the people guard's evasion, at its deceleration.
+  const bool from_evasion = t_s - last_evasion_s_ <= kEvasionSettleS &&
+                            speed > mission_.limits.max_speed_mps;
   sp.a_W = -dir * (from_evasion ? std::max(mission_.limits.max_accel_mps2,
                                            options_.give_way.evasion_accel_mps2)
                                 : mission_.limits.max_accel_mps2);
@@ -1282,24 +1283,13 @@ FlightSetpoint MissionExecutor::Finish(double t_s, const VehicleState& state, Fl
                                        const char* source) {
   sp.t_s = t_s;
   GuardFromPeople(t_s, state, &sp, &source);
-  // After an evasion the drone may be faster than the cruise, or heading for a wall it cannot
-  // stop short of at the cruise deceleration, which is all the MPC and the static planner
-  // plan with: it brakes at the evasion deceleration until neither holds, then they take
-  // over.
+  // After an evasion the drone may be faster than the cruise, which the MPC and the static
+  // planner cannot stop from in their own limits: it brakes at the evasion deceleration
+  // until it is back to the cruise, then they take over.
   if (!guard_evading_ && t_s - last_evasion_s_ <= kEvasionSettleS && state.v_W.allFinite() &&
-      state.p_W.allFinite()) {
-    const double speed = state.v_W.norm();
-    bool brake = speed > mission_.limits.max_speed_mps * kEvasionBrakeAboveCruise;
-    if (!brake && speed > options_.stop_speed_mps) {
-      const Eigen::Vector3d stop_W =
-          state.p_W + state.v_W * (speed / (2.0 * mission_.limits.max_accel_mps2));
-      brake = map_->Distance(stop_W, nullptr) < mission_.limits.clearance_m() &&
-              map_->Distance(stop_W, nullptr) < map_->Distance(state.p_W, nullptr);
-    }
-    if (brake) {
-      sp = Brake(t_s, state);
-      source = "evasion_brake";
-    }
+      state.v_W.norm() > mission_.limits.max_speed_mps * kEvasionBrakeAboveCruise) {
+    sp = Brake(t_s, state);
+    source = "evasion_brake";
   }
   std::string why;
   if (!fallback_why_.empty()) {
