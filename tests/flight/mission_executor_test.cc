@@ -531,7 +531,7 @@ TEST(MissionExecutorTest, GivesWayInAnAlcoveToAPersonComingDownANarrowCorridor) 
 // the drone, which changes as the drone moves, so between these two walls it flips side every
 // 0.2 s and the person walks into it. Measuring the room from the person's line (and two other
 // changes, commit 4c79332) made this test pass, but gave generated office-4 36 contacts
-// against 8, so they were taken out again (docs/results.md, session 8).
+// against 6, so they were taken out again (docs/results.md, session 8).
 TEST(MissionExecutorTest, DISABLED_EvadesAPersonWalkingAtItFasterThanTheCruise) {
   World world;
   world.reference = CorridorWalls();
