@@ -194,6 +194,13 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   auto room_at = [&](const Eigen::Vector3d& q) {
     return field == nullptr || field->Distance(q, nullptr) >= wall_keep_m;
   };
+  // Drops the parts of the setpoint's position offset and acceleration that point along `d`.
+  auto drop_toward = [&](const Eigen::Vector3d& d) {
+    const double pull = (*sp_p_W - p_W).dot(d);
+    if (pull > 0.0) *sp_p_W -= pull * d;
+    const double push = sp_a_W->dot(d);
+    if (push > 0.0) *sp_a_W -= push * d;
+  };
   // The strongest stepping aside: kept first when the speed is capped.
   Eigen::Vector3d aside_dir = Eigen::Vector3d::Zero();
   double aside_speed = 0.0;
@@ -241,9 +248,10 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
         if (to_go > 0.0) {
           side = Eigen::Vector3d(across.x(), across.y(), 0.0);
           if (std::abs(offset) < kHeadOnM && field != nullptr) {
-            // Nearly head-on: the side with more room. Not the side the drone is on: within
-            // the track's position noise that flips from one tick to the next, and so would
-            // the drone.
+            // Nearly head-on: the side with more room, measured from the drone (within the
+            // track's position noise the side the drone is on flips from one tick to the
+            // next). On a tie it is still the drone's side, which can flip: the known fault
+            // of docs/flight-control.md, "Stepping aside".
             const double room_left = field->Distance(p_W + kSideLookM * side, nullptr);
             const double room_right = field->Distance(p_W - kSideLookM * side, nullptr);
             if (room_right > room_left + kSideRoomTieM ||
@@ -311,10 +319,7 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
         const double along = std::min(removed / -back.dot(n), options.evasion_speed_mps);
         *sp_v_W += along * back;
         if (sp_v_W->dot(n) > own_cap + 1e-9) *sp_v_W -= (sp_v_W->dot(n) - own_cap) * n;
-        const double pull = (*sp_p_W - p_W).dot(n);
-        if (pull > 0.0) *sp_p_W -= pull * n;
-        const double push = sp_a_W->dot(n);
-        if (push > 0.0) *sp_a_W -= push * n;
+        drop_toward(n);
         result.active = true;
         result.track_id = track.track_id;
         result.clearance_m = clearance;
@@ -332,10 +337,7 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
       const double have = sp_v_W->dot(side);
       if (have < aside_want) {
         *sp_v_W += (aside_want - have) * side;
-        const double lag = (*sp_p_W - p_W).dot(side);
-        if (lag < 0.0) *sp_p_W -= lag * side;
-        const double against = sp_a_W->dot(side);
-        if (against < 0.0) *sp_a_W -= against * side;
+        drop_toward(-side);
         result.active = true;
         result.evading = true;
         result.track_id = track.track_id;
@@ -349,9 +351,9 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   }
   if (result.active) {
     const double v_max =
-        result.evading ? std::max(max_speed_mps, options.evasion_speed_mps) : max_speed_mps;
+        result.evading ? EvasionSpeedLimitMps(options, max_speed_mps) : max_speed_mps;
     const double a_max =
-        result.evading ? std::max(max_accel_mps2, options.evasion_accel_mps2) : max_accel_mps2;
+        result.evading ? EvasionAccelLimitMps2(options, max_accel_mps2) : max_accel_mps2;
     double speed = sp_v_W->norm();
     if (speed > v_max && speed > 0.0) {
       // Out of a walking person's way first: the sideways part is kept (up to v_max), the

@@ -142,6 +142,15 @@ struct GiveWayOptions {
   Status Validate() const;
 };
 
+/// The speed and acceleration limits while the people guard evades: the evasion limits, or the
+/// cruise's where those are higher.
+inline double EvasionSpeedLimitMps(const GiveWayOptions& options, double cruise_mps) {
+  return cruise_mps > options.evasion_speed_mps ? cruise_mps : options.evasion_speed_mps;
+}
+inline double EvasionAccelLimitMps2(const GiveWayOptions& options, double cruise_mps2) {
+  return cruise_mps2 > options.evasion_accel_mps2 ? cruise_mps2 : options.evasion_accel_mps2;
+}
+
 /// Centres of `track` at 0, step_s, 2 step_s, ... up to horizon_s, at constant velocity; the
 /// prediction stops (the person stays) where the box's centre would come closer to a static
 /// obstacle in `field` than half its footprint and than it is now, since people do not walk

@@ -56,14 +56,14 @@ std::vector<std::pair<double, Eigen::Vector3d>> NearestFirstGrid(const Eigen::Ve
   return candidates;
 }
 
-// The next time of a periodic task due at `next_s` and run at `t_s`: one period later, or one
-// period after now when the task fell behind (a paused phase), so it never runs every tick.
 // How long after the people guard's last evasion setpoint the evasion limits still hold:
 // time to brake from the evasion speed [s].
 constexpr double kEvasionSettleS = 2.0;
 // Braking after an evasion lasts while the speed is above the cruise times this.
 constexpr double kEvasionBrakeAboveCruise = 1.05;
 
+// The next time of a periodic task due at `next_s` and run at `t_s`: one period later, or one
+// period after now when the task fell behind (a paused phase), so it never runs every tick.
 double NextTick(double next_s, double t_s, double period_s) {
   next_s += period_s;
   return next_s <= t_s ? t_s + period_s : next_s;
@@ -343,11 +343,10 @@ FlightSetpoint MissionExecutor::Brake(double t_s, const VehicleState& state) con
   sp.p_W = state.p_W;
   sp.v_W = dir * std::min(speed, mission_.limits.max_speed_mps);
   // Faster than the cruise: braking from the people guard's evasion, at its deceleration.
-  const bool from_evasion = t_s - last_evasion_s_ <= kEvasionSettleS &&
-                            speed > mission_.limits.max_speed_mps;
-  sp.a_W = -dir * (from_evasion ? std::max(mission_.limits.max_accel_mps2,
-                                           options_.give_way.evasion_accel_mps2)
-                                : mission_.limits.max_accel_mps2);
+  const double cruise_mps2 = mission_.limits.max_accel_mps2;
+  const bool from_evasion = AfterEvasion(t_s) && speed > mission_.limits.max_speed_mps;
+  sp.a_W =
+      -dir * (from_evasion ? EvasionAccelLimitMps2(options_.give_way, cruise_mps2) : cruise_mps2);
   return sp;
 }
 
@@ -358,13 +357,12 @@ bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) 
     *why = "non-finite setpoint";
     return false;
   }
-  // The people guard's evasion may use the airframe's evasion limits, not the cruise.
-  const GiveWayOptions& gw = options_.give_way;
-  const bool evasion = guard_evading_ || sp.t_s - last_evasion_s_ <= kEvasionSettleS;
-  const double max_speed = evasion ? std::max(lim.max_speed_mps, gw.evasion_speed_mps)
-                                   : lim.max_speed_mps;
-  const double max_accel = evasion ? std::max(lim.max_accel_mps2, gw.evasion_accel_mps2)
-                                   : lim.max_accel_mps2;
+  // The people guard's evasion (this tick's included) may use the airframe's evasion limits.
+  const bool evasion = AfterEvasion(sp.t_s);
+  const double max_speed =
+      evasion ? EvasionSpeedLimitMps(options_.give_way, lim.max_speed_mps) : lim.max_speed_mps;
+  const double max_accel =
+      evasion ? EvasionAccelLimitMps2(options_.give_way, lim.max_accel_mps2) : lim.max_accel_mps2;
   if (sp.v_W.norm() > max_speed * options_.limit_tolerance) {
     *why = Fmt("setpoint speed %.3f m/s above the limit", sp.v_W.norm());
     return false;
@@ -1249,24 +1247,26 @@ FlightSetpoint MissionExecutor::Track(double t_s, const VehicleState& state, con
   return sp;
 }
 
-void MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, FlightSetpoint* sp,
+bool MissionExecutor::AfterEvasion(double t_s) const {
+  return t_s - last_evasion_s_ <= kEvasionSettleS;
+}
+
+bool MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, FlightSetpoint* sp,
                                       const char** source) {
   const bool guarded_phase =
       phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome ||
       phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
   const double dt = std::max(0.0, t_s - last_guard_check_s_);
   last_guard_check_s_ = t_s;
-  guard_evading_ = false;
-  if (!guarded_phase || !state.p_W.allFinite()) return;
+  if (!guarded_phase || !state.p_W.allFinite()) return false;
   const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
-  if (tracks.empty()) return;
+  if (tracks.empty()) return false;
   const VehicleLimits& lim = mission_.limits;
   const PeopleGuardResult g = GuardSetpointFromPeople(
       options_.give_way, state.p_W, tracks, map_.get(), lim.drone_radius_m, lim.clearance_m(),
       lim.max_speed_mps, lim.max_accel_mps2, &sp->p_W, &sp->v_W, &sp->a_W);
-  if (!g.active) return;
+  if (!g.active) return false;
   *source = "people_guard";
-  guard_evading_ = g.evading;
   if (g.evading) last_evasion_s_ = t_s;
   summary_.people_guard_s += std::min(dt, 1.0);
   if (t_s - last_guard_active_s_ > 1.0) {
@@ -1277,16 +1277,17 @@ void MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, Fli
                   g.clearance_m, g.removed_mps));
   }
   last_guard_active_s_ = t_s;
+  return g.evading;
 }
 
 FlightSetpoint MissionExecutor::Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
                                        const char* source) {
   sp.t_s = t_s;
-  GuardFromPeople(t_s, state, &sp, &source);
+  const bool evading = GuardFromPeople(t_s, state, &sp, &source);
   // After an evasion the drone may be faster than the cruise, which the MPC and the static
   // planner cannot stop from in their own limits: it brakes at the evasion deceleration
   // until it is back to the cruise, then they take over.
-  if (!guard_evading_ && t_s - last_evasion_s_ <= kEvasionSettleS && state.v_W.allFinite() &&
+  if (!evading && AfterEvasion(t_s) && state.v_W.allFinite() &&
       state.v_W.norm() > mission_.limits.max_speed_mps * kEvasionBrakeAboveCruise) {
     sp = Brake(t_s, state);
     source = "evasion_brake";

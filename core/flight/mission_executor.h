@@ -279,8 +279,11 @@ class MissionExecutor {
   FlightSetpoint Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
                         const char* source);
   // The people guard on a setpoint (GuardSetpointFromPeople), in the phases that give way.
-  void GuardFromPeople(double t_s, const VehicleState& state, FlightSetpoint* sp,
+  // Returns whether the setpoint is an evasion (held to the evasion limits).
+  bool GuardFromPeople(double t_s, const VehicleState& state, FlightSetpoint* sp,
                        const char** source);
+  // Within kEvasionSettleS of the people guard's last evasion setpoint.
+  bool AfterEvasion(double t_s) const;
   void AfterGoalReached(double t_s, const VehicleState& state);
   void StartLanding(double t_s, const VehicleState& state);
   void LogCamera(double t_s, const VehicleState& state);
@@ -382,9 +385,8 @@ class MissionExecutor {
   // The people guard's last check and last action [s].
   double last_guard_check_s_ = 0.0;
   double last_guard_active_s_ = -1e9;
-  // The people guard's evasion: setpoints are held to the evasion limits on its ticks and for
-  // kEvasionSettleS after the last one (the drone brakes from evasion speed).
-  bool guard_evading_ = false;
+  // The people guard's last evasion setpoint: setpoints are held to the evasion limits from it
+  // for kEvasionSettleS (the drone brakes from evasion speed) [s].
   double last_evasion_s_ = -1e9;
   double next_give_way_release_s_ = 0.0;
   std::string last_give_way_failure_;
