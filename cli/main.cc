@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/review_commands.h"
 #include "core/common/errors.h"
+#include "core/common/interrupt.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"vantage: plan, simulate and review UAV inspection missions"};
@@ -36,11 +37,16 @@ int main(int argc, char** argv) {
                  e.what());
     return 2;
   }
+  vantage::InstallInterruptHandlers();
   try {
     for (const auto& run : commands) {
       const int code = run();
       if (code >= 0) return code;
     }
+  } catch (const vantage::Interrupted&) {
+    std::fprintf(stderr, "vantage: interrupted (signal %d); nothing was written\n",
+                 vantage::InterruptSignal());
+    return 128 + vantage::InterruptSignal();
   } catch (const vantage::InputError& e) {
     if (e.file().empty()) {
       std::fprintf(stderr, "vantage: error: %s\n", e.what());

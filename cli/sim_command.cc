@@ -15,6 +15,7 @@
 #include "cli/commands.h"
 #include "cli/terminal_progress.h"
 #include "core/common/errors.h"
+#include "core/common/interrupt.h"
 #include "core/flight/flight_log.h"
 #include "core/flight/occupancy_map.h"
 #include "core/sim/coverage.h"
@@ -201,6 +202,8 @@ int RunSim(const SimArgs& args) {
   if (!sim.status.ok()) {
     throw InputError(args.mission_path, "cannot fly this mission: " + sim.status.message());
   }
+  if (sim.interrupted) throw Interrupted();  // The staging folder goes with `staging`.
+
   log_stream.close();
   if (!log_stream) throw InputError(out_dir.string(), "writing the flight log failed (disk full?)");
   if (!sim.mission_done) {

@@ -8,6 +8,7 @@ TerminalProgress::TerminalProgress(bool quiet, FILE* stream)
     : quiet_(quiet), tty_(::isatty(::fileno(stream)) != 0), stream_(stream) {}
 
 void TerminalProgress::BeginStage(const std::string& stage, int64_t total) {
+  if (InterruptRequested()) throw Interrupted();
   stage_ = stage;
   total_ = total;
   stage_start_ = last_draw_ = std::chrono::steady_clock::now();

@@ -9,10 +9,12 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
 #include "core/common/errors.h"
+#include "core/common/interrupt.h"
 #include "core/flight/flight_log.h"
 #include "core/flight/mission_executor.h"
 #include "core/flight/occupancy_map.h"
@@ -32,6 +34,23 @@ struct FlyArgs {
   double max_time_s = 0.0;
   bool quiet = false;
   bool no_return = false;
+};
+
+// Removes a temporary output file when it goes out of scope, unless kept: a refused mission,
+// an error or an interrupt leaves no "<log>.tmp" behind.
+class TempFileGuard {
+ public:
+  explicit TempFileGuard(std::string path) : path_(std::move(path)) {}
+  ~TempFileGuard() {
+    if (!kept_ && !path_.empty()) std::remove(path_.c_str());
+  }
+  TempFileGuard(const TempFileGuard&) = delete;
+  TempFileGuard& operator=(const TempFileGuard&) = delete;
+  void Keep() { kept_ = true; }
+
+ private:
+  std::string path_;
+  bool kept_ = false;
 };
 
 std::string FileNameOf(const std::string& path) {
@@ -70,6 +89,7 @@ int Fly(const FlyArgs& args) {
   std::ofstream log_stream;
   std::unique_ptr<FlightLogWriter> log;
   const std::string log_tmp = args.log_file + ".tmp";
+  TempFileGuard log_tmp_guard(args.log_file.empty() ? std::string() : log_tmp);
   if (!args.log_file.empty()) {
     log_stream.open(log_tmp, std::ios::out | std::ios::trunc);
     if (!log_stream) {
@@ -108,7 +128,14 @@ int Fly(const FlyArgs& args) {
   double t = 0.0;
   int64_t tick = 0;
   Status link;
+  bool interrupted = false;
   while (!executor.done() && t <= max_time) {
+    if (InterruptRequested()) {
+      // The dry-run vehicle just stops; a real vehicle adapter will hand over to the
+      // autopilot's own hold or land here (issue 14).
+      interrupted = true;
+      break;
+    }
     VehicleState state;
     ExecutorInputs inputs;
     if (vehicle.ReadState(&state)) inputs.state = &state;
@@ -135,14 +162,20 @@ int Fly(const FlyArgs& args) {
     link = vehicle.WaitForTick(t);
     if (!link.ok()) break;
   }
+  if (interrupted) {
+    std::fprintf(stderr,
+                 "vantage-fly: interrupted (signal %d) at t = %.1f s; no flight log written\n",
+                 InterruptSignal(), t);
+    return 128 + InterruptSignal();
+  }
   executor.WriteSummaryToLog(t);
   const MissionExecutorSummary s = executor.Summary();
   if (log) {
     log_stream.close();
     if (!log_stream || std::rename(log_tmp.c_str(), args.log_file.c_str()) != 0) {
-      std::remove(log_tmp.c_str());
       throw InputError(args.log_file, "writing the flight log failed (disk full?)");
     }
+    log_tmp_guard.Keep();  // Renamed: nothing left to remove.
   }
   const bool finished = executor.done();
   if (!args.quiet) {
@@ -201,6 +234,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vantage-fly: error: %s\nRun 'vantage-fly --help'.\n", e.what());
     return 2;
   }
+  vantage::InstallInterruptHandlers();
   try {
     return vantage::Fly(args);
   } catch (const vantage::InputError& e) {

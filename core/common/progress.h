@@ -19,6 +19,9 @@ class ProgressSink {
   virtual void EndStage(const std::string& summary) = 0;
   /// A warning the user should read even when nothing else is shown.
   virtual void Warn(const std::string& message) = 0;
+  /// Whether the user asked to stop (Ctrl-C). Long loops that can stop cleanly (the
+  /// simulator's) poll it and return early with what they have, marked as interrupted.
+  virtual bool StopRequested() const { return false; }
 };
 
 /// Discards everything except warnings, which it also discards. Used by tests and --quiet.

@@ -113,6 +113,12 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
       ++frame_index;
     }
     if (executor.done() || t_s > max_time_s) break;
+    // Polled once per simulated second: a Ctrl-C stops within a fraction of a second.
+    constexpr int64_t kStopPollTicks = 50;
+    if (progress != nullptr && tick % kStopPollTicks == 0 && progress->StopRequested()) {
+      summary.interrupted = true;
+      break;
+    }
 
     const SimVehicleState odometry = vehicle.Odometry();
     VehicleState state;

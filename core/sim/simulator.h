@@ -60,6 +60,8 @@ struct SimulationSummary {
   Status status;
   /// The executor reached its Done phase before max_time_s.
   bool mission_done = false;
+  /// The progress sink asked to stop (ProgressSink::StopRequested) before the end.
+  bool interrupted = false;
   /// Simulated time at the end [s].
   double sim_time_s = 0.0;
   int64_t steps = 0;

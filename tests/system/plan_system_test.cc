@@ -1,5 +1,6 @@
 // Runs `vantage plan` on every bundled sample and on shared maps, and checks the missions
 // against the reference map independently of the planner's own grid.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -377,6 +378,35 @@ TEST(OutputSafetySystemTest, NoCommandOverwritesItsInput) {
   for (const auto& e : fs::directory_iterator(dir)) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
   }
+  fs::remove_all(dir);
+}
+
+// Ctrl-C (SIGINT) during a long simulation or dry-run flight: exit 128 + 2, with no output,
+// no staging folder and no "<log>.tmp" left behind.
+TEST(OutputSafetySystemTest, AnInterruptedRunLeavesNothingBehind) {
+  const fs::path dir = TempDir("interrupt");
+  for (const char* name : {"office_floor.mission.json", "office_floor.mission.reference.bt"}) {
+    fs::copy_file(kSource + "/samples/missions/" + name, dir / name);
+  }
+  const std::string mission = (dir / "office_floor.mission.json").string();
+  // The bundled mission flies for about 1900 s simulated: far longer than 3 s of wall time.
+  const std::string interrupt = "timeout --preserve-status -s INT 3 ";
+  const RunResult sim = system_test::RunBinary(
+      interrupt + kVantage, "sim " + mission + " --scenario " + kSource +
+                                "/samples/scenarios/office_floor_people.json -q -o " +
+                                (dir / "out").string());
+  EXPECT_EQ(sim.exit_code, 130) << sim.output;
+  EXPECT_NE(sim.output.find("vantage: interrupted"), std::string::npos) << sim.output;
+  const std::string fly = std::string(VANTAGE_BINARY_DIR) + "/runtime/vantage-fly";
+  const RunResult flown = system_test::RunBinary(
+      interrupt + fly, mission + " --dry-run --quiet --log " + (dir / "log.jsonl").string());
+  EXPECT_EQ(flown.exit_code, 130) << flown.output;
+  EXPECT_NE(flown.output.find("vantage-fly: interrupted"), std::string::npos) << flown.output;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"office_floor.mission.json",
+                                            "office_floor.mission.reference.bt"}));
   fs::remove_all(dir);
 }
 
