@@ -1,4 +1,5 @@
 #include "formats/map_reader.h"
+#include "formats/pcd_header.h"
 
 #include <algorithm>
 #include <array>
@@ -183,7 +184,9 @@ void ExtractPointsAndNormals(const std::string& path, const pcl::PCLPointCloud2&
   }
 }
 
-RawMap ReadPcd(const std::string& path) {
+RawMap ReadPcd(const std::string& path, int64_t max_points) {
+  // PCL crashes on some malformed headers and allocates what a lying header asks for.
+  CheckPcdFile(path, max_points);
   PclQuiet quiet;
   pcl::PCLPointCloud2 cloud;
   if (pcl::io::loadPCDFile(path, cloud) != 0) {
@@ -620,7 +623,7 @@ SurfaceMap ReadSurfaceMap(const std::string& path, const MapReadOptions& options
   if (extension == ".ply") {
     raw = ReadPly(path);
   } else if (extension == ".pcd") {
-    raw = ReadPcd(path);
+    raw = ReadPcd(path, options.max_points);
   } else if (extension == ".xyz") {
     raw = ReadXyz(path);
   } else if (extension == ".bt" || extension == ".ot") {

@@ -1,0 +1,208 @@
+#include "formats/pcd_header.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "core/common/errors.h"
+
+namespace vantage {
+namespace {
+
+// A header line longer than this is not a PCD header.
+constexpr size_t kMaxHeaderLine = 1 << 16;
+constexpr int kMaxFields = 256;
+
+int64_t ParseCount(const std::string& path, const std::string& key, const std::string& text) {
+  size_t used = 0;
+  long long v = -1;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v < 0) {
+    throw InputError(path, "PCD header: " + key + " must be a whole number >= 0, not \"" + text +
+                               "\"; export the cloud again");
+  }
+  return v;
+}
+
+std::vector<std::string> Words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> words;
+  std::string w;
+  while (in >> w) words.push_back(w);
+  return words;
+}
+
+}  // namespace
+
+PcdHeader CheckPcdFile(const std::string& path, int64_t max_points) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open the file; check that it exists and is readable");
+  in.seekg(0, std::ios::end);
+  const int64_t file_bytes = static_cast<int64_t>(in.tellg());
+  in.seekg(0, std::ios::beg);
+
+  // The keys in the order PCL writes and requires them; VERSION, COUNT and VIEWPOINT may be
+  // missing.
+  static const char* const kOrder[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                       "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  constexpr int kKeys = sizeof(kOrder) / sizeof(kOrder[0]);
+  PcdHeader h;
+  int last = -1;
+  bool seen[kKeys] = {};
+  std::string line;
+  int line_number = 0;
+  while (true) {
+    line.clear();
+    char c = 0;
+    while (in.get(c) && c != '\n') {
+      line.push_back(c);
+      if (line.size() > kMaxHeaderLine) {
+        throw InputError(path, "not a PCD file: header line " + std::to_string(line_number + 1) +
+                                   " is longer than 64 KiB; export the cloud as PCD again");
+      }
+    }
+    if (!in && line.empty()) {
+      throw InputError(path, "not a PCD file: the header ends before its DATA line (" +
+                                 std::to_string(line_number) +
+                                 " lines read); export the cloud as PCD again");
+    }
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::vector<std::string> w = Words(line);
+    if (w.empty() || w[0][0] == '#') continue;
+    int key = -1;
+    for (int k = 0; k < kKeys; ++k) {
+      if (w[0] == kOrder[k]) key = k;
+    }
+    if (key < 0) {
+      throw InputError(path, "not a PCD file: line " + std::to_string(line_number) +
+                                 " starts with \"" + w[0].substr(0, 40) +
+                                 "\", not a PCD header keyword; export the cloud as PCD again");
+    }
+    if (key <= last || seen[key]) {
+      throw InputError(path, std::string("PCD header: ") + kOrder[key] + " on line " +
+                                 std::to_string(line_number) +
+                                 " is out of order or repeated; export the cloud again");
+    }
+    seen[key] = true;
+    last = key;
+    const std::string name = kOrder[key];
+    const std::vector<std::string> args(w.begin() + 1, w.end());
+    if (name != "VERSION" && name != "VIEWPOINT" && args.empty()) {
+      throw InputError(path, "PCD header: " + name + " has no value; export the cloud again");
+    }
+    if (static_cast<int>(args.size()) > kMaxFields) {
+      throw InputError(path, "PCD header: " + name + " lists more than " +
+                                 std::to_string(kMaxFields) + " entries");
+    }
+    if (name == "FIELDS") {
+      h.fields = args;
+    } else if (name == "SIZE") {
+      for (const std::string& a : args) {
+        const int64_t s = ParseCount(path, "SIZE", a);
+        if (s != 1 && s != 2 && s != 4 && s != 8) {
+          throw InputError(path, "PCD header: SIZE " + a + " is not 1, 2, 4 or 8 bytes");
+        }
+        h.sizes.push_back(static_cast<int>(s));
+      }
+    } else if (name == "TYPE") {
+      for (const std::string& a : args) {
+        if (a.size() != 1 || std::strchr("IUF", a[0]) == nullptr) {
+          throw InputError(path, "PCD header: TYPE \"" + a.substr(0, 20) + "\" is not I, U or F");
+        }
+        h.types.push_back(a[0]);
+      }
+    } else if (name == "COUNT") {
+      for (const std::string& a : args) {
+        const int64_t n = ParseCount(path, "COUNT", a);
+        if (n < 1 || n > (1 << 20)) {
+          throw InputError(path, "PCD header: COUNT " + a +
+                                     " is out of range (1 to 1048576 elements per field)");
+        }
+        h.counts.push_back(static_cast<int>(n));
+      }
+    } else if (name == "WIDTH") {
+      h.width = ParseCount(path, "WIDTH", args[0]);
+    } else if (name == "HEIGHT") {
+      h.height = ParseCount(path, "HEIGHT", args[0]);
+    } else if (name == "POINTS") {
+      h.points = ParseCount(path, "POINTS", args[0]);
+    } else if (name == "DATA") {
+      h.data = args[0];
+      break;
+    }
+  }
+  h.data_offset = static_cast<int64_t>(in.tellg());
+  for (const char* required : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT"}) {
+    for (int k = 0; k < kKeys; ++k) {
+      if (std::strcmp(kOrder[k], required) == 0 && !seen[k]) {
+        throw InputError(path, std::string("PCD header: no ") + required +
+                                   " line before DATA; export the cloud again");
+      }
+    }
+  }
+  if (h.counts.empty()) h.counts.assign(h.fields.size(), 1);
+  if (h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size() ||
+      h.counts.size() != h.fields.size()) {
+    throw InputError(path, "PCD header: FIELDS lists " + std::to_string(h.fields.size()) +
+                               " fields but SIZE " + std::to_string(h.sizes.size()) + ", TYPE " +
+                               std::to_string(h.types.size()) + " and COUNT " +
+                               std::to_string(h.counts.size()) + "; export the cloud again");
+  }
+  if (h.width > max_points || h.height > max_points || h.points > max_points) {
+    throw InputError(path,
+                     "PCD header: " + std::to_string(std::max({h.width, h.height, h.points})) +
+                         " points, more than the " + std::to_string(max_points) +
+                         " this reader takes; thin the cloud (e.g. a voxel grid filter)");
+  }
+  if (!seen[8]) h.points = h.width * h.height;  // POINTS is optional in v0.6.
+  if (h.width * h.height != h.points) {
+    throw InputError(path, "PCD header: WIDTH " + std::to_string(h.width) + " * HEIGHT " +
+                               std::to_string(h.height) + " is not POINTS " +
+                               std::to_string(h.points) + "; export the cloud again");
+  }
+  for (size_t i = 0; i < h.fields.size(); ++i) {
+    h.point_bytes += static_cast<int64_t>(h.sizes[i]) * h.counts[i];
+  }
+  const int64_t left = file_bytes - h.data_offset;
+  if (h.data == "ascii") return h;  // PCL checks each line.
+  // Guarded against overflow: points <= max_points, point_bytes <= 256 * 8 * 2^20.
+  const int64_t want = h.points * h.point_bytes;
+  if (h.data == "binary") {
+    if (left < want) {
+      throw InputError(path, "PCD data is truncated: POINTS " + std::to_string(h.points) + " * " +
+                                 std::to_string(h.point_bytes) + " bytes need " +
+                                 std::to_string(want) + " bytes, the file has " +
+                                 std::to_string(left) + "; export the cloud again");
+    }
+    return h;
+  }
+  if (h.data == "binary_compressed") {
+    uint32_t sizes[2] = {0, 0};
+    if (left < 8 || !in.read(reinterpret_cast<char*>(sizes), sizeof(sizes))) {
+      throw InputError(path,
+                       "PCD data is truncated: binary_compressed data needs its two size "
+                       "words; export the cloud again");
+    }
+    if (static_cast<int64_t>(sizes[0]) > left - 8) {
+      throw InputError(path, "PCD data is truncated: the compressed block claims " +
+                                 std::to_string(sizes[0]) + " bytes, the file has " +
+                                 std::to_string(left - 8) + "; export the cloud again");
+    }
+    if (static_cast<int64_t>(sizes[1]) != want) {
+      throw InputError(path, "PCD data: the uncompressed size " + std::to_string(sizes[1]) +
+                                 " is not POINTS * point size = " + std::to_string(want) +
+                                 " bytes; export the cloud again");
+    }
+    return h;
+  }
+  throw InputError(path, "PCD header: DATA \"" + h.data.substr(0, 40) +
+                             "\" is not ascii, binary or binary_compressed");
+}
+
+}  // namespace vantage
