@@ -1,4 +1,5 @@
 #include "formats/map_reader.h"
+#include "formats/mesh_header.h"
 #include "formats/pcd_header.h"
 
 #include <algorithm>
@@ -27,7 +28,6 @@
 #include <pcl/PolygonMesh.h>
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include "core/common/errors.h"
@@ -185,22 +185,53 @@ void ExtractPointsAndNormals(const std::string& path, const pcl::PCLPointCloud2&
 }
 
 RawMap ReadPcd(const std::string& path, int64_t max_points) {
-  // PCL crashes on some malformed headers and allocates what a lying header asks for.
-  CheckPcdFile(path, max_points);
-  PclQuiet quiet;
+  // Our own PCD reader (formats/pcd_header.h): PCL 1.13's crashes on some malformed files.
+  // Its records go into a PCL blob so that the field handling is shared with PLY.
+  PcdData pcd = ReadPcdFile(path, max_points);
+  const PcdHeader& h = pcd.header;
   pcl::PCLPointCloud2 cloud;
-  if (pcl::io::loadPCDFile(path, cloud) != 0) {
-    throw InputError(path,
-                     "PCL could not read this PCD file: its header is malformed or the data is "
-                     "truncated (fewer points than POINTS says); export it again");
+  uint32_t offset = 0;
+  for (size_t i = 0; i < h.fields.size(); ++i) {
+    pcl::PCLPointField field;
+    field.name = h.fields[i];
+    field.offset = offset;
+    field.count = static_cast<uint32_t>(h.counts[i]);
+    const int size = h.sizes[i];
+    switch (h.types[i]) {
+      case 'F':
+        field.datatype = size == 8 ? pcl::PCLPointField::FLOAT64 : pcl::PCLPointField::FLOAT32;
+        if (size != 4 && size != 8) field.datatype = 0;
+        break;
+      case 'I':
+        field.datatype = size == 1   ? pcl::PCLPointField::INT8
+                         : size == 2 ? pcl::PCLPointField::INT16
+                         : size == 4 ? pcl::PCLPointField::INT32
+                                     : 0;  // 8-byte integers: no PCL type.
+        break;
+      default:
+        field.datatype = size == 1   ? pcl::PCLPointField::UINT8
+                         : size == 2 ? pcl::PCLPointField::UINT16
+                         : size == 4 ? pcl::PCLPointField::UINT32
+                                     : 0;
+        break;
+    }
+    offset += static_cast<uint32_t>(size * h.counts[i]);
+    cloud.fields.push_back(field);
   }
+  cloud.point_step = static_cast<uint32_t>(h.point_bytes);
+  cloud.width = static_cast<uint32_t>(h.points);
+  cloud.height = h.points > 0 ? 1 : 0;
+  cloud.row_step = cloud.point_step * cloud.width;
+  cloud.data = std::move(pcd.records);
   RawMap raw;
   raw.kind = MapKind::kPointCloud;
   ExtractPointsAndNormals(path, cloud, &raw);
   return raw;
 }
 
-RawMap ReadPly(const std::string& path) {
+RawMap ReadPly(const std::string& path, int64_t max_points) {
+  // PCL 1.13 terminates the process on element counts it cannot allocate.
+  CheckPlyHeader(path, max_points);
   PclQuiet quiet;
   pcl::PolygonMesh mesh;
   if (pcl::io::loadPLYFile(path, mesh) != 0) {
@@ -223,7 +254,7 @@ RawMap ReadPly(const std::string& path) {
 // ---------------------------------------------------------------------------------------------
 // CGAL meshes (OBJ, STL, OFF)
 
-RawMap ReadCgalMesh(const std::string& path, const std::string& extension) {
+RawMap ReadCgalMesh(const std::string& path, const std::string& extension, int64_t max_points) {
   std::vector<CgalKernel::Point_3> points;
   std::vector<std::vector<std::size_t>> polygons;
   const auto quiet = CGAL::parameters::verbose(false);
@@ -233,7 +264,13 @@ RawMap ReadCgalMesh(const std::string& path, const std::string& extension) {
   } else if (extension == ".stl") {
     ok = CGAL::IO::read_STL(path, points, polygons, quiet);
   } else {
-    ok = CGAL::IO::read_OFF(path, points, polygons, quiet);
+    // Our own OFF reader: CGAL's converts counts through floating point and allocates them.
+    OffMesh off = ReadOffFile(path, max_points);
+    points.reserve(off.points.size());
+    for (const auto& p : off.points) points.emplace_back(p[0], p[1], p[2]);
+    polygons.reserve(off.faces.size());
+    for (const auto& face : off.faces) polygons.emplace_back(face.begin(), face.end());
+    ok = true;
   }
   // CGAL reports every failure as `false`. Name the common causes when they can be seen.
   for (const auto& polygon : polygons) {
@@ -621,7 +658,7 @@ SurfaceMap ReadSurfaceMap(const std::string& path, const MapReadOptions& options
 
   RawMap raw;
   if (extension == ".ply") {
-    raw = ReadPly(path);
+    raw = ReadPly(path, options.max_points);
   } else if (extension == ".pcd") {
     raw = ReadPcd(path, options.max_points);
   } else if (extension == ".xyz") {
@@ -629,7 +666,7 @@ SurfaceMap ReadSurfaceMap(const std::string& path, const MapReadOptions& options
   } else if (extension == ".bt" || extension == ".ot") {
     raw = ReadOctomap(path, extension, options.max_points);
   } else {
-    raw = ReadCgalMesh(path, extension);
+    raw = ReadCgalMesh(path, extension, options.max_points);
   }
   return Finish(path, std::move(raw), options);
 }

@@ -1,8 +1,14 @@
 #include "formats/pcd_header.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "core/common/errors.h"
@@ -35,6 +41,74 @@ std::vector<std::string> Words(const std::string& line) {
   std::string w;
   while (in >> w) words.push_back(w);
   return words;
+}
+
+// Decodes an LZF block (liblzf's format: a control byte below 32 copies the next control + 1
+// bytes; otherwise its top three bits, plus a further byte when they are all set, give a
+// length of 2 more than that, and its low five bits with the next byte an offset back into
+// the output). Every read and back reference is checked; false on any inconsistency.
+bool DecodeLzf(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_size) {
+  size_t ip = 0, op = 0;
+  while (ip < in_size) {
+    const unsigned ctrl = in[ip++];
+    if (ctrl < 32) {
+      const size_t len = ctrl + 1;
+      if (ip + len > in_size || op + len > out_size) return false;
+      std::memcpy(out + op, in + ip, len);
+      ip += len;
+      op += len;
+      continue;
+    }
+    size_t len = ctrl >> 5;
+    if (len == 7) {
+      if (ip >= in_size) return false;
+      len += in[ip++];
+    }
+    len += 2;
+    if (ip >= in_size) return false;
+    const size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
+    if (back > op || op + len > out_size) return false;
+    for (size_t k = 0; k < len; ++k, ++op) out[op] = out[op - back];  // May overlap.
+  }
+  return op == out_size;
+}
+
+// Parses one ascii value for a field of `type` and `size` into `out` (little-endian, as
+// binary PCD stores it); false when it is not a number or out of the type's range.
+bool StoreAsciiValue(const std::string& token, char type, int size, uint8_t* out) {
+  const char* begin = token.c_str();
+  char* end = nullptr;
+  errno = 0;
+  if (type == 'F') {
+    const double v = std::strtod(begin, &end);
+    if (end == begin || *end != '\0') return false;
+    if (size == 4) {
+      const float f = static_cast<float>(v);
+      std::memcpy(out, &f, 4);
+    } else if (size == 8) {
+      std::memcpy(out, &v, 8);
+    } else {
+      return false;
+    }
+    return true;
+  }
+  if (type == 'I') {
+    const long long v = std::strtoll(begin, &end, 10);
+    if (end == begin || *end != '\0' || errno == ERANGE) return false;
+    const long long lo =
+        size == 8 ? std::numeric_limits<long long>::min() : -(1LL << (8 * size - 1));
+    const long long hi =
+        size == 8 ? std::numeric_limits<long long>::max() : (1LL << (8 * size - 1)) - 1;
+    if (v < lo || v > hi) return false;
+    std::memcpy(out, &v, static_cast<size_t>(size));  // Little-endian: the low bytes.
+    return true;
+  }
+  if (token[0] == '-') return false;
+  const unsigned long long v = std::strtoull(begin, &end, 10);
+  if (end == begin || *end != '\0' || errno == ERANGE) return false;
+  if (size < 8 && v > (1ULL << (8 * size)) - 1) return false;
+  std::memcpy(out, &v, static_cast<size_t>(size));
+  return true;
 }
 
 }  // namespace
@@ -203,6 +277,85 @@ PcdHeader CheckPcdFile(const std::string& path, int64_t max_points) {
   }
   throw InputError(path, "PCD header: DATA \"" + h.data.substr(0, 40) +
                              "\" is not ascii, binary or binary_compressed");
+}
+
+PcdData ReadPcdFile(const std::string& path, int64_t max_points) {
+  PcdData d;
+  d.header = CheckPcdFile(path, max_points);
+  const PcdHeader& h = d.header;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open the file; check that it exists and is readable");
+  in.seekg(h.data_offset);
+  const size_t want = static_cast<size_t>(h.points * h.point_bytes);
+  d.records.assign(want, 0);
+  if (h.data == "binary") {
+    if (want > 0 &&
+        !in.read(reinterpret_cast<char*>(d.records.data()), static_cast<std::streamsize>(want))) {
+      throw InputError(path, "PCD data is truncated; export the cloud again");
+    }
+    return d;
+  }
+  if (h.data == "binary_compressed") {
+    uint32_t sizes[2] = {0, 0};
+    in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
+    std::vector<uint8_t> packed(sizes[0]);
+    if (!in || (sizes[0] > 0 && !in.read(reinterpret_cast<char*>(packed.data()), sizes[0]))) {
+      throw InputError(path, "PCD data is truncated; export the cloud again");
+    }
+    std::vector<uint8_t> by_field(want);
+    if (want > 0 && !DecodeLzf(packed.data(), packed.size(), by_field.data(), want)) {
+      throw InputError(path,
+                       "PCD binary_compressed data does not decode (corrupt LZF block); "
+                       "export the cloud again");
+    }
+    // Field by field (all x, then all y, ...) into one record per point.
+    size_t field_offset = 0;
+    for (size_t f = 0; f < h.fields.size(); ++f) {
+      const size_t bytes = static_cast<size_t>(h.sizes[f]) * h.counts[f];
+      const uint8_t* from = by_field.data() + field_offset * static_cast<size_t>(h.points);
+      for (int64_t p = 0; p < h.points; ++p) {
+        std::memcpy(d.records.data() + p * h.point_bytes + field_offset, from + p * bytes, bytes);
+      }
+      field_offset += bytes;
+    }
+    return d;
+  }
+  // ascii: values separated by blanks, points one after the other.
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t at = 0;
+  auto next_token = [&](std::string* token) {
+    while (at < text.size() && std::isspace(static_cast<unsigned char>(text[at]))) ++at;
+    const size_t start = at;
+    while (at < text.size() && !std::isspace(static_cast<unsigned char>(text[at]))) ++at;
+    token->assign(text, start, at - start);
+    return at > start;
+  };
+  std::string token;
+  for (int64_t p = 0; p < h.points; ++p) {
+    uint8_t* record = d.records.data() + p * h.point_bytes;
+    for (size_t f = 0; f < h.fields.size(); ++f) {
+      for (int c = 0; c < h.counts[f]; ++c) {
+        if (!next_token(&token)) {
+          throw InputError(path, "PCD data is truncated: POINTS says " + std::to_string(h.points) +
+                                     ", the data ends in point " + std::to_string(p + 1) +
+                                     "; export the cloud again");
+        }
+        if (!StoreAsciiValue(token, h.types[f], h.sizes[f], record)) {
+          throw InputError(path, "PCD data: \"" + token.substr(0, 40) + "\" in point " +
+                                     std::to_string(p + 1) + " is not a valid value of field " +
+                                     h.fields[f] + " (TYPE " + h.types[f] + ", SIZE " +
+                                     std::to_string(h.sizes[f]) + "); export the cloud again");
+        }
+        record += h.sizes[f];
+      }
+    }
+  }
+  if (next_token(&token)) {
+    throw InputError(path, "PCD data has more values than POINTS " + std::to_string(h.points) +
+                               " points of " + std::to_string(h.fields.size()) +
+                               " fields; check POINTS and FIELDS");
+  }
+  return d;
 }
 
 }  // namespace vantage

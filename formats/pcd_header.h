@@ -30,4 +30,20 @@ struct PcdHeader {
 /// InputError(path, ...) naming the line and the fix.
 PcdHeader CheckPcdFile(const std::string& path, int64_t max_points);
 
+/// A PCD file's points: `records` holds header.points records of header.point_bytes bytes,
+/// each the fields in header order (field i at the sum of size * count of the fields before
+/// it), little-endian.
+struct PcdData {
+  PcdHeader header;
+  std::vector<uint8_t> records;
+};
+
+/// Reads a whole PCD file (ascii, binary or binary_compressed), after CheckPcdFile: our own
+/// reader, since PCL 1.13's crashes on inputs its header parser misreads (binary data that
+/// happens to start with a header keyword). ascii: each value parsed and range-checked for its
+/// field's type, exactly header.points * (values per point) of them; binary_compressed: the
+/// LZF block decoded with every back reference checked, then the field-by-field layout turned
+/// into records. Throws InputError(path, ...) naming what is wrong.
+PcdData ReadPcdFile(const std::string& path, int64_t max_points);
+
 }  // namespace vantage

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Vantage builds against, skipping those already present.
 # Idempotent: runs `apt-get update` only when something must be installed.
+# Usage: scripts/install-deps.sh [extra packages...] (scripts/fuzz.sh adds clang-14 and
+# libclang-rt-14-dev).
 set -euo pipefail
 
 packages=(
@@ -20,6 +22,7 @@ packages=(
   nodejs
   python3
 )
+packages+=("$@")
 
 missing=()
 for p in "${packages[@]}"; do

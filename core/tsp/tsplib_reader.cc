@@ -1,5 +1,6 @@
 #include "core/tsp/tsplib_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -43,17 +44,21 @@ void SplitHeader(const std::string& line, std::string* key, std::string* value) 
 std::vector<double> ReadNumbers(const std::string& path, const std::vector<std::string>& lines,
                                 size_t* index, size_t count, const std::string& section) {
   std::vector<double> numbers;
-  numbers.reserve(count);
+  // The count comes from the header: reserve a bounded amount, the rest grows as the file
+  // delivers it (a header claiming 10^12 numbers must not allocate them).
+  numbers.reserve(std::min<size_t>(count, size_t{1} << 16));
   while (numbers.size() < count && *index < lines.size()) {
     std::istringstream tokens(lines[*index]);
     std::string token;
     while (numbers.size() < count && tokens >> token) {
       char* endp = nullptr;
       const double v = std::strtod(token.c_str(), &endp);
-      if (endp == token.c_str() || *endp != '\0') {
+      // TSPLIB distances are integers: a coordinate or weight beyond 10^9 (or not finite) is
+      // no instance (and would overflow the integer rounding of the distances).
+      if (endp == token.c_str() || *endp != '\0' || !std::isfinite(v) || std::abs(v) > 1e9) {
         throw InputError(path, section + ": '" + token + "' on line " + std::to_string(*index + 1) +
-                                   " is not a number; the section holds fewer entries than "
-                                   "DIMENSION requires");
+                                   " is not a number of at most 10^9 in magnitude, or the "
+                                   "section holds fewer entries than DIMENSION requires");
       }
       numbers.push_back(v);
     }
@@ -143,6 +148,10 @@ TsplibInstance ReadTsplib(const std::string& path) {
     } else if (key == "TYPE") {
       inst.type = value;
     } else if (key == "DIMENSION") {
+      // Once, and before the data: the sections were sized by it.
+      if (inst.dimension > 0) {
+        throw InputError(path, "DIMENSION appears twice; keep one, in the header");
+      }
       inst.dimension = ParseDimension(path, value);
     } else if (key == "EDGE_WEIGHT_TYPE") {
       inst.edge_weight_type = value;
@@ -153,6 +162,10 @@ TsplibInstance ReadTsplib(const std::string& path) {
         throw InputError(path, key + " appears before DIMENSION; put DIMENSION in the header");
       }
       const size_t n = static_cast<size_t>(inst.dimension);
+      if ((key == "NODE_COORD_SECTION" && have_coords) ||
+          (key == "EDGE_WEIGHT_SECTION" && have_weights)) {
+        throw InputError(path, key + " appears twice; keep one");
+      }
       if (key == "NODE_COORD_SECTION") {
         const std::vector<double> v = ReadNumbers(path, lines, &index, 3 * n, key);
         inst.coords.assign(n, {0.0, 0.0});

@@ -103,5 +103,78 @@ TEST(PcdHeaderTest, ChecksTheSizesOfCompressedData) {
             std::string::npos);
 }
 
+// The three data layouts of the same four points read to the same records.
+TEST(PcdReadTest, AsciiBinaryAndCompressedDataGiveTheSameRecords) {
+  const float xyz[4][3] = {{0, 0, 0}, {1.5f, 0, 0}, {0, -2.25f, 0}, {0, 0, 3}};
+  std::string ascii, binary, by_field;
+  for (const auto& p : xyz) {
+    ascii += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
+    binary.append(reinterpret_cast<const char*>(p), 12);
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (const auto& p : xyz) by_field.append(reinterpret_cast<const char*>(&p[k]), 4);
+  }
+  // LZF: the 48 bytes as literal runs of 32 and 16 (control bytes 31 and 15).
+  std::string lzf = std::string(1, '\x1f') + by_field.substr(0, 32) + '\x0f' + by_field.substr(32);
+  auto compressed = [](const std::string& block, uint32_t raw) {
+    std::string s = Header("4", "binary_compressed");
+    const uint32_t n = static_cast<uint32_t>(block.size());
+    s.append(reinterpret_cast<const char*>(&n), 4);
+    s.append(reinterpret_cast<const char*>(&raw), 4);
+    return s + block;
+  };
+  const PcdData a = ReadPcdFile(WriteTemp("r_ascii.pcd", Header("4", "ascii") + ascii), 1000);
+  const PcdData b = ReadPcdFile(WriteTemp("r_binary.pcd", Header("4", "binary") + binary), 1000);
+  const PcdData c = ReadPcdFile(WriteTemp("r_lzf.pcd", compressed(lzf, 48)), 1000);
+  ASSERT_EQ(a.records.size(), 48u);
+  EXPECT_EQ(a.records, b.records);
+  EXPECT_EQ(b.records, c.records);
+  // A back reference: 24 zero bytes as 12 literals (control 0x0b), then a copy of 12 bytes
+  // from 12 back: control 0xe0 (length 7, so a length byte follows: 3; 7 + 3 + 2 = 12) and
+  // the offset byte 0x0b (0x0b + 1 = 12).
+  const std::string zeros_lzf = std::string(1, '\x0b') + std::string(12, '\0') + '\xe0' +
+                                std::string(1, '\x03') + std::string(1, '\x0b');
+  std::string hz = Header("2", "binary_compressed");
+  const uint32_t zn = static_cast<uint32_t>(zeros_lzf.size()), zraw = 24;
+  hz.append(reinterpret_cast<const char*>(&zn), 4);
+  hz.append(reinterpret_cast<const char*>(&zraw), 4);
+  EXPECT_EQ(ReadPcdFile(WriteTemp("r_zeros.pcd", hz + zeros_lzf), 1000).records,
+            std::vector<uint8_t>(24, 0));
+  // A reference before the start of the output is corrupt data, not a read out of bounds.
+  std::string bad = Header("2", "binary_compressed");
+  const std::string bad_lzf = std::string(1, '\xe0') + std::string(1, '\x03') + '\x0b';
+  const uint32_t bn = 3;
+  bad.append(reinterpret_cast<const char*>(&bn), 4);
+  bad.append(reinterpret_cast<const char*>(&zraw), 4);
+  EXPECT_THROW(ReadPcdFile(WriteTemp("r_bad.pcd", bad + bad_lzf), 1000), InputError);
+}
+
+TEST(PcdReadTest, AsciiValuesAreCheckedAndCounted) {
+  auto refusal = [](const std::string& name, const std::string& bytes) {
+    try {
+      ReadPcdFile(WriteTemp(name, bytes), 1000);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refusal("a_short.pcd", Header("2", "ascii") + "0 0 0\n1 1\n").find("truncated"),
+            std::string::npos);
+  EXPECT_NE(refusal("a_long.pcd", Header("1", "ascii") + "0 0 0 7\n").find("more values"),
+            std::string::npos);
+  EXPECT_NE(refusal("a_word.pcd", Header("1", "ascii") + "0 zero 0\n").find("not a valid value"),
+            std::string::npos);
+  // Integer fields: in range only.
+  const std::string u8 =
+      "FIELDS x y z i\nSIZE 4 4 4 1\nTYPE F F F U\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n";
+  EXPECT_EQ(refusal("a_u8.pcd", u8 + "0 0 0 255\n"), "");
+  EXPECT_NE(refusal("a_u8_big.pcd", u8 + "0 0 0 256\n").find("not a valid value"),
+            std::string::npos);
+  EXPECT_NE(refusal("a_u8_neg.pcd", u8 + "0 0 0 -1\n").find("not a valid value"),
+            std::string::npos);
+  // NaN is a value (a sensor's no-return); the map reader drops such points later.
+  EXPECT_EQ(refusal("a_nan.pcd", Header("1", "ascii") + "nan 0 0\n"), "");
+}
+
 }  // namespace
 }  // namespace vantage

@@ -88,6 +88,31 @@ TEST(TsplibReaderTest, RejectsBadInput) {
   }
 }
 
+// Found by the TSPLIB fuzzer (tests/fuzz): a second DIMENSION after NODE_COORD_SECTION made
+// the instance claim more nodes than it had coordinates (a heap overflow in Distance()); a
+// header claiming a huge EXPLICIT matrix reserved all of it before reading a number.
+TEST(TsplibReaderTest, RejectsWhatTheFuzzerFound) {
+  EXPECT_THROW(ReadTsplib(WriteTemp("d2.tsp",
+                                    "DIMENSION: 1\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                                    "NODE_COORD_SECTION\n1 0 0\nDIMENSION : 4\nEOF\n")),
+               InputError);
+  EXPECT_THROW(ReadTsplib(WriteTemp("s2.tsp",
+                                    "DIMENSION: 1\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                                    "NODE_COORD_SECTION\n1 0 0\nNODE_COORD_SECTION\n1 2 2\nEOF\n")),
+               InputError);
+  // A coordinate of 10^13: its EUC_2D distance overflowed the integer rounding (UB).
+  EXPECT_THROW(ReadTsplib(WriteTemp("far.tsp",
+                                    "DIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                                    "NODE_COORD_SECTION\n1 0 0\n2 1e13 0\nEOF\n")),
+               InputError);
+  // 10^6 x 10^6 weights claimed, three given: refused as truncated, without a 8 TB reserve.
+  EXPECT_THROW(ReadTsplib(WriteTemp("big.atsp",
+                                    "DIMENSION: 1000000\nEDGE_WEIGHT_TYPE: EXPLICIT\n"
+                                    "EDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+                                    "EDGE_WEIGHT_SECTION\n0 1 2\nEOF\n")),
+               InputError);
+}
+
 TEST(TsplibReaderTest, ReadsTourFiles) {
   const std::string path =
       WriteTemp("t.tour",
