@@ -389,6 +389,26 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   return result;
 }
 
+bool CapSpeedInsideFence(const Eigen::Vector3d& p_W, const Eigen::Vector3d& min_W,
+                         const Eigen::Vector3d& max_W, double decel_mps2, double margin_m,
+                         Eigen::Vector3d* v_W) {
+  if (!p_W.allFinite() || !min_W.allFinite() || !max_W.allFinite() || !v_W->allFinite() ||
+      !(std::isfinite(decel_mps2) && decel_mps2 > 0.0)) {
+    return false;
+  }
+  bool changed = false;
+  for (int k = 0; k < 3; ++k) {
+    double& v = (*v_W)[k];
+    const double room_m = v > 0.0 ? max_W[k] - margin_m - p_W[k] : p_W[k] - min_W[k] - margin_m;
+    const double v_max = std::sqrt(2.0 * decel_mps2 * std::max(0.0, room_m));
+    if (std::abs(v) > v_max) {
+      v = std::copysign(v_max, v);
+      changed = true;
+    }
+  }
+  return changed;
+}
+
 GiveWayConflict FindGiveWayConflict(const GiveWayOptions& options,
                                     const std::function<Eigen::Vector3d(double)>& vehicle_at,
                                     const std::vector<DynamicObstacleTrack>& tracks,

@@ -202,6 +202,14 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
                                           double max_accel_mps2, Eigen::Vector3d* sp_p_W,
                                           Eigen::Vector3d* sp_v_W, Eigen::Vector3d* sp_a_W);
 
+/// Caps each axis of an evasion's setpoint velocity v_W so that, decelerating at `decel_mps2`,
+/// the drone at p_W stops `margin_m` inside the geofence [min_W, max_W] (an evasion at up to
+/// the evasion speed otherwise runs into the fence, where the executor can only hover). An
+/// axis already past the margin may not move further out. Returns whether v_W changed.
+bool CapSpeedInsideFence(const Eigen::Vector3d& p_W, const Eigen::Vector3d& min_W,
+                         const Eigen::Vector3d& max_W, double decel_mps2, double margin_m,
+                         Eigen::Vector3d* v_W);
+
 /// The first conflict found, if any.
 struct GiveWayConflict {
   bool conflict = false;

@@ -1266,6 +1266,14 @@ bool MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, Fli
       options_.give_way, state.p_W, tracks, map_.get(), lim.drone_radius_m, lim.clearance_m(),
       lim.max_speed_mps, lim.max_accel_mps2, &sp->p_W, &sp->v_W, &sp->a_W);
   if (!g.active) return false;
+  if (g.evading) {
+    // Short of the geofence too, as short of walls: a fence crossed means a hover.
+    constexpr double kFenceMarginM = 0.05;
+    CapSpeedInsideFence(state.p_W, mission_.bounds_min_W, mission_.bounds_max_W,
+                        EvasionAccelLimitMps2(options_.give_way, lim.max_accel_mps2),
+                        kFenceMarginM, &sp->v_W);
+    sp->p_W = sp->p_W.cwiseMax(mission_.bounds_min_W).cwiseMin(mission_.bounds_max_W);
+  }
   *source = "people_guard";
   if (g.evading) last_evasion_s_ = t_s;
   summary_.people_guard_s += std::min(dt, 1.0);

@@ -317,6 +317,22 @@ TEST(GiveWayTest, TheGuardBacksAwayAlongAWallBehindTheDrone) {
   EXPECT_LT(sp_v.x(), -0.3);             // but along it.
 }
 
+TEST(GiveWayTest, AnEvasionStopsShortOfTheGeofence) {
+  const Eigen::Vector3d min(0.0, 0.0, 0.0), max(10.0, 10.0, 3.0);
+  // 0.5 m from the fence's west side: at 2.5 m/s^2 it stops in 0.45 m from 1.5 m/s.
+  Eigen::Vector3d v(-1.8, 0.4, 0.0);
+  EXPECT_TRUE(CapSpeedInsideFence({0.5, 5.0, 1.0}, min, max, 2.5, 0.05, &v));
+  EXPECT_NEAR(v.x(), -1.5, 1e-9);
+  EXPECT_NEAR(v.y(), 0.4, 1e-12);  // Other axes, with room, untouched.
+  // Past the margin: no further out; inward is free.
+  v = Eigen::Vector3d(0.0, 0.0, 0.5);
+  EXPECT_TRUE(CapSpeedInsideFence({5.0, 5.0, 2.99}, min, max, 2.5, 0.05, &v));
+  EXPECT_EQ(v.z(), 0.0);
+  v = Eigen::Vector3d(0.0, 0.0, -0.5);
+  EXPECT_FALSE(CapSpeedInsideFence({5.0, 5.0, 2.99}, min, max, 2.5, 0.05, &v));
+  EXPECT_EQ(v.z(), -0.5);
+}
+
 TEST(GiveWayTest, ValidateNamesTheBrokenField) {
   EXPECT_TRUE(GiveWayOptions().Validate().ok());
   GiveWayOptions o;
