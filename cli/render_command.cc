@@ -9,6 +9,7 @@
 #include "core/common/errors.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
+#include "formats/mission_check.h"
 #include "formats/mission_diff.h"
 #include "formats/mission_json.h"
 #include "formats/render.h"
@@ -68,6 +69,12 @@ void AddDiffLayers(const Mission& other, const Mission& mission, RenderScene* sc
 int RunRender(const RenderArgs& args) {
   RefuseOutputOverInput(args.output_path, {args.mission_path, args.map_path, args.diff_path}, "-o");
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path), args.mission_path);
+  // A review tool: it draws a hand-edited, inconsistent mission too, but says so.
+  try {
+    RefuseInconsistentMission(mission, args.mission_path);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "vantage: warning: %s: %s\n", e.file().c_str(), e.what());
+  }
   std::vector<Eigen::Vector3i> triangles;
   std::vector<Eigen::Vector3d> vertices;
   if (!args.map_path.empty()) {

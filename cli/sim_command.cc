@@ -24,6 +24,7 @@
 #include "core/sim/world.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
+#include "formats/mission_check.h"
 #include "formats/mission_json.h"
 #include "formats/onboard_map.h"
 #include "formats/options_json.h"
@@ -118,6 +119,7 @@ int RunSim(const SimArgs& args) {
   progress.BeginStage("reading " + args.mission_path, 0);
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path),
                                           fs::path(args.mission_path).filename().string());
+  RefuseInconsistentMission(mission, args.mission_path);
   ScenarioCheckOptions check;
   check.drone_radius_m = mission.limits.drone_radius_m;
   const Scenario scenario = ReadScenario(args.scenario_path, check);

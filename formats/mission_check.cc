@@ -482,4 +482,17 @@ MissionValidation ValidateMissionText(const std::string& text, const std::string
   return v;
 }
 
+void RefuseInconsistentMission(const Mission& mission, const std::string& file) {
+  const std::vector<MissionProblem> problems = CheckMissionSemantics(mission);
+  if (problems.empty()) return;
+  std::string list;
+  for (size_t i = 0; i < problems.size() && i < 3; ++i) {
+    list += (i == 0 ? "" : "; ") + problems[i].ToString();
+  }
+  throw InputError(file, "the mission is inconsistent (" + std::to_string(problems.size()) +
+                             " problem" + (problems.size() == 1 ? "" : "s") + ": " + list +
+                             (problems.size() > 3 ? "; ..." : "") + "); run 'vantage validate " +
+                             file + "' for the list, and plan it again");
+}
+
 }  // namespace vantage

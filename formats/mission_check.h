@@ -55,6 +55,13 @@ AltitudeBand MissionAltitudeBand(const Mission& mission);
 std::vector<MissionProblem> CheckMissionSemantics(const Mission& mission,
                                                   const MissionCheckOptions& options = {});
 
+/// Throws InputError(file, ...) when CheckMissionSemantics finds a problem. The tools that fly
+/// or simulate a mission (vantage-fly, sim) refuse an inconsistent one (duplicate ids, legs to
+/// missing viewpoints, a broken flight order, positions outside the geofence) instead of
+/// acting on it; render prints the message as a warning. The message names the first three
+/// problems and says to run `vantage validate FILE` for all of them.
+void RefuseInconsistentMission(const Mission& mission, const std::string& file);
+
 /// The reference OctoMap named by the mission exists beside `mission_file` and has the
 /// recorded SHA-256. No problem when the mission names none.
 std::vector<MissionProblem> CheckReferenceOctomap(const Mission& mission,

@@ -19,6 +19,7 @@
 #include "core/flight/mission_executor.h"
 #include "core/flight/occupancy_map.h"
 #include "formats/atomic_file.h"
+#include "formats/mission_check.h"
 #include "formats/mission_json.h"
 #include "formats/onboard_map.h"
 #include "runtime/dry_run_vehicle.h"
@@ -70,6 +71,7 @@ int Fly(const FlyArgs& args) {
   RefuseOutputOverInput(args.log_file, {args.mission_file}, "--log");
   const Mission mission =
       MissionFromJson(ReadFileToString(args.mission_file), FileNameOf(args.mission_file));
+  RefuseInconsistentMission(mission, args.mission_file);
   if (mission.reference_octomap.has_value()) {
     const std::string reference =
         (std::filesystem::path(args.mission_file).parent_path() / mission.reference_octomap->file)

@@ -50,6 +50,7 @@ Status PlannerOptions::Validate() const {
     return bad("bounds_margin_m", "must be >= 0");
   if (!(floor_clearance_m >= 0)) return bad("floor_clearance_m", "must be >= 0");
   if (start_p_W && !start_p_W->allFinite()) return bad("start", "must be finite");
+  if (!finite(start_yaw_rad)) return bad("start_yaw_rad", "must be finite (--start-yaw-deg)");
   if (!(cost_neighbours >= 2)) return bad("cost_neighbours", "must be >= 2");
   if (!(capture_hold_s >= 0)) return bad("capture_hold_s", "must be >= 0");
   if (!(tsp_trials >= 1)) return bad("tsp_trials", "must be >= 1");

@@ -296,6 +296,18 @@ std::vector<BadCase> BadCases() {
        "no feasible viewpoint"},
       {"far_too_large", BoxRoomPly(6000, 4000, 2500), ".ply", "", "map.ply"},
       {"bad_option_value", room, ".ply", "--overlap 1.5", "overlap"},
+      // Issue 15: it wrote "yaw": null into the mission.
+      {"nan_start_yaw", room, ".ply", "--start-yaw-deg nan", "start_yaw_rad must be finite"},
+      // Issue 15 / the fuzzers: our own PCD and OFF readers, PCL's PLY behind a header check.
+      {"one_byte_pcd", "x", ".pcd", "", "not a PCD file"},
+      {"lying_pcd_points",
+       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9000\nHEIGHT 1\nPOINTS 9000\nDATA "
+       "binary\n" + std::string(24, '\0'),
+       ".pcd", "", "truncated"},
+      {"ply_count_too_large",
+       "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nend_header\n",
+       ".ply", "", "count from 0 to"},
+      {"off_count_not_whole", "OFF\n1e33 1 0\n", ".off", "", "not whole numbers"},
   };
 }
 

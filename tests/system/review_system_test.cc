@@ -100,6 +100,33 @@ TEST(ValidateSystemTest, BrokenFilesExitOneAndUnreadableOnesTwo) {
   EXPECT_NE(d.output.find("viewpoints[1].id: 28 is already the id of viewpoints[0]"),
             std::string::npos)
       << d.output;
+  // The tools that fly or simulate a mission refuse the inconsistent one (exit 2, the problem
+  // named, nothing written); they used to fly it. render, a review tool, draws it with a
+  // warning.
+  const RunResult drawn = RunIn(dir.string(), "render dup.mission.json -o dup.png");
+  EXPECT_EQ(drawn.exit_code, 0) << drawn.output;
+  EXPECT_NE(drawn.output.find("vantage: warning: dup.mission.json: the mission is inconsistent"),
+            std::string::npos)
+      << drawn.output;
+  EXPECT_TRUE(fs::exists(dir / "dup.png"));
+  std::ofstream(dir / "s.json") << "{\"format\": \"vantage.scenario\", \"version\": 1, "
+                                   "\"name\": \"s\", \"reference_map\": \""
+                                << kReview << "/room.ply\", \"start\": [1, 1, 1], "
+                                << "\"static_obstacles\": [], \"dynamic_obstacles\": []}";
+  const std::string fly = std::string(VANTAGE_BINARY_DIR) + "/runtime/vantage-fly";
+  for (const RunResult& refused :
+       {RunIn(dir.string(), "sim dup.mission.json --scenario s.json -q -o out"),
+        system_test::RunBinary("cd '" + dir.string() + "' && '" + fly + "'",
+                               "dup.mission.json --dry-run --quiet --log dup.jsonl")}) {
+    EXPECT_EQ(refused.exit_code, 2) << refused.output;
+    EXPECT_NE(refused.output.find("dup.mission.json: the mission is inconsistent (5 problems: "
+                                  "viewpoints[1].id: 28 is already the id of viewpoints[0]"),
+              std::string::npos)
+        << refused.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_FALSE(fs::exists(dir / "dup.jsonl"));
+  EXPECT_FALSE(fs::exists(dir / "dup.jsonl.tmp"));
   // Unreadable files and the wrong map: exit 2.
   EXPECT_EQ(RunIn(dir.string(), "validate missing.mission.json").exit_code, 2);
   const RunResult wrong_map =
