@@ -46,26 +46,31 @@ Status PlannerOptions::Validate() const {
     return bad("altitude_min_m", "must be below altitude_max_m");
   if (floor_z_m && ceiling_z_m && !(*floor_z_m < *ceiling_z_m))
     return bad("floor_z_m", "must be below ceiling_z_m");
-  if (!(bounds_margin_m >= 0 && std::isfinite(bounds_margin_m)))
-    return bad("bounds_margin_m", "must be >= 0");
+  // Upper bounds keep a config typo from asking for hours of work or gigabytes of grid.
+  if (!(bounds_margin_m >= 0 && bounds_margin_m <= 100))
+    return bad("bounds_margin_m", "must be in [0, 100] m");
   if (!(floor_clearance_m >= 0)) return bad("floor_clearance_m", "must be >= 0");
   if (start_p_W && !start_p_W->allFinite()) return bad("start", "must be finite");
   if (!finite(start_yaw_rad)) return bad("start_yaw_rad", "must be finite (--start-yaw-deg)");
-  if (!(cost_neighbours >= 2)) return bad("cost_neighbours", "must be >= 2");
-  if (!(capture_hold_s >= 0)) return bad("capture_hold_s", "must be >= 0");
-  if (!(tsp_trials >= 1)) return bad("tsp_trials", "must be >= 1");
+  if (!(cost_neighbours >= 2 && cost_neighbours <= 1000))
+    return bad("cost_neighbours", "must be in [2, 1000]");
+  if (!(capture_hold_s >= 0 && capture_hold_s <= 3600))
+    return bad("capture_hold_s", "must be in [0, 3600] s");
+  if (!(tsp_trials >= 1 && tsp_trials <= 100000))
+    return bad("tsp_trials", "must be in [1, 100000]");
   if (!(merge_tau_initial >= 1)) return bad("merge_tau_initial", "must be >= 1");
-  if (!(merge_tau_max >= merge_tau_initial))
-    return bad("merge_tau_max", "must be >= merge_tau_initial");
-  if (!(merge_max_distance_m > 0)) return bad("merge_max_distance_m", "must be > 0");
+  if (!(merge_tau_max >= merge_tau_initial && merge_tau_max <= 1000))
+    return bad("merge_tau_max", "must be in [merge_tau_initial, 1000]");
+  if (!(merge_max_distance_m > 0 && merge_max_distance_m <= 1000))
+    return bad("merge_max_distance_m", "must be in (0, 1000] m");
   if (fixed_step_horizontal_m && !(*fixed_step_horizontal_m > 0))
     return bad("fixed_step_horizontal_m", "must be > 0");
   if (fixed_step_vertical_m && !(*fixed_step_vertical_m > 0))
     return bad("fixed_step_vertical_m", "must be > 0");
-  if (!(segmentation.normal_neighbours >= 3))
-    return bad("segmentation.normal_neighbours", "must be >= 3");
-  if (!(segmentation.growth_neighbours >= 3))
-    return bad("segmentation.growth_neighbours", "must be >= 3");
+  if (!(segmentation.normal_neighbours >= 3 && segmentation.normal_neighbours <= 1000))
+    return bad("segmentation.normal_neighbours", "must be in [3, 1000]");
+  if (!(segmentation.growth_neighbours >= 3 && segmentation.growth_neighbours <= 1000))
+    return bad("segmentation.growth_neighbours", "must be in [3, 1000]");
   if (!(segmentation.smoothness_rad > 0)) return bad("segmentation.smoothness_rad", "must be > 0");
   if (!(segmentation.mesh_smoothness_rad > 0))
     return bad("segmentation.mesh_smoothness_rad", "must be > 0");
