@@ -753,6 +753,24 @@ std::string WriteTinyMission(const std::string& name, bool corrupt_sha) {
   WriteOccupancyOctomap(VoxelPoints(CorridorWalls()), bt, OctomapWriteOptions());
   Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
   mission.return_to_start = true;
+  // Straight legs in the flight order, so that the mission is consistent (vantage-fly runs
+  // validate's semantic checks before it flies).
+  Eigen::Vector3d from = mission.start_p_W;
+  ViewpointId from_id;
+  for (size_t i = 0; i <= mission.viewpoints.size(); ++i) {
+    const bool home = i == mission.viewpoints.size();
+    Leg leg;
+    leg.from = from_id;
+    leg.to = home ? ViewpointId() : mission.viewpoints[i].id;
+    leg.path_W = {from, home ? mission.start_p_W : mission.viewpoints[i].p_W};
+    leg.length_m = (leg.path_W[1] - leg.path_W[0]).norm();
+    mission.stats.path_length_m += leg.length_m;
+    mission.legs.push_back(leg);
+    if (!home) {
+      from = mission.viewpoints[i].p_W;
+      from_id = mission.viewpoints[i].id;
+    }
+  }
   ReferenceOctomap ref;
   ref.file = "mission.bt";
   ref.sha256 = corrupt_sha ? std::string(64, '0') : Sha256OfFile(bt);
