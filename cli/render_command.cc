@@ -70,10 +70,8 @@ int RunRender(const RenderArgs& args) {
   RefuseOutputOverInput(args.output_path, {args.mission_path, args.map_path, args.diff_path}, "-o");
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path), args.mission_path);
   // A review tool: it draws a hand-edited, inconsistent mission too, but says so.
-  try {
-    RefuseInconsistentMission(mission, args.mission_path);
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "vantage: warning: %s: %s\n", e.file().c_str(), e.what());
+  if (const std::string why = InconsistencyMessage(mission, args.mission_path); !why.empty()) {
+    std::fprintf(stderr, "vantage: warning: %s: %s\n", args.mission_path.c_str(), why.c_str());
   }
   std::vector<Eigen::Vector3i> triangles;
   std::vector<Eigen::Vector3d> vertices;

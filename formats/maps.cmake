@@ -4,6 +4,7 @@
 add_library(vantage_formats_maps STATIC
   ${CMAKE_CURRENT_LIST_DIR}/map_reader.cc
   ${CMAKE_CURRENT_LIST_DIR}/octomap_writer.cc
+  ${CMAKE_CURRENT_LIST_DIR}/internal/header_text.cc
   ${CMAKE_CURRENT_LIST_DIR}/mesh_header.cc
   ${CMAKE_CURRENT_LIST_DIR}/pcd_header.cc
 )

@@ -5,43 +5,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <vector>
 
 #include "core/common/errors.h"
+#include "formats/internal/header_text.h"
 
 namespace vantage {
 namespace {
 
-constexpr size_t kMaxHeaderLine = 1 << 16;
 constexpr int kMaxHeaderLines = 100000;
 
-// The next line of `in` (without its end), or false at the end of the file. Throws on a line
-// longer than kMaxHeaderLine.
-bool NextLine(std::istream& in, const std::string& path, const char* format, std::string* line) {
-  line->clear();
-  char c = 0;
-  bool any = false;
-  while (in.get(c)) {
-    any = true;
-    if (c == '\n') break;
-    line->push_back(c);
-    if (line->size() > kMaxHeaderLine) {
-      throw InputError(path, std::string("not a ") + format +
-                                 " file: a header line is longer than 64 KiB; export it again");
-    }
-  }
-  if (!line->empty() && line->back() == '\r') line->pop_back();
-  return any;
-}
-
-std::vector<std::string> Words(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> words;
-  std::string w;
-  while (in >> w) words.push_back(w);
-  return words;
-}
+using internal::SplitWords;
 
 // A whole number >= 0 written in decimal digits only, at most `limit`; -1 otherwise.
 int64_t WholeNumber(const std::string& text, int64_t limit) {
@@ -77,7 +51,8 @@ void CheckPlyHeader(const std::string& path, int64_t max_points) {
   if (!in) throw InputError(path, "cannot open the file; check that it exists and is readable");
   const int64_t file_bytes = FileBytes(path);
   std::string line;
-  if (!NextLine(in, path, "PLY", &line) || Words(line) != std::vector<std::string>{"ply"}) {
+  if (!internal::NextHeaderLine(in, path, "PLY", &line) ||
+      SplitWords(line) != std::vector<std::string>{"ply"}) {
     throw InputError(path, "not a PLY file: it does not start with a \"ply\" line");
   }
   bool binary = false;
@@ -90,12 +65,12 @@ void CheckPlyHeader(const std::string& path, int64_t max_points) {
   };
   std::vector<Element> elements;
   for (int n = 2;; ++n) {
-    if (n > kMaxHeaderLines || !NextLine(in, path, "PLY", &line)) {
+    if (n > kMaxHeaderLines || !internal::NextHeaderLine(in, path, "PLY", &line)) {
       throw InputError(path,
                        "PLY header: no end_header line; the file is truncated or not a "
                        "PLY file, export it again");
     }
-    const std::vector<std::string> w = Words(line);
+    const std::vector<std::string> w = SplitWords(line);
     const std::string where = "PLY header line " + std::to_string(n) + ": ";
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
     if (w[0] == "end_header") break;
@@ -174,14 +149,14 @@ void CheckOffHeader(const std::string& path, int64_t max_points) {
   bool have_keyword = false;
   std::vector<std::string> counts;
   for (int n = 1; counts.size() < 3; ++n) {
-    if (n > kMaxHeaderLines || !NextLine(in, path, "OFF", &line)) {
+    if (n > kMaxHeaderLines || !internal::NextHeaderLine(in, path, "OFF", &line)) {
       throw InputError(path,
                        "OFF header: the file ends before the vertex, face and edge "
                        "counts; export it again");
     }
     const size_t hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
-    words = Words(line);
+    words = SplitWords(line);
     size_t k = 0;
     if (!have_keyword) {
       if (words.empty()) continue;
@@ -232,11 +207,11 @@ OffMesh ReadOffFile(const std::string& path, int64_t max_points) {
   // The next line's numbers, comments and blank lines skipped; false at the end.
   std::vector<std::string> words;
   auto next = [&]() {
-    while (NextLine(in, path, "OFF", &line)) {
+    while (internal::NextHeaderLine(in, path, "OFF", &line)) {
       ++line_number;
       const size_t hash = line.find('#');
       if (hash != std::string::npos) line.resize(hash);
-      words = Words(line);
+      words = SplitWords(line);
       if (!words.empty()) return true;
     }
     return false;

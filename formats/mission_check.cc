@@ -482,17 +482,21 @@ MissionValidation ValidateMissionText(const std::string& text, const std::string
   return v;
 }
 
-void RefuseInconsistentMission(const Mission& mission, const std::string& file) {
+std::string InconsistencyMessage(const Mission& mission, const std::string& file) {
   const std::vector<MissionProblem> problems = CheckMissionSemantics(mission);
-  if (problems.empty()) return;
+  if (problems.empty()) return "";
   std::string list;
   for (size_t i = 0; i < problems.size() && i < 3; ++i) {
     list += (i == 0 ? "" : "; ") + problems[i].ToString();
   }
-  throw InputError(file, "the mission is inconsistent (" + std::to_string(problems.size()) +
-                             " problem" + (problems.size() == 1 ? "" : "s") + ": " + list +
-                             (problems.size() > 3 ? "; ..." : "") + "); run 'vantage validate " +
-                             file + "' for the list, and plan it again");
+  return "the mission is inconsistent (" + std::to_string(problems.size()) + " problem" +
+         (problems.size() == 1 ? "" : "s") + ": " + list + (problems.size() > 3 ? "; ..." : "") +
+         "); run 'vantage validate " + file + "' for the list, and plan it again";
+}
+
+void RefuseInconsistentMission(const Mission& mission, const std::string& file) {
+  const std::string message = InconsistencyMessage(mission, file);
+  if (!message.empty()) throw InputError(file, message);
 }
 
 }  // namespace vantage

@@ -62,6 +62,9 @@ std::vector<MissionProblem> CheckMissionSemantics(const Mission& mission,
 /// problems and says to run `vantage validate FILE` for all of them.
 void RefuseInconsistentMission(const Mission& mission, const std::string& file);
 
+/// The message RefuseInconsistentMission throws, or "" when the mission is consistent.
+std::string InconsistencyMessage(const Mission& mission, const std::string& file);
+
 /// The reference OctoMap named by the mission exists beside `mission_file` and has the
 /// recorded SHA-256. No problem when the mission names none.
 std::vector<MissionProblem> CheckReferenceOctomap(const Mission& mission,

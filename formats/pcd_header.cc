@@ -9,15 +9,13 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
-#include <sstream>
 
 #include "core/common/errors.h"
+#include "formats/internal/header_text.h"
 
 namespace vantage {
 namespace {
 
-// A header line longer than this is not a PCD header.
-constexpr size_t kMaxHeaderLine = 1 << 16;
 constexpr int kMaxFields = 256;
 
 int64_t ParseCount(const std::string& path, const std::string& key, const std::string& text) {
@@ -33,14 +31,6 @@ int64_t ParseCount(const std::string& path, const std::string& key, const std::s
                                "\"; export the cloud again");
   }
   return v;
-}
-
-std::vector<std::string> Words(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> words;
-  std::string w;
-  while (in >> w) words.push_back(w);
-  return words;
 }
 
 // Decodes an LZF block (liblzf's format: a control byte below 32 copies the next control + 1
@@ -131,23 +121,13 @@ PcdHeader CheckPcdFile(const std::string& path, int64_t max_points) {
   std::string line;
   int line_number = 0;
   while (true) {
-    line.clear();
-    char c = 0;
-    while (in.get(c) && c != '\n') {
-      line.push_back(c);
-      if (line.size() > kMaxHeaderLine) {
-        throw InputError(path, "not a PCD file: header line " + std::to_string(line_number + 1) +
-                                   " is longer than 64 KiB; export the cloud as PCD again");
-      }
-    }
-    if (!in && line.empty()) {
+    if (!internal::NextHeaderLine(in, path, "PCD", &line)) {
       throw InputError(path, "not a PCD file: the header ends before its DATA line (" +
                                  std::to_string(line_number) +
                                  " lines read); export the cloud as PCD again");
     }
     ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::vector<std::string> w = Words(line);
+    const std::vector<std::string> w = internal::SplitWords(line);
     if (w.empty() || w[0][0] == '#') continue;
     int key = -1;
     for (int k = 0; k < kKeys; ++k) {

@@ -1270,12 +1270,12 @@ bool MissionExecutor::GuardFromPeople(double t_s, const VehicleState& state, Fli
     // Short of the geofence too, as short of walls: a fence crossed means a hover.
     constexpr double kFenceMarginM = 0.05;
     CapSpeedInsideFence(state.p_W, mission_.bounds_min_W, mission_.bounds_max_W,
-                        EvasionAccelLimitMps2(options_.give_way, lim.max_accel_mps2),
-                        kFenceMarginM, &sp->v_W);
+                        EvasionAccelLimitMps2(options_.give_way, lim.max_accel_mps2), kFenceMarginM,
+                        &sp->v_W);
     sp->p_W = sp->p_W.cwiseMax(mission_.bounds_min_W).cwiseMin(mission_.bounds_max_W);
+    last_evasion_s_ = t_s;
   }
   *source = "people_guard";
-  if (g.evading) last_evasion_s_ = t_s;
   summary_.people_guard_s += std::min(dt, 1.0);
   if (t_s - last_guard_active_s_ > 1.0) {
     ++summary_.people_guards;

@@ -302,11 +302,12 @@ std::vector<BadCase> BadCases() {
       {"one_byte_pcd", "x", ".pcd", "", "not a PCD file"},
       {"lying_pcd_points",
        "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9000\nHEIGHT 1\nPOINTS 9000\nDATA "
-       "binary\n" + std::string(24, '\0'),
+       "binary\n" +
+           std::string(24, '\0'),
        ".pcd", "", "truncated"},
       {"ply_count_too_large",
-       "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nend_header\n",
-       ".ply", "", "count from 0 to"},
+       "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nend_header\n", ".ply",
+       "", "count from 0 to"},
       {"off_count_not_whole", "OFF\n1e33 1 0\n", ".off", "", "not whole numbers"},
   };
 }
