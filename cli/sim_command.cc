@@ -19,6 +19,7 @@
 #include "core/flight/flight_log.h"
 #include "core/flight/occupancy_map.h"
 #include "core/sim/coverage.h"
+#include "core/sim/faults.h"
 #include "core/sim/report.h"
 #include "core/sim/simulator.h"
 #include "core/sim/world.h"
@@ -52,6 +53,7 @@ struct SimArgs {
   bool no_view_adapt = false;
   bool no_dynamic_avoidance = false;
   double max_time_s = 0.0;
+  std::vector<std::string> faults;
   bool quiet = false;
 };
 
@@ -115,6 +117,12 @@ int RunSim(const SimArgs& args) {
     throw InputError(args.output_dir, "-o must name a folder to create, e.g. -o runs/office");
   }
   CheckOutputDir(out_dir);
+  std::vector<FaultSpec> faults;
+  for (const std::string& text : args.faults) {
+    FaultSpec f;
+    if (Status s = ParseFaultSpec(text, &f); !s.ok()) throw InputError("", s.message());
+    faults.push_back(f);
+  }
 
   progress.BeginStage("reading " + args.mission_path, 0);
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path),
@@ -163,6 +171,7 @@ int RunSim(const SimArgs& args) {
   options.view_angle_adaptation = !args.no_view_adapt;
   options.dynamic_avoidance = !args.no_dynamic_avoidance;
   options.max_time_s = args.max_time_s;
+  options.faults = faults;
   if (Status s = options.Validate(); !s.ok()) {
     throw InputError(args.scenario_path, "invalid simulator settings: " + s.message());
   }
@@ -250,6 +259,9 @@ int RunSim(const SimArgs& args) {
   info.scenario_name = scenario.name;
   info.seed = options.seed;
   info.tool_version = std::string("vantage ") + VANTAGE_VERSION;
+  for (size_t i = 0; i < faults.size(); ++i) {
+    info.faults.push_back({faults[i].text, sim.faults_started[i], sim.fault_details[i]});
+  }
   WriteSimReportJson((staging.path() / "report.json").string(), report, info);
   WriteTrajectoryCsv((staging.path() / "trajectory.csv").string(), record.frames);
 
@@ -306,6 +318,10 @@ int RunSim(const SimArgs& args) {
       report.min_clearance_by_kind.box_m, report.min_clearance_by_kind.wall_m);
   std::printf("  viewpoints %d visited, %d blocked, %d skipped of %zu\n", report.viewpoints_visited,
               report.viewpoints_blocked, report.viewpoints_skipped, mission.viewpoints.size());
+  for (const SimFaultInfo& f : info.faults) {
+    std::printf("  fault %s: %s\n", f.fault.c_str(),
+                f.started ? f.detail.c_str() : "did not start before the end");
+  }
   for (const CollisionEvent& c : record.collisions) {
     std::printf("  collision at t = %.2f s with %s at (%.2f, %.2f, %.2f)\n", c.t_s,
                 WorldObjectName(c.object), c.p_W.x(), c.p_W.y(), c.p_W.z());
@@ -335,6 +351,11 @@ CommandRunner AddSimCommand(CLI::App& app) {
                 "Give the flight stack no tracks of moving obstacles (they still move)");
   cmd->add_option("--max-time", args->max_time_s,
                   "Stop after this much simulated time [s] (default from the mission)");
+  cmd->add_option("--fault", args->faults,
+                  "Inject a fault, KIND@T[:ARG] with T in simulated seconds (repeatable; "
+                  "docs/reliability.md):\n" +
+                      FaultGrammar())
+      ->type_name("SPEC");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   return [cmd, args]() -> int { return cmd->parsed() ? RunSim(*args) : -1; };
 }

@@ -495,6 +495,17 @@ std::string SimReportToJson(const SimReport& r, const SimRunInfo& info) {
   t["max_ms"] = num(r.planner_timing.max_ms, 3);
   j["planner_timing"] = t;
   j["real_time_factor"] = num(r.real_time_factor, 2);
+  if (!info.faults.empty()) {
+    Json faults = Json::array();
+    for (const SimFaultInfo& f : info.faults) {
+      Json e;
+      e["fault"] = f.fault;
+      e["started"] = f.started;
+      e["detail"] = f.detail;
+      faults.push_back(e);
+    }
+    j["faults"] = faults;
+  }
   return internal::PrettyDump(j);
 }
 

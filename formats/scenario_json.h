@@ -57,11 +57,20 @@ WorldDescription WorldFromMap(const SurfaceMap& map, const Scenario& scenario,
                               double cloud_voxel_m = 0.1);
 
 /// Identifies a run in its report.
+/// An injected fault (`vantage sim --fault`) as the report lists it.
+struct SimFaultInfo {
+  std::string fault;  ///< The spec, normalised ("lidar-dropout@60:5").
+  bool started = false;
+  std::string detail;  ///< Where it was put, or why not.
+};
+
 struct SimRunInfo {
   std::string mission_file;   ///< File name only.
   std::string scenario_name;  ///< Scenario "name".
   uint64_t seed = 1;
   std::string tool_version;  ///< "vantage <semver>".
+  /// Injected faults; the report has a "faults" array only when there are some.
+  std::vector<SimFaultInfo> faults;
 };
 
 /// report.json text: fixed key order, rounded numbers, no timestamps (format

@@ -196,6 +196,10 @@ Status MissionExecutorOptions::Validate() const {
   }
   if (!positive(state_timeout_s)) return Status::InvalidArgument("state_timeout_s must be > 0");
   if (!positive(scan_timeout_s)) return Status::InvalidArgument("scan_timeout_s must be > 0");
+  if (!positive(state_jump_m)) return Status::InvalidArgument("state_jump_m must be > 0");
+  if (!(non_negative(state_jump_settle_s) && state_jump_settle_s <= 60.0)) {
+    return Status::InvalidArgument("state_jump_settle_s must be in [0, 60] s");
+  }
   if (!(std::isfinite(limit_tolerance) && limit_tolerance >= 1.0)) {
     return Status::InvalidArgument("limit_tolerance must be >= 1");
   }
@@ -532,6 +536,9 @@ bool MissionExecutor::PlanTrajectory(double t_s, const VehicleState& state, cons
     topt.max_accel_mps2 = mission_.limits.max_accel_mps2;
     const TimeReparametrizationSummary ts = ReparametrizeTime(start, end, topt, &trajectory);
     if (trajectory.empty()) failure = "straight spline: " + ts.status.ToString();
+  } else if (injected_planner_failures_ > 0) {
+    --injected_planner_failures_;
+    failure = "static planner: injected solver failure";
   } else {
     std::vector<Eigen::Vector3d> guide;
     if (!FindGuide(state.p_W, goal.p_W, &guide)) {
@@ -1349,6 +1356,22 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   const VehicleState* in = inputs.state;
   const bool state_ok = in != nullptr && in->valid && in->p_W.allFinite() && in->v_W.allFinite() &&
                         std::isfinite(in->yaw_rad);
+  if (state_ok && started_ && last_state_time_s_ >= 0.0 &&
+      t_s - last_state_time_s_ <= options_.state_timeout_s) {
+    // A jump of the estimate: farther from the last one than the mean velocity explains.
+    const Eigen::Vector3d expected_W =
+        last_state_.p_W + 0.5 * (last_state_.v_W + in->v_W) * (t_s - last_state_time_s_);
+    const double jump_m = (in->p_W - expected_W).norm();
+    if (jump_m > options_.state_jump_m) {
+      ++summary_.state_jumps;
+      Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+            Fmt("state estimate jumped by %.2f m: braking, then re-planning from the new estimate",
+                jump_m));
+      jump_settle_until_s_ = t_s + options_.state_jump_settle_s;
+      replan_after_jump_ = true;
+      mpc_->Reset();
+    }
+  }
   if (state_ok) {
     last_state_ = *in;
     last_state_time_s_ = t_s;
@@ -1433,8 +1456,29 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   // No report at all for longer than a coast: perception itself is gone.
   if (have_tracks_ && t_s - tracks_time_s_ > options_.tracks.max_coast_s) tracks_.Clear();
 
-  // LiDAR scans.
-  if (inputs.cloud != nullptr && inputs.cloud->T_WS.matrix().allFinite()) {
+  // LiDAR scans. A scan of which most returns are unusable (non-finite, or inside the
+  // sensor's blind zone: a LiDAR reporting NaN or zero ranges) is refused whole, as if it had
+  // not come; a run of them is a LiDAR dropout below.
+  bool scan_usable = inputs.cloud != nullptr && inputs.cloud->T_WS.matrix().allFinite();
+  if (scan_usable && !inputs.cloud->points_S.empty()) {
+    const double min_sq = map_->options().min_range_m * map_->options().min_range_m;
+    size_t unusable = 0;
+    for (const Eigen::Vector3d& q : inputs.cloud->points_S) {
+      if (!q.allFinite() || q.squaredNorm() < min_sq) ++unusable;
+    }
+    const size_t total = inputs.cloud->points_S.size();
+    scan_usable = 2 * unusable <= total;
+    if (!scan_usable) {
+      ++summary_.scans_rejected;
+      if (!scan_rejected_) {
+        Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+              Fmt("lidar scan refused: %.0f of ", static_cast<double>(unusable)) +
+                  std::to_string(total) + " returns non-finite or in the blind zone");
+      }
+    }
+    scan_rejected_ = !scan_usable;
+  }
+  if (scan_usable) {
     const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
     const double t0 = NowMs();
     map_->InsertScan(inputs.cloud->points_S, inputs.cloud->T_WS, tracks);
@@ -1478,6 +1522,23 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     sp.yaw_rate_radps = yaw_rate;
     mpc_->Reset();
     return Finish(t_s, state, sp, "brake");
+  }
+
+  if (t_s < jump_settle_until_s_ && phase_ != ExecutorPhase::kDone) {
+    fallback_why_ = "state estimate jumped: braking before re-planning";
+    FlightSetpoint sp = Brake(t_s, state);
+    const double yaw_rate = LimitYaw(yaw_cmd_rad_, dt);
+    sp.yaw_rad = yaw_cmd_rad_;
+    sp.yaw_rate_radps = yaw_rate;
+    return Finish(t_s, state, sp, "brake");
+  }
+  if (replan_after_jump_) {
+    replan_after_jump_ = false;
+    mpc_->Reset();
+    const bool leg_phase = phase_ == ExecutorPhase::kTransit ||
+                           phase_ == ExecutorPhase::kReturnHome ||
+                           phase_ == ExecutorPhase::kTakeoff || phase_ == ExecutorPhase::kLand;
+    if (leg_phase && !giving_way_) PlanTo(t_s, state, goal_, "state jump");
   }
 
   // Giving way to people, in every phase but take-off and landing.
@@ -1618,6 +1679,24 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   return Finish(t_s, state, sp, source);
 }
 
+bool MissionExecutor::ReferenceAhead(double t_s, double ahead_s, Eigen::Vector3d* p_W,
+                                     Eigen::Vector3d* v_W) const {
+  if (trajectory_.empty() || !std::isfinite(t_s) || !std::isfinite(ahead_s)) return false;
+  const double t = std::clamp(t_s + ahead_s - trajectory_start_s_, 0.0, trajectory_.duration_s());
+  *p_W = trajectory_.Position(t);
+  *v_W = trajectory_.Velocity(t);
+  return p_W->allFinite() && v_W->allFinite();
+}
+
+void MissionExecutor::InjectFailures(InjectedFailure what, int count) {
+  count = std::max(0, count);
+  if (what == InjectedFailure::kMpc) {
+    mpc_->InjectFailures(count);
+  } else {
+    injected_planner_failures_ = count;
+  }
+}
+
 MissionExecutorSummary MissionExecutor::Summary() const {
   MissionExecutorSummary s = summary_;
   s.status = status_;
@@ -1670,6 +1749,8 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"people_guards", W::Integer(s.people_guards)},
                      {"people_guard_s", W::Number(s.people_guard_s, 3)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
+                     {"state_jumps", W::Integer(s.state_jumps)},
+                     {"scans_rejected", W::Integer(s.scans_rejected)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},
                      {"min_clearance_m", W::Number(s.min_clearance_m, 4)},

@@ -70,6 +70,11 @@ struct MissionExecutorOptions {
   /// No LiDAR scan for this long, once scans have been seen, is a LiDAR dropout: the vehicle
   /// brakes and hovers until scans return, seconds. Default 0.5 s.
   double scan_timeout_s = 0.5;
+  /// A position estimate that lands farther than this from where the last one and the mean
+  /// velocity put it is a jump (an estimator reset, a bad fix): the vehicle brakes for
+  /// `state_jump_settle_s`, then re-plans its leg from the new estimate. Defaults 0.25 m, 1 s.
+  double state_jump_m = 0.25;
+  double state_jump_settle_s = 1.0;
   /// A setpoint is out of limits when its speed exceeds max_speed_mps times this, or an axis
   /// of its acceleration exceeds max_accel_mps2 times this. Default 1.25 (MPC limits are soft).
   double limit_tolerance = 1.25;
@@ -180,6 +185,8 @@ struct MissionExecutorSummary {
   double passive_safety_violation_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
+  int scans_rejected = 0;  ///< LiDAR scans refused as mostly unusable returns.
+  int state_jumps = 0;  ///< Jumps of the position estimate (MissionExecutorOptions::state_jump_m).
   int scans_inserted = 0;
   int camera_frames = 0;
   int steps = 0;
@@ -243,6 +250,15 @@ class MissionExecutor {
   OccupancyMap* mutable_map() { return map_.get(); }
   /// The reference trajectory in use (empty when none).
   const UniformBSpline& trajectory() const { return trajectory_; }
+  /// Where the reference will be `ahead_s` after `t_s` (clamped to its end), and its velocity
+  /// there [m, m/s, W]; false without a reference.
+  bool ReferenceAhead(double t_s, double ahead_s, Eigen::Vector3d* p_W, Eigen::Vector3d* v_W) const;
+
+  /// Fault injection (the simulator's `mpc-fail` and `planner-fail`, tests; never used in
+  /// flight): the next `count` MPC solves, or static-planner runs, fail as a solver failure
+  /// would, and the executor takes its usual fallback.
+  enum class InjectedFailure { kMpc, kPlanner };
+  void InjectFailures(InjectedFailure what, int count);
 
  private:
   struct Goal {
@@ -344,8 +360,13 @@ class MissionExecutor {
   VehicleState last_state_;
   double last_state_time_s_ = -1.0;
   bool state_dropout_ = false;
+  // Braking after a jump of the position estimate until this time, then re-planning.
+  double jump_settle_until_s_ = -1.0;
+  bool replan_after_jump_ = false;
+  int injected_planner_failures_ = 0;
   double last_scan_time_s_ = -1.0;
   bool scan_dropout_ = false;
+  bool scan_rejected_ = false;
   // Reported and coasting tracks of people; the time of the last report.
   TrackMemory tracks_;
   double tracks_time_s_ = 0.0;

@@ -662,6 +662,12 @@ MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
     }
   }
 
+  if (injected_failures_ > 0) {
+    --injected_failures_;
+    return fall_back(Status::Infeasible("injected solver failure"), "injected solver failure",
+                     true);
+  }
+
   // Warm start: the previous controls shifted to t_s, else the reference's feed-forward.
   const double bound = options_.max_accel_mps2;
   Eigen::VectorXd x(3 * n);

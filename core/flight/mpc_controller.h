@@ -191,6 +191,12 @@ class MpcController {
   /// Forgets the plan and the warm start.
   void Reset();
 
+  /// Fault injection (the simulator's `mpc-fail` fault, tests): the next `count` solves fail
+  /// as a solver failure would, after the input checks, and take the usual fallback (keep the
+  /// previous plan while it is collision-free, else brake) with the reason "injected solver
+  /// failure". Not used in flight.
+  void InjectFailures(int count) { injected_failures_ = count > 0 ? count : 0; }
+
  private:
   void SetPlan(double t_s, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
                const std::vector<Eigen::Vector3d>& controls, const std::vector<double>& yaws);
@@ -207,6 +213,7 @@ class MpcController {
   std::vector<Eigen::Vector3d> plan_positions_;
   std::vector<Eigen::Vector3d> plan_velocities_;
   std::vector<double> plan_yaws_;
+  int injected_failures_ = 0;
 };
 
 /// The residual vector of the MPC problem and, when `jacobian` is non-null, its Jacobian with

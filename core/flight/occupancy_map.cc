@@ -69,6 +69,8 @@ Status OccupancyMapOptions::Validate() const {
   if (!(occupancy_threshold > clamping_min && occupancy_threshold < clamping_max))
     return Bad("occupancy_threshold", "must be between clamping_min and clamping_max");
   if (!(max_range_m > 0.0)) return Bad("max_range_m", "must be > 0");
+  if (!(min_range_m >= 0.0 && min_range_m < max_range_m))
+    return Bad("min_range_m", "must be >= 0 and below max_range_m");
   if (!(max_distance_m >= 2.0 * resolution_m))
     return Bad("max_distance_m", "must be at least two voxels (2 * resolution_m)");
   if (!bounds_min_W.allFinite()) return Bad("bounds_min_W", "must be finite");
@@ -409,6 +411,7 @@ ScanInsertSummary OccupancyMap::InsertScan(
 
   const double max_range = options_.max_range_m;
   const double max_range_sq = max_range * max_range;
+  const double min_range_sq = options_.min_range_m * options_.min_range_m;
   const octomap::point3d origin = ToOcto(origin_W);
   Impl& im = *impl_;
   // Voxels to update, in the order first met (deterministic for a given scan): inside the
@@ -500,6 +503,10 @@ ScanInsertSummary OccupancyMap::InsertScan(
     }
     Eigen::Vector3d p_W = T_WS * p_S;
     const double range_sq = (p_W - origin_W).squaredNorm();
+    if (range_sq < min_range_sq) {
+      ++summary.points_too_close;
+      continue;
+    }
     bool mark_hit = true;
     if (range_sq > max_range_sq) {
       // Clip to the sensor range: the clipped ray clears free space only.

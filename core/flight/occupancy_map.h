@@ -31,6 +31,11 @@ struct OccupancyMapOptions {
   /// Sensor range, metres. Returns farther than this are clipped to it and only clear free
   /// space along the clipped ray. Default 10 m.
   double max_range_m = 10.0;
+  /// Returns nearer than this to the sensor are dropped: the sensor's blind zone, a return from
+  /// the airframe, or a LiDAR reporting zero ranges. They neither mark nor clear, so that the
+  /// drone's own place is never burned in as an obstacle. Default 0.1 m (the Livox Mid-360's
+  /// blind zone).
+  double min_range_m = 0.1;
   /// A ray that ends in a return clears free space only up to this distance before the
   /// return, metres, so that rays grazing a wall do not erode the wall voxels next to the one
   /// they hit (which also keeps the distance field from churning). Default 0.2 m.
@@ -101,6 +106,7 @@ struct ScanInsertSummary {
   int points_beyond_range = 0;  ///< Returns farther than max_range_m (cleared only).
   int points_dynamic = 0;       ///< Returns inside a tracked dynamic obstacle (not burned in).
   int points_invalid = 0;       ///< Non-finite returns, ignored.
+  int points_too_close = 0;     ///< Returns nearer than min_range_m, ignored.
   int free_updates = 0;         ///< Voxels updated as free.
   int occupied_updates = 0;     ///< Voxels updated as occupied.
   int state_changes = 0;        ///< Voxels that flipped between occupied and not occupied.

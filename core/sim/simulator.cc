@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
+
+#include <Eigen/Geometry>
 
 #include "core/sim/coverage.h"
 
@@ -18,6 +21,97 @@ double SecondsSince(Clock::time_point start) {
 }
 
 bool StartsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// "(x, y)" of a point in plan, to the centimetre.
+std::string Plan(const Eigen::Vector3d& p_W) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof(buffer), "(%.2f, %.2f)", p_W.x(), p_W.y());
+  return buffer;
+}
+
+// Layers that stand in a person's or a panel's way (the floor and ceiling do not).
+constexpr unsigned kSolidLayers = kLayerReferenceMap | kLayerStaticBoxes | kLayerMovingBoxes;
+
+// Horizontal unit direction the drone is heading: its velocity, else its yaw.
+Eigen::Vector3d Heading(const SimVehicleState& truth) {
+  Eigen::Vector3d v(truth.v_W.x(), truth.v_W.y(), 0.0);
+  if (v.norm() > 0.2) return v.normalized();
+  return Eigen::Vector3d(std::cos(truth.yaw_rad), std::sin(truth.yaw_rad), 0.0);
+}
+
+// Whether a person's column (0.25 m half width + 0.05 m) stands free at base point b_W.
+bool ColumnFree(const World& world, const Eigen::Vector3d& b_W, double t_s) {
+  for (double z : {0.3, 0.9, 1.5}) {
+    if (world.Distance(Eigen::Vector3d(b_W.x(), b_W.y(), z), t_s, kSolidLayers).distance_m < 0.3)
+      return false;
+  }
+  return true;
+}
+
+// person-steps-in: a person 2.5 m (else 2 or 1.5 m) ahead of the drone who walks through the
+// drone's place at 1.2 m/s to as far behind it, then paces back and forth. False when no
+// place ahead is free.
+bool PlacePerson(const World& world, const SimVehicleState& truth, double t_s, MovingBox* box,
+                 std::string* detail) {
+  const Eigen::Vector3d dir = Heading(truth);
+  const Eigen::Vector3d p(truth.p_W.x(), truth.p_W.y(), 0.0);
+  for (double ahead : {2.5, 2.0, 1.5}) {
+    const Eigen::Vector3d from = p + ahead * dir;
+    bool free = true;
+    for (double s = 0.0; s <= ahead - 0.6 && free; s += 0.1) {
+      free = ColumnFree(world, from - s * dir, t_s);
+    }
+    if (!free) continue;
+    double behind = 0.0;
+    while (behind < 2.5 && ColumnFree(world, p - (behind + 0.1) * dir, t_s)) behind += 0.1;
+    box->size_m = Eigen::Vector3d(0.5, 0.5, 1.8);
+    box->speed_mps = 1.2;
+    box->waypoints_W = {from, p - behind * dir};
+    box->loop = false;
+    box->dwell_s = {t_s, 5.0};  // Stands at its first waypoint until now, then walks.
+    *detail = "a person walks at 1.2 m/s from " + Plan(from) + " to " + Plan(box->waypoints_W[1]) +
+              " through the drone's place " + Plan(p);
+    return true;
+  }
+  *detail = "not placed: no free place 1.5-2.5 m ahead of the drone";
+  return false;
+}
+
+// door-closes: a 0.2 m thick, 3 m wide panel from the floor to the map's top across the
+// executor's reference 2 s ahead (else 3, 4 or 1.5 s; without a reference 2 m along the
+// heading), at least 1 m from the drone and not touching it.
+bool PlacePanel(const World& world, const MissionExecutor& executor, const SimVehicleState& truth,
+                double t_s, double body_radius_m, OrientedBox* box, std::string* detail) {
+  const Eigen::Vector3d p(truth.p_W.x(), truth.p_W.y(), 0.0);
+  const double height = std::max(2.0, world.map_max_W().z());
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> candidates;  // centre, direction
+  for (double ahead : {2.0, 3.0, 4.0, 1.5}) {
+    Eigen::Vector3d c, v;
+    if (!executor.ReferenceAhead(t_s, ahead, &c, &v)) break;
+    c.z() = 0.0;
+    v.z() = 0.0;
+    const Eigen::Vector3d d = v.norm() > 0.1 ? v.normalized() : (c - p).normalized();
+    if (d.allFinite()) candidates.emplace_back(c, d);
+  }
+  candidates.emplace_back(p + 2.0 * Heading(truth), Heading(truth));
+  for (const auto& [c, d] : candidates) {
+    const Eigen::Vector3d rel = p - c;
+    const double along = std::abs(rel.dot(d));
+    const double across = std::abs(rel.x() * d.y() - rel.y() * d.x());
+    if (rel.norm() < 1.0 || (along < 0.1 + body_radius_m + 0.2 && across < 1.5 + body_radius_m))
+      continue;
+    box->center_W = Eigen::Vector3d(c.x(), c.y(), 0.5 * height);
+    box->size_m = Eigen::Vector3d(0.2, 3.0, height);
+    box->yaw_rad = std::atan2(d.y(), d.x());
+    char distance[32];
+    std::snprintf(distance, sizeof(distance), "%.2f m", rel.norm());
+    *detail = "a panel 3 m wide closes across the route at " + Plan(c) + ", " + distance +
+              " from the drone";
+    return true;
+  }
+  *detail = "not placed: no place on the route at least 1 m from the drone";
+  return false;
+}
 
 }  // namespace
 
@@ -35,6 +129,11 @@ Status SimulatorOptions::Validate() const {
     return Status::InvalidArgument("vehicle." + s.message());
   if (Status s = executor.Validate(); !s.ok())
     return Status::InvalidArgument("executor." + s.message());
+  for (size_t i = 0; i < faults.size(); ++i) {
+    FaultSpec parsed;
+    if (Status s = ParseFaultSpec(FaultSpecToString(faults[i]), &parsed); !s.ok())
+      return Status::InvalidArgument("faults[" + std::to_string(i) + "]: " + s.message());
+  }
   return Status::Ok();
 }
 
@@ -94,14 +193,115 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   const int total = static_cast<int>(mission.viewpoints.size());
   if (progress != nullptr) progress->BeginStage("flying", total);
 
+  // Fault injection (core/sim/faults.h). A fault that adds an obstacle copies the world it
+  // changes; everything below looks at `active`.
+  const std::vector<FaultSpec>& faults = options.faults;
+  summary.faults_started.assign(faults.size(), false);
+  summary.fault_details.assign(faults.size(), std::string());
+  std::vector<bool> fault_ended(faults.size(), false);
+  std::unique_ptr<World> faulted_world;
+  const World* active = &world;
+  Eigen::Vector3d odometry_offset_W = Eigen::Vector3d::Zero();
+  const auto log_fault = [&](double t, size_t i, const char* what) {
+    if (log == nullptr) return;
+    log->WriteRecord("fault", t,
+                     {{"fault", FlightLogWriter::String(faults[i].text)},
+                      {"what", FlightLogWriter::String(what)},
+                      {"detail", FlightLogWriter::String(summary.fault_details[i])}});
+  };
+  // Whether a timed fault of `kind` is on at t.
+  const auto on = [&](FaultKind kind, double t) {
+    for (const FaultSpec& f : faults) {
+      if (f.kind == kind && f.ActiveAt(t)) return true;
+    }
+    return false;
+  };
+
   int64_t scan_index = 0;
   int64_t frame_index = 0;
   int reported = -1;
   int64_t tick = 0;
   double t_s = 0.0;
-  monitor.Update(world, t_s, vehicle.state().p_W);
+  monitor.Update(*active, t_s, vehicle.state().p_W);
   while (true) {
     const SimVehicleState truth = vehicle.state();
+    for (size_t i = 0; i < faults.size(); ++i) {
+      const FaultSpec& f = faults[i];
+      if (!summary.faults_started[i] && t_s >= f.start_s - 1e-9) {
+        summary.faults_started[i] = true;
+        std::string& detail = summary.fault_details[i];
+        switch (f.kind) {
+          case FaultKind::kOdometryJump:
+            odometry_offset_W.x() += f.magnitude_m;
+            detail = "the position estimate is now " +
+                     std::to_string(odometry_offset_W.x()).substr(0, 4) + " m east of the truth";
+            break;
+          case FaultKind::kMpcFailure:
+            executor.InjectFailures(MissionExecutor::InjectedFailure::kMpc, f.count);
+            detail = std::to_string(f.count) + " MPC solves fail";
+            break;
+          case FaultKind::kPlannerFailure:
+            executor.InjectFailures(MissionExecutor::InjectedFailure::kPlanner, f.count);
+            detail = std::to_string(f.count) + " static-planner runs fail";
+            break;
+          case FaultKind::kPersonStepsIn: {
+            MovingBox person;
+            if (PlacePerson(*active, truth, t_s, &person, &detail)) {
+              auto next = std::make_unique<World>(*active);
+              if (next->AddMovingBox(person).ok()) {
+                faulted_world = std::move(next);
+                active = faulted_world.get();
+              }
+            }
+            break;
+          }
+          case FaultKind::kDoorCloses: {
+            OrientedBox panel;
+            if (PlacePanel(*active, executor, truth, t_s, body_radius_m, &panel, &detail)) {
+              auto next = std::make_unique<World>(*active);
+              if (next->AddStaticBox(panel).ok()) {
+                faulted_world = std::move(next);
+                active = faulted_world.get();
+              }
+            }
+            break;
+          }
+          case FaultKind::kViewpointBlocked: {
+            if (f.count >= static_cast<int>(mission.viewpoints.size())) {
+              detail = "not placed: the mission has " + std::to_string(mission.viewpoints.size()) +
+                       " viewpoints";
+              break;
+            }
+            const Viewpoint& vp = mission.viewpoints[static_cast<size_t>(f.count)];
+            OrientedBox box;
+            box.center_W = vp.p_W;
+            box.size_m = Eigen::Vector3d::Constant(0.6);
+            if ((truth.p_W - vp.p_W).cwiseAbs().maxCoeff() < 0.3 + body_radius_m + 0.1) {
+              detail = "not placed: the drone is at the viewpoint";
+              break;
+            }
+            auto next = std::make_unique<World>(*active);
+            if (next->AddStaticBox(box).ok()) {
+              faulted_world = std::move(next);
+              active = faulted_world.get();
+            }
+            detail = "a 0.6 m box stands on viewpoint " + std::to_string(vp.id.value()) + " at " +
+                     Plan(vp.p_W);
+            break;
+          }
+          default:
+            detail = "until t = " +
+                     std::to_string(static_cast<int>(std::lround(f.start_s + f.duration_s))) + " s";
+            break;
+        }
+        log_fault(t_s, i, "start");
+      }
+      if (f.duration_s > 0.0 && summary.faults_started[i] && !fault_ended[i] &&
+          t_s >= f.start_s + f.duration_s - 1e-9) {
+        fault_ended[i] = true;
+        log_fault(t_s, i, "end");
+      }
+    }
     record->states.push_back(truth);
     // Camera frames from the true pose, on the camera's own clock.
     while (static_cast<double>(frame_index) * frame_period_s <= t_s + 1e-9) {
@@ -123,9 +323,10 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     const SimVehicleState odometry = vehicle.Odometry();
     VehicleState state;
     state.t_s = t_s;
-    state.p_W = odometry.p_W;
+    state.p_W = odometry.p_W + odometry_offset_W;
     state.v_W = odometry.v_W;
     state.yaw_rad = odometry.yaw_rad;
+    if (on(FaultKind::kStateInvalid, t_s)) state.valid = false;
     ExecutorInputs inputs;
     inputs.state = &state;
 
@@ -134,16 +335,30 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     if (static_cast<double>(scan_index) * scan_period_s <= t_s + 1e-9) {
       ++scan_index;
       // The LiDAR and the detector sit at the vehicle's true pose.
-      LidarScan scan = lidar.Scan(world, truth.p_W, truth.yaw_rad, t_s);
+      LidarScan scan = lidar.Scan(*active, truth.p_W, truth.yaw_rad, t_s);
       cloud.t_s = t_s;
       cloud.points_S = std::move(scan.points_S);
-      cloud.T_WS = scan.T_W_S;
-      inputs.cloud = &cloud;
+      // Scans are registered with the estimated pose (an odometry jump moves them too).
+      cloud.T_WS = Eigen::Translation3d(odometry_offset_W) * scan.T_W_S;
+      if (on(FaultKind::kLidarNan, t_s)) {
+        for (Eigen::Vector3d& q : cloud.points_S) q.setConstant(std::nan(""));
+      }
+      if (on(FaultKind::kLidarZeroRange, t_s)) {
+        for (Eigen::Vector3d& q : cloud.points_S) q.setZero();
+      }
+      if (on(FaultKind::kLidarWrongPose, t_s)) {
+        cloud.T_WS = Eigen::Translation3d(1.0, 0.0, 0.0) * cloud.T_WS *
+                     Eigen::AngleAxisd(M_PI / 6.0, Eigen::Vector3d::UnitZ());
+      }
+      const bool dropout = on(FaultKind::kLidarDropout, t_s);
+      if (!dropout) inputs.cloud = &cloud;
       ++summary.lidar_scans;
       obstacles.t_s = t_s;
-      obstacles.tracks = perception.Perceive(world, truth.p_W, t_s);
+      obstacles.tracks = perception.Perceive(*active, truth.p_W, t_s);
       summary.tracks_perceived += static_cast<int64_t>(obstacles.tracks.size());
-      if (options.dynamic_avoidance) {
+      if (on(FaultKind::kTracksLost, t_s)) obstacles.tracks.clear();
+      // The person tracks come from the LiDAR: none while it is silent.
+      if (options.dynamic_avoidance && !dropout) {
         inputs.obstacles = &obstacles;
         ++summary.track_messages;
       }
@@ -154,14 +369,15 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     record->planner_cycle_ms.push_back(1e3 * SecondsSince(step_start));
 
     VehicleSetpoint vs;
-    vs.p_W = sp.p_W;
+    // The autopilot's position loop runs on the same estimate as the executor.
+    vs.p_W = sp.p_W - odometry_offset_W;
     vs.v_W = sp.v_W;
     vs.a_W = sp.a_W;
     vs.yaw_rad = sp.yaw_rad;
     vehicle.Step(vs, period_s);
     ++tick;
     t_s = static_cast<double>(tick) * period_s;
-    monitor.Update(world, t_s, vehicle.state().p_W);
+    monitor.Update(*active, t_s, vehicle.state().p_W);
 
     if (progress != nullptr) {
       const int index = executor.current_viewpoint_index();

@@ -12,6 +12,7 @@
 #include "core/flight/flight_log.h"
 #include "core/flight/mission_executor.h"
 #include "core/flight/occupancy_map.h"
+#include "core/sim/faults.h"
 #include "core/sim/lidar.h"
 #include "core/sim/perception.h"
 #include "core/sim/report.h"
@@ -48,6 +49,9 @@ struct SimulatorOptions {
   /// Executor settings. `deterministic` is forced on (simulated time must not depend on the
   /// speed of the machine).
   MissionExecutorOptions executor;
+  /// Faults to inject (`vantage sim --fault`, core/sim/faults.h); default none. Each is
+  /// logged as a "fault" record when it starts (and ends), with where it was put.
+  std::vector<FaultSpec> faults;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -72,6 +76,10 @@ struct SimulationSummary {
   int64_t tracks_perceived = 0;
   /// The executor's own summary at the end.
   MissionExecutorSummary executor;
+  /// Per entry of SimulatorOptions::faults: whether it started before the end, and where it
+  /// was put or why it could not be (e.g. "panel at (3.10, 2.00) across the route").
+  std::vector<bool> faults_started;
+  std::vector<std::string> fault_details;
 };
 
 /// Flies `mission` in `world`: the onboard mission executor (the code the drone runs) is

@@ -509,6 +509,39 @@ Status WorldDescription::Validate() const {
   return Status::Ok();
 }
 
+void World::AppendStaticBox(const OrientedBox& box) {
+  static_boxes_.push_back(box);
+  static_frames_.push_back(FrameOf(box));
+}
+
+void World::AppendMovingBox(const MovingBox& box) {
+  std::vector<double> lengths;
+  double total = 0.0;
+  for (int i = 0; i < LegCount(box); ++i) {
+    lengths.push_back(LegLength(box, i));
+    total += lengths.back();
+  }
+  moving_boxes_.push_back(box);
+  moving_leg_lengths_m_.push_back(std::move(lengths));
+  moving_path_length_m_.push_back(total);
+}
+
+Status World::AddStaticBox(const OrientedBox& box) {
+  WorldDescription d;
+  d.static_boxes.push_back(box);
+  if (Status s = d.Validate(); !s.ok()) return s;
+  AppendStaticBox(box);
+  return Status::Ok();
+}
+
+Status World::AddMovingBox(const MovingBox& box) {
+  WorldDescription d;
+  d.moving_boxes.push_back(box);
+  if (Status s = d.Validate(); !s.ok()) return s;
+  AppendMovingBox(box);
+  return Status::Ok();
+}
+
 Status World::Build(const WorldDescription& d, World* world) {
   Status status = d.Validate();
   if (!status.ok()) return status;
@@ -552,19 +585,8 @@ Status World::Build(const WorldDescription& d, World* world) {
       }
     }
   }
-  w.static_boxes_ = d.static_boxes;
-  for (const OrientedBox& b : w.static_boxes_) w.static_frames_.push_back(FrameOf(b));
-  w.moving_boxes_ = d.moving_boxes;
-  for (const MovingBox& m : w.moving_boxes_) {
-    std::vector<double> lengths;
-    double total = 0.0;
-    for (int i = 0; i < LegCount(m); ++i) {
-      lengths.push_back(LegLength(m, i));
-      total += lengths.back();
-    }
-    w.moving_leg_lengths_m_.push_back(std::move(lengths));
-    w.moving_path_length_m_.push_back(total);
-  }
+  for (const OrientedBox& b : d.static_boxes) w.AppendStaticBox(b);
+  for (const MovingBox& m : d.moving_boxes) w.AppendMovingBox(m);
   w.floor_ = d.floor;
   if (!w.vertices_W_.empty()) {
     w.map_min_W_ = w.vertices_W_[0];

@@ -121,14 +121,20 @@ struct WorldDescription {
 /// ceiling. Rays against the map triangles are cast with Embree (single-precision traversal; every
 /// candidate triangle is confirmed and its distance computed in double precision, see
 /// docs/simulator.md); distance queries and the reference caster use a bounding volume hierarchy
-/// that this class builds itself (Eigen only). Read-only after Build, so queries may run
-/// concurrently.
+/// that this class builds itself (Eigen only). Read-only after Build (but for the Add functions),
+/// so queries may run concurrently.
 class World {
  public:
   World() = default;
 
   /// Builds the world; returns the description's validation error when it is broken.
   static Status Build(const WorldDescription& description, World* world);
+
+  /// Adds an obstacle to a built world, checked as Build checks it (the simulator's fault
+  /// injection puts a door or a person into its own copy of the world mid-flight). The new
+  /// box gets the next index of its kind. Not safe while another thread queries this world.
+  Status AddStaticBox(const OrientedBox& box);
+  Status AddMovingBox(const MovingBox& box);
 
   /// First hit of the ray origin_W + s * direction_W, 0 < s <= max_range_m, at time t_s, on the
   /// selected layers. `direction_W` need not be unit length (it is normalised).
@@ -209,6 +215,8 @@ class World {
     const BoxFrame* moving_frames = nullptr;
     const BoxOrigin* moving_origins = nullptr;
   };
+  void AppendStaticBox(const OrientedBox& box);
+  void AppendMovingBox(const MovingBox& box);
   int BuildNode(int begin, int end, std::vector<Eigen::Vector3d>& centroids, int depth);
   /// Puts the map triangles into embree_ (after the own BVH is built).
   Status BuildEmbree();

@@ -129,6 +129,13 @@ struct World {
   // Scans are withheld in [dropout_begin_s, dropout_end_s); state is invalid in the other window.
   double scan_dropout_begin_s = -1.0, scan_dropout_end_s = -1.0;
   double state_dropout_begin_s = -1.0, state_dropout_end_s = -1.0;
+  // From this time the position estimate is off by state_offset_W (a jump that stays), and the
+  // scans are registered with it.
+  double state_offset_from_s = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d state_offset_W = Eigen::Vector3d::Zero();
+  // At this time the next `mpc_failures` MPC solves and `planner_failures` plans fail.
+  double inject_failures_at_s = std::numeric_limits<double>::infinity();
+  int mpc_failures = 0, planner_failures = 0;
   // Height the vehicle starts at; NaN: at the mission's start pose.
   double vehicle_start_z = std::numeric_limits<double>::quiet_NaN();
   // Lowest LiDAR beam elevation; the 15 beams are spread evenly from it up to 35 deg.
@@ -226,6 +233,12 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
     ExecutorInputs inputs;
     VehicleState state = vehicle.state;
     state.t_s = t;
+    const bool offset = t >= world.state_offset_from_s;
+    if (offset) state.p_W += world.state_offset_W;
+    if (t >= world.inject_failures_at_s && t < world.inject_failures_at_s + dt / 2) {
+      executor.InjectFailures(MissionExecutor::InjectedFailure::kMpc, world.mpc_failures);
+      executor.InjectFailures(MissionExecutor::InjectedFailure::kPlanner, world.planner_failures);
+    }
     const bool state_dropout = t >= world.state_dropout_begin_s && t < world.state_dropout_end_s;
     if (state_dropout) state.p_W.x() = std::numeric_limits<double>::quiet_NaN();
     inputs.state = &state;
@@ -233,6 +246,7 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
     const bool scan_dropout = t >= world.scan_dropout_begin_s && t < world.scan_dropout_end_s;
     if (tick % 5 == 0 && !scan_dropout) {  // 10 Hz LiDAR.
       cloud = world.Scan(vehicle.state.p_W, t);
+      if (offset) cloud.T_WS = Eigen::Translation3d(world.state_offset_W) * cloud.T_WS;
       inputs.cloud = &cloud;
     }
     DynamicObstacleInput obstacles;
@@ -273,7 +287,10 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
         (sp.p_W.array() > mission.bounds_max_W.array()).any()) {
       result.in_fence = false;
     }
-    vehicle.Follow(sp, dt);
+    // The autopilot controls on the same (jumped) estimate as the executor.
+    FlightSetpoint followed = sp;
+    if (offset) followed.p_W -= world.state_offset_W;
+    vehicle.Follow(followed, dt);
     result.min_true_distance_m =
         std::min(result.min_true_distance_m, world.TrueDistance(vehicle.state.p_W, t + dt));
     result.max_speed_mps = std::max(result.max_speed_mps, vehicle.state.v_W.norm());
@@ -638,6 +655,43 @@ TEST(MissionExecutorTest, RidesOutStateAndLidarDropouts) {
             std::string::npos);
   EXPECT_NE(r.log.find("\"detail\":\"lidar\""), std::string::npos);
   EXPECT_NE(r.log.find("\"event\":\"sensor_recovered\""), std::string::npos);
+}
+
+// Fault injection (issue 15): a jump of the position estimate is detected, braked for and
+// flown on from; the MPC and the static planner failing in a row take their fallbacks.
+TEST(MissionExecutorTest, BrakesAndReplansAfterAJumpOfThePositionEstimate) {
+  World world;
+  world.reference = CorridorWalls();
+  world.state_offset_from_s = 4.0;
+  world.state_offset_W = Eigen::Vector3d(0.8, 0.0, 0.0);
+  const Mission mission = CorridorMission({{4.0, 0.0, 1.2}, {8.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  EXPECT_TRUE(r.finite);
+  EXPECT_TRUE(r.in_fence);
+  EXPECT_GT(r.min_true_distance_m, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.state_jumps, 1);
+  EXPECT_NE(r.log.find("state estimate jumped by 0.8"), std::string::npos);
+  EXPECT_NE(r.log.find("\"detail\":\"state jump, duration"), std::string::npos) << "no replan";
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 2);
+  // The estimate is 0.8 m east of the truth, so the vehicle ends 0.8 m short of the viewpoint.
+  EXPECT_LT((r.final_p_W + world.state_offset_W - mission.viewpoints.back().p_W).norm(), 0.2);
+}
+
+TEST(MissionExecutorTest, ARunOfInjectedSolverFailuresIsRiddenOut) {
+  World world;
+  world.reference = CorridorWalls();
+  world.inject_failures_at_s = 3.0;
+  world.mpc_failures = 20;
+  world.planner_failures = 2;
+  const Mission mission = CorridorMission({{4.0, 0.0, 1.2}, {8.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_GE(r.summary.mpc_fallbacks, 20);
+  EXPECT_NE(r.log.find("injected solver failure"), std::string::npos);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 2);
+  EXPECT_EQ(r.summary.state_jumps, 0);
 }
 
 TEST(MissionExecutorTest, TakesOffReturnsHomeAndLands) {

@@ -36,6 +36,44 @@ TEST(WorldTest, RayHitsRoomWallsFloorAndCeiling) {
   EXPECT_NEAR(hit->distance_m, 3.0, 1e-9);
 }
 
+// Fault injection adds a door or a person to a copy of a built world; the original is untouched
+// and the copy answers as if the box had been in its description.
+TEST(WorldTest, BoxesAddedToACopyActAsBuiltOnes) {
+  World world;
+  ASSERT_TRUE(World::Build(testing::Room(), &world).ok());
+  World copy = world;
+  OrientedBox door;
+  door.center_W = Eigen::Vector3d(5.0, 3.0, 1.0);
+  door.size_m = Eigen::Vector3d(0.2, 3.0, 2.0);
+  ASSERT_TRUE(copy.AddStaticBox(door).ok());
+  MovingBox person;
+  person.waypoints_W = {Eigen::Vector3d(2.0, 1.0, 0.0), Eigen::Vector3d(2.0, 5.0, 0.0)};
+  person.speed_mps = 1.0;
+  person.dwell_s = {10.0, 0.0};
+  ASSERT_TRUE(copy.AddMovingBox(person).ok());
+  EXPECT_EQ(copy.static_boxes().size(), world.static_boxes().size() + 1);
+  EXPECT_EQ(copy.moving_boxes().size(), world.moving_boxes().size() + 1);
+
+  const Eigen::Vector3d p(2.0, 3.0, 1.0);
+  const auto through_door = copy.CastRay(p, Eigen::Vector3d::UnitX(), 50.0, 0.0);
+  ASSERT_TRUE(through_door.has_value());
+  EXPECT_EQ(through_door->object, WorldObject::kStaticBox);
+  EXPECT_NEAR(through_door->distance_m, 2.9, 1e-9);
+  EXPECT_EQ(world.CastRay(p, Eigen::Vector3d::UnitX(), 50.0, 0.0)->object,
+            WorldObject::kReferenceMap);
+  // The person stands at (2, 1) until t = 10 s, then walks: at t = 12 s it is at (2, 3).
+  EXPECT_LT(copy.Distance(Eigen::Vector3d(2.0, 1.0, 1.0), 5.0).distance_m, 1e-9);
+  EXPECT_LT(copy.Distance(p, 12.0).distance_m, 1e-9);
+  EXPECT_GT(copy.Distance(p, 5.0, kLayerMovingBoxes).distance_m, 1.0);
+
+  OrientedBox broken = door;
+  broken.size_m.x() = -1.0;
+  EXPECT_FALSE(copy.AddStaticBox(broken).ok());
+  MovingBox nowhere;
+  EXPECT_FALSE(copy.AddMovingBox(nowhere).ok());
+  EXPECT_EQ(copy.static_boxes().size(), world.static_boxes().size() + 1);
+}
+
 TEST(WorldTest, OpenSkyAndExplicitCeiling) {
   WorldDescription d = testing::Room();
   d.open_sky = true;

@@ -204,6 +204,55 @@ TEST_F(SimSystemTest, SameSeedGivesTheSameRunAtAnyLidarThreadCount) {
   EXPECT_TRUE(outputs[1] == outputs[2]) << "two runs with 2 LiDAR threads differ";
 }
 
+// Fault injection (issue 15): each fault is logged with where it was put, the report lists
+// them, and the executor's reaction is in the log.
+TEST_F(SimSystemTest, InjectedFaultsAreLoggedAndRiddenOut) {
+  const fs::path scenario = Scenario("faults", "room.ply", kBoxes, kPerson);
+  const fs::path out = *dir_ / "out_faults";
+  const RunResult r = Sim(scenario, out,
+                          "--seed 7 --max-time 60 --fault lidar-nan@10:2 --fault odom-jump@20:0.4 "
+                          "--fault mpc-fail@30:10 --fault door-closes@40 "
+                          "--fault tracks-lost@45:5 --fault state-invalid@999:1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("fault lidar-nan@10:2: until t = 12 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fault state-invalid@999:1: did not start"), std::string::npos)
+      << r.output;
+  const nlohmann::json report = nlohmann::json::parse(ReadText(out / "report.json"));
+  ASSERT_EQ(report["faults"].size(), 6u);
+  EXPECT_EQ(report["faults"][0]["fault"], "lidar-nan@10:2");
+  EXPECT_TRUE(report["faults"][0]["started"].get<bool>());
+  EXPECT_FALSE(report["faults"][5]["started"].get<bool>());
+  EXPECT_EQ(report["collisions"].get<int>(), 0) << r.output;
+  const std::string log = ReadText(out / "flight_log.jsonl");
+  EXPECT_NE(log.find("\"type\":\"fault\",\"t\":10.000,\"fault\":\"lidar-nan@10:2\",\"what\":"
+                     "\"start\""),
+            std::string::npos);
+  EXPECT_NE(log.find("\"fault\":\"lidar-nan@10:2\",\"what\":\"end\""), std::string::npos);
+  EXPECT_NE(log.find("lidar scan refused"), std::string::npos);
+  EXPECT_NE(log.find("state estimate jumped by 0.4"), std::string::npos);
+  EXPECT_NE(log.find("injected solver failure"), std::string::npos);
+  EXPECT_NE(log.find("a panel 3 m wide closes across the route"), std::string::npos);
+  // A run without faults has no "faults" key, so reports of earlier runs keep their bytes.
+  const RunResult plain = Sim(scenario, *dir_ / "out_no_faults", "--seed 7 --max-time 5");
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_FALSE(
+      nlohmann::json::parse(ReadText(*dir_ / "out_no_faults" / "report.json")).contains("faults"));
+}
+
+TEST_F(SimSystemTest, ABrokenFaultSpecIsRefusedWithoutOutput) {
+  const fs::path scenario = Scenario("bad_fault", "room.ply", "", "");
+  for (const char* spec : {"gps-loss@3:1", "lidar-dropout@10", "mpc-fail@1:2.5"}) {
+    const fs::path out = *dir_ / "out_bad_fault";
+    const RunResult r = Sim(scenario, out, std::string("--fault ") + spec);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("vantage: error: --fault '" + std::string(spec) + "'"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("KIND@T[:ARG]"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
 TEST_F(SimSystemTest, MalformedScenarioIsRefusedWithoutOutput) {
   const fs::path scenario = *dir_ / "malformed.json";
   WriteText(scenario,
