@@ -124,6 +124,7 @@ int RunPlan(const PlanArgs& args) {
   std::filesystem::path bt_path(args.output_path);
   bt_path.replace_extension(".reference.bt");
   RefuseOutputOverInput(args.output_path, {args.map_path, args.config_path}, "-o");
+  RefuseMissingOutputFolder(args.output_path, "-o");
   if (!args.no_octomap) {
     RefuseOutputOverInput(bt_path.string(), {args.map_path, args.config_path},
                           "-o (the reference OctoMap is written beside the mission, as " +
@@ -139,6 +140,15 @@ int RunPlan(const PlanArgs& args) {
                     std::to_string(map.triangles.size()) + " triangles (" + MapKindName(map.kind) +
                     ")");
   for (const auto& w : map.warnings) progress.Warn(args.map_path + ": " + w);
+  // A handful of points (a mesh export that lost its faces) gives no surface to inspect and
+  // only misleading errors further on.
+  constexpr size_t kMinCloudPoints = 10;
+  if (map.triangles.empty() && map.points_W.size() < kMinCloudPoints) {
+    throw InputError(args.map_path,
+                     "holds " + std::to_string(map.points_W.size()) +
+                         " points and no faces: too little to plan on; export the mesh with "
+                         "its faces, or a cloud of the whole site");
+  }
 
   Mission mission;
   std::vector<Eigen::Vector3d> obstacle_points;

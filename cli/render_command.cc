@@ -68,6 +68,7 @@ void AddDiffLayers(const Mission& other, const Mission& mission, RenderScene* sc
 
 int RunRender(const RenderArgs& args) {
   RefuseOutputOverInput(args.output_path, {args.mission_path, args.map_path, args.diff_path}, "-o");
+  RefuseMissingOutputFolder(args.output_path, "-o");
   const Mission mission = MissionFromJson(ReadFileToString(args.mission_path), args.mission_path);
   // A review tool: it draws a hand-edited, inconsistent mission too, but says so.
   if (const std::string why = InconsistencyMessage(mission, args.mission_path); !why.empty()) {

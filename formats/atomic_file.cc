@@ -69,6 +69,15 @@ void RefuseOutputOverInput(const std::string& output_path,
   }
 }
 
+void RefuseMissingOutputFolder(const std::string& output_path, const std::string& option) {
+  if (output_path.empty()) return;
+  const fs::path folder = fs::path(output_path).parent_path();
+  std::error_code ec;
+  if (folder.empty() || fs::is_directory(folder, ec)) return;
+  throw InputError(output_path, "its folder " + folder.string() +
+                                    " does not exist; create it or choose another " + option);
+}
+
 void RefuseOutputDirHoldingInput(const std::string& output_dir,
                                  const std::vector<std::string>& input_paths,
                                  const std::string& option) {
@@ -93,6 +102,10 @@ void RefuseOutputDirHoldingInput(const std::string& output_dir,
 }
 
 std::string ReadFileToString(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path, "is a folder, not a file; give the file's path");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open the file: " + std::string(std::strerror(errno)));
   std::ostringstream ss;

@@ -16,6 +16,11 @@ void WriteFileAtomically(const std::string& path, const std::string& contents);
 void RefuseOutputOverInput(const std::string& output_path,
                            const std::vector<std::string>& input_paths, const std::string& option);
 
+/// Refuses an output file whose folder does not exist (before any work is done, and so that
+/// the message names the output, not a temporary file beside it). Throws
+/// InputError(output_path, ...) naming the folder and `option`. An empty path is ignored.
+void RefuseMissingOutputFolder(const std::string& output_path, const std::string& option);
+
 /// Refuses an output folder that holds one of `input_paths` (at any depth), for outputs that
 /// replace the whole folder. Throws InputError(output_dir, ...) naming the input and `option`.
 void RefuseOutputDirHoldingInput(const std::string& output_dir,

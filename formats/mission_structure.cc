@@ -132,8 +132,12 @@ class Checker {
       Add(path, "must not be empty");
     }
   }
+  // Object members in any order: JSON objects are unordered, and a mission edited by jq or
+  // Python may come back with its keys sorted (an ordered_json compares them in order).
   void Const(const Json& j, const std::string& path, const Json& value) {
-    if (j != value) Add(path, "must be " + value.dump() + ", not " + j.dump());
+    if (nlohmann::json(j) != nlohmann::json(value)) {
+      Add(path, "must be " + value.dump() + ", not " + j.dump());
+    }
   }
   // 64 lower-case hex digits; `allow_empty` for "unknown".
   void Sha256(const Json& j, const std::string& path, bool allow_empty) {

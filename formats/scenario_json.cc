@@ -14,6 +14,11 @@
 namespace vantage {
 namespace {
 
+// A person runs at up to about 6 m/s and an indoor vehicle drives slower; anything faster is a
+// unit mistake (km/h) or a typo, and the flight stack's assumptions (docs/flight-control.md) do
+// not cover it.
+constexpr double kMaxObstacleSpeedMps = 10.0;
+
 using internal::Json;
 using internal::Round;
 
@@ -180,6 +185,12 @@ Scenario ScenarioFromJson(const std::string& json_text, const std::string& file,
     MovingBox m;
     m.size_m = Size(Require(o, "size", where, file), where + ".size", file);
     m.speed_mps = NonNegative(Require(o, "speed", where, file), where + ".speed", file);
+    if (m.speed_mps > kMaxObstacleSpeedMps) {
+      throw InputError(file, where + ".speed is " + std::to_string(m.speed_mps) +
+                                 " m/s; moving obstacles indoors walk or drive at most " +
+                                 std::to_string(static_cast<int>(kMaxObstacleSpeedMps)) +
+                                 " m/s (speeds are in m/s)");
+    }
     const Json& wps = Require(o, "waypoints", where, file);
     if (!wps.is_array() || wps.empty()) {
       throw InputError(file, where + ".waypoints must be a non-empty array of [x, y, z]");

@@ -68,7 +68,11 @@ int Fly(const FlyArgs& args) {
   if (!(std::isfinite(args.rate_hz) && args.rate_hz >= 20.0 && args.rate_hz <= 200.0)) {
     throw InputError("", "--rate-hz must be between 20 and 200 (setpoints at 50-100 Hz)");
   }
+  if (!(std::isfinite(args.max_time_s) && args.max_time_s >= 0.0)) {
+    throw InputError("", "--max-time-s must be a number of seconds >= 0 (0 = from the mission)");
+  }
   RefuseOutputOverInput(args.log_file, {args.mission_file}, "--log");
+  RefuseMissingOutputFolder(args.log_file, "--log");
   const Mission mission =
       MissionFromJson(ReadFileToString(args.mission_file), FileNameOf(args.mission_file));
   RefuseInconsistentMission(mission, args.mission_file);

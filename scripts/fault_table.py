@@ -60,7 +60,8 @@ FAULTS = [
 
 
 def vantage():
-    return os.path.join(HERE, "build", "cli", "vantage")
+    # VANTAGE_BIN: a copy of the binary, so that a rebuild during a long run changes nothing.
+    return os.environ.get("VANTAGE_BIN", os.path.join(HERE, "build", "cli", "vantage"))
 
 
 def slug(name):
