@@ -54,6 +54,7 @@ struct SimArgs {
   bool no_dynamic_avoidance = false;
   double max_time_s = 0.0;
   std::vector<std::string> faults;
+  int repeat = 1;
   bool quiet = false;
 };
 
@@ -172,6 +173,12 @@ int RunSim(const SimArgs& args) {
   options.dynamic_avoidance = !args.no_dynamic_avoidance;
   options.max_time_s = args.max_time_s;
   options.faults = faults;
+  options.repeat = args.repeat;
+  if (args.repeat > 1) {
+    // A soak: the states of hours of flight are not kept (flight time and path length are).
+    options.keep_states = false;
+    options.next_map = [&mission, &args] { return LoadOnboardMap(mission, args.mission_path); };
+  }
   if (Status s = options.Validate(); !s.ok()) {
     throw InputError(args.scenario_path, "invalid simulator settings: " + s.message());
   }
@@ -303,6 +310,10 @@ int RunSim(const SimArgs& args) {
   std::printf("  %s after %.1f s simulated (%.1fx real time), seed %llu\n",
               sim.mission_done ? "mission done" : "stopped at the time limit", report.flight_time_s,
               report.real_time_factor, static_cast<unsigned long long>(options.seed));
+  if (args.repeat > 1) {
+    std::printf("  %d of %d flights done; report of the whole run, viewpoints of the last flight\n",
+                sim.missions_done, args.repeat);
+  }
   std::printf("  coverage %.4f (%d of %d target samples, %d excluded), z-buffer %.4f\n",
               report.coverage, report.coverage_covered_samples,
               report.coverage_target_samples - report.coverage_excluded_samples,
@@ -356,6 +367,9 @@ CommandRunner AddSimCommand(CLI::App& app) {
                   "docs/reliability.md):\n" +
                       FaultGrammar())
       ->type_name("SPEC");
+  cmd->add_option("--repeat", args->repeat,
+                  "Fly the mission N times back to back, each with a new onboard stack from where "
+                  "the last landed (a soak test; default 1)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   return [cmd, args]() -> int { return cmd->parsed() ? RunSim(*args) : -1; };
 }

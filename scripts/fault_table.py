@@ -128,12 +128,13 @@ def cmd_run(args):
     work = os.path.abspath(args.work)
     worlds = select(WORLDS, args.worlds)
     faults = select(FAULTS, args.faults)
+    missions = {world[0]: mission_of(work, world) for world in worlds}
+    # Seed by seed, so that a run stopped early has every world and fault for the first seeds.
     jobs = []
-    for world in worlds:
-        mission = mission_of(work, world)
-        for seed in parse_seeds(args.seeds):
+    for seed in parse_seeds(args.seeds):
+        for world in worlds:
             for fault_name, spec in faults:
-                jobs.append((mission, scenario_path(world), spec, seed,
+                jobs.append((missions[world[0]], scenario_path(world), spec, seed,
                              cell_dir(work, world[0], fault_name, seed)))
     start = time.time()
     done = 0

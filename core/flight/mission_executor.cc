@@ -200,6 +200,9 @@ Status MissionExecutorOptions::Validate() const {
   if (!(non_negative(state_jump_settle_s) && state_jump_settle_s <= 60.0)) {
     return Status::InvalidArgument("state_jump_settle_s must be in [0, 60] s");
   }
+  if (!non_negative(watchdog_s)) {
+    return Status::InvalidArgument("watchdog_s must be >= 0 (0 disables the watchdog)");
+  }
   if (!(std::isfinite(limit_tolerance) && limit_tolerance >= 1.0)) {
     return Status::InvalidArgument("limit_tolerance must be >= 1");
   }
@@ -1541,6 +1544,29 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
     if (leg_phase && !giving_way_) PlanTo(t_s, state, goal_, "state jump");
   }
 
+  // Watchdog: no progress for watchdog_s lands the vehicle (a state nobody foresaw).
+  if (options_.watchdog_s > 0.0 && phase_ != ExecutorPhase::kLand &&
+      phase_ != ExecutorPhase::kDone) {
+    const double goal_m = (state.p_W - goal_.p_W).norm();
+    const int outcomes = summary_.viewpoints_visited + summary_.viewpoints_skipped;
+    if (phase_ != watchdog_phase_ || outcomes != watchdog_outcomes_ ||
+        goal_m < watchdog_best_m_ - 0.5) {
+      watchdog_phase_ = phase_;
+      watchdog_outcomes_ = outcomes;
+      watchdog_best_m_ = goal_m;
+      watchdog_since_s_ = t_s;
+    } else if (t_s - watchdog_since_s_ > options_.watchdog_s) {
+      ++summary_.watchdog_landings;
+      Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+            Fmt("watchdog: no progress for %.0f s (", t_s - watchdog_since_s_) +
+                ExecutorPhaseName(phase_) + Fmt(", the goal %.2f m away): landing here", goal_m));
+      giving_way_ = false;
+      trajectory_ = UniformBSpline();
+      mpc_->Reset();
+      StartLanding(t_s, state);
+    }
+  }
+
   // Giving way to people, in every phase but take-off and landing.
   const bool give_way_phase =
       phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome ||
@@ -1750,6 +1776,7 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"people_guard_s", W::Number(s.people_guard_s, 3)},
                      {"sensor_dropouts", W::Integer(s.sensor_dropouts)},
                      {"state_jumps", W::Integer(s.state_jumps)},
+                     {"watchdog_landings", W::Integer(s.watchdog_landings)},
                      {"scans_rejected", W::Integer(s.scans_rejected)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},

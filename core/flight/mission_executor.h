@@ -75,6 +75,11 @@ struct MissionExecutorOptions {
   /// `state_jump_settle_s`, then re-plans its leg from the new estimate. Defaults 0.25 m, 1 s.
   double state_jump_m = 0.25;
   double state_jump_settle_s = 1.0;
+  /// Watchdog: no progress for this long (no viewpoint captured or skipped, no phase change,
+  /// and the goal never 0.5 m nearer than the nearest it has been) lands the vehicle where it
+  /// is, with an event that says so. Every wait of the executor is bounded by itself; this
+  /// catches a state nobody foresaw. 0 disables. Default 300 s.
+  double watchdog_s = 300.0;
   /// A setpoint is out of limits when its speed exceeds max_speed_mps times this, or an axis
   /// of its acceleration exceeds max_accel_mps2 times this. Default 1.25 (MPC limits are soft).
   double limit_tolerance = 1.25;
@@ -185,7 +190,8 @@ struct MissionExecutorSummary {
   double passive_safety_violation_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
-  int scans_rejected = 0;  ///< LiDAR scans refused as mostly unusable returns.
+  int scans_rejected = 0;     ///< LiDAR scans refused as mostly unusable returns.
+  int watchdog_landings = 0;  ///< Landings ordered by the watchdog (watchdog_s).
   int state_jumps = 0;  ///< Jumps of the position estimate (MissionExecutorOptions::state_jump_m).
   int scans_inserted = 0;
   int camera_frames = 0;
@@ -364,6 +370,11 @@ class MissionExecutor {
   double jump_settle_until_s_ = -1.0;
   bool replan_after_jump_ = false;
   int injected_planner_failures_ = 0;
+  // Watchdog: what counted as progress last, and when.
+  ExecutorPhase watchdog_phase_ = ExecutorPhase::kTakeoff;
+  int watchdog_outcomes_ = -1;
+  double watchdog_best_m_ = 0.0;
+  double watchdog_since_s_ = 0.0;
   double last_scan_time_s_ = -1.0;
   bool scan_dropout_ = false;
   bool scan_rejected_ = false;

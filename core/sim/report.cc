@@ -122,6 +122,9 @@ SimReport MakeSimReport(const SimRecord& record, const CoverageResult& coverage)
     for (size_t i = 1; i < record.states.size(); ++i) {
       r.path_length_m += (record.states[i].p_W - record.states[i - 1].p_W).norm();
     }
+  } else if (record.flight_time_s > 0.0) {
+    r.flight_time_s = record.flight_time_s;
+    r.path_length_m = record.path_length_m;
   } else if (record.frames.size() >= 2) {
     r.flight_time_s = record.frames.back().t_s - record.frames.front().t_s;
   }

@@ -92,8 +92,12 @@ SimOutcome ClassifySimOutcome(int collisions, bool timed_out, int viewpoints_ski
 struct SimRecord {
   /// Camera frames at the camera's frame rate.
   std::vector<CameraFrame> frames;
-  /// True vehicle states, in time order.
+  /// True vehicle states, in time order (empty with SimulatorOptions::keep_states off).
   std::vector<SimVehicleState> states;
+  /// Time from the first to the last state [s] and the length of the true path [m], kept as
+  /// the flight goes (also without `states`).
+  double flight_time_s = 0.0;
+  double path_length_m = 0.0;
   std::vector<CollisionEvent> collisions;
   /// Minimum clearance seen during the flight [m] (from CollisionMonitor), overall and by kind.
   double min_clearance_m = 0.0;

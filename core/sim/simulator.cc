@@ -129,6 +129,10 @@ Status SimulatorOptions::Validate() const {
     return Status::InvalidArgument("vehicle." + s.message());
   if (Status s = executor.Validate(); !s.ok())
     return Status::InvalidArgument("executor." + s.message());
+  if (!(repeat >= 1 && repeat <= 10000))
+    return Status::InvalidArgument("repeat must be in [1, 10000]");
+  if (repeat > 1 && !next_map)
+    return Status::InvalidArgument("repeat > 1 needs next_map for the later flights");
   for (size_t i = 0; i < faults.size(); ++i) {
     FaultSpec parsed;
     if (Status s = ParseFaultSpec(FaultSpecToString(faults[i]), &parsed); !s.ok())
@@ -160,9 +164,10 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   if (!options.view_angle_adaptation) flown.segments.clear();
   MissionExecutorOptions executor_options = options.executor;
   executor_options.deterministic = true;
-  MissionExecutor executor(executor_options, flown, std::move(map), log);
-  if (!executor.status().ok()) {
-    summary.status = executor.status();
+  auto executor_ptr =
+      std::make_unique<MissionExecutor>(executor_options, flown, std::move(map), log);
+  if (!executor_ptr->status().ok()) {
+    summary.status = executor_ptr->status();
     return summary;
   }
 
@@ -188,8 +193,9 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   const double frame_period_s = 1.0 / mission.camera.frame_rate_hz;
   const double max_time_s = options.max_time_s > 0.0
                                 ? options.max_time_s
-                                : 120.0 + 4.0 * mission.stats.flight_time_s +
-                                      10.0 * static_cast<double>(mission.viewpoints.size());
+                                : static_cast<double>(options.repeat) *
+                                      (120.0 + 4.0 * mission.stats.flight_time_s +
+                                       10.0 * static_cast<double>(mission.viewpoints.size()));
   const int total = static_cast<int>(mission.viewpoints.size());
   if (progress != nullptr) progress->BeginStage("flying", total);
 
@@ -223,6 +229,9 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   int64_t tick = 0;
   double t_s = 0.0;
   monitor.Update(*active, t_s, vehicle.state().p_W);
+  int flights = 1;
+  Eigen::Vector3d previous_p_W = vehicle.state().p_W;
+  const double first_t_s = vehicle.state().t_s;
   while (true) {
     const SimVehicleState truth = vehicle.state();
     for (size_t i = 0; i < faults.size(); ++i) {
@@ -237,11 +246,11 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
                      std::to_string(odometry_offset_W.x()).substr(0, 4) + " m east of the truth";
             break;
           case FaultKind::kMpcFailure:
-            executor.InjectFailures(MissionExecutor::InjectedFailure::kMpc, f.count);
+            executor_ptr->InjectFailures(MissionExecutor::InjectedFailure::kMpc, f.count);
             detail = std::to_string(f.count) + " MPC solves fail";
             break;
           case FaultKind::kPlannerFailure:
-            executor.InjectFailures(MissionExecutor::InjectedFailure::kPlanner, f.count);
+            executor_ptr->InjectFailures(MissionExecutor::InjectedFailure::kPlanner, f.count);
             detail = std::to_string(f.count) + " static-planner runs fail";
             break;
           case FaultKind::kPersonStepsIn: {
@@ -257,7 +266,7 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
           }
           case FaultKind::kDoorCloses: {
             OrientedBox panel;
-            if (PlacePanel(*active, executor, truth, t_s, body_radius_m, &panel, &detail)) {
+            if (PlacePanel(*active, *executor_ptr, truth, t_s, body_radius_m, &panel, &detail)) {
               auto next = std::make_unique<World>(*active);
               if (next->AddStaticBox(panel).ok()) {
                 faulted_world = std::move(next);
@@ -302,7 +311,10 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
         log_fault(t_s, i, "end");
       }
     }
-    record->states.push_back(truth);
+    if (options.keep_states) record->states.push_back(truth);
+    record->path_length_m += (truth.p_W - previous_p_W).norm();
+    record->flight_time_s = truth.t_s - first_t_s;
+    previous_p_W = truth.p_W;
     // Camera frames from the true pose, on the camera's own clock.
     while (static_cast<double>(frame_index) * frame_period_s <= t_s + 1e-9) {
       CameraFrame frame;
@@ -312,7 +324,26 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
       record->frames.push_back(frame);
       ++frame_index;
     }
-    if (executor.done() || t_s > max_time_s) break;
+    if (executor_ptr->done() && flights < options.repeat && t_s <= max_time_s) {
+      // The next flight of a soak: a new executor and onboard map, from where the vehicle is.
+      ++summary.missions_done;
+      executor_ptr->WriteSummaryToLog(t_s);
+      if (log != nullptr) {
+        log->WriteRecord("repeat", t_s,
+                         {{"flight", FlightLogWriter::Integer(flights + 1)},
+                          {"of", FlightLogWriter::Integer(options.repeat)}});
+      }
+      auto next =
+          std::make_unique<MissionExecutor>(executor_options, flown, options.next_map(), log);
+      if (!next->status().ok()) {
+        summary.status = next->status();
+        break;
+      }
+      executor_ptr = std::move(next);
+      ++flights;
+      reported = -1;
+    }
+    if (executor_ptr->done() || t_s > max_time_s) break;
     // Polled once per simulated second: a Ctrl-C stops within a fraction of a second.
     constexpr int64_t kStopPollTicks = 50;
     if (progress != nullptr && tick % kStopPollTicks == 0 && progress->StopRequested()) {
@@ -365,7 +396,7 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     }
 
     const Clock::time_point step_start = Clock::now();
-    const FlightSetpoint sp = executor.Step(t_s, inputs);
+    const FlightSetpoint sp = executor_ptr->Step(t_s, inputs);
     record->planner_cycle_ms.push_back(1e3 * SecondsSince(step_start));
 
     VehicleSetpoint vs;
@@ -380,16 +411,18 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     monitor.Update(*active, t_s, vehicle.state().p_W);
 
     if (progress != nullptr) {
-      const int index = executor.current_viewpoint_index();
+      const int index = executor_ptr->current_viewpoint_index();
       if (index != reported) {
         reported = index;
-        progress->Update(std::min(index, total));
+        progress->Update(std::min(index, total));  // Of the flight in progress.
       }
     }
   }
   summary.steps = tick;
   summary.sim_time_s = t_s;
+  MissionExecutor& executor = *executor_ptr;
   summary.mission_done = executor.done();
+  if (executor.done()) ++summary.missions_done;
   executor.WriteSummaryToLog(t_s);
   summary.executor = executor.Summary();
 

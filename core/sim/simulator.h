@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -49,6 +50,15 @@ struct SimulatorOptions {
   /// Executor settings. `deterministic` is forced on (simulated time must not depend on the
   /// speed of the machine).
   MissionExecutorOptions executor;
+  /// Fly the mission this many times back to back (a soak test): when the executor is done,
+  /// it is replaced by a new one, with a new onboard map from `next_map`, which takes off from
+  /// where the vehicle is. The world's clock and people go on. Default 1; at most 10000.
+  int repeat = 1;
+  /// Onboard maps for the repeats after the first (required when repeat > 1).
+  std::function<std::unique_ptr<OccupancyMap>()> next_map;
+  /// Keep every true state in SimRecord::states (50 Hz, about 16 MB per simulated hour).
+  /// SimRecord::flight_time_s and path_length_m are filled either way. Default true.
+  bool keep_states = true;
   /// Faults to inject (`vantage sim --fault`, core/sim/faults.h); default none. Each is
   /// logged as a "fault" record when it starts (and ends), with where it was put.
   std::vector<FaultSpec> faults;
@@ -74,8 +84,10 @@ struct SimulationSummary {
   int track_messages = 0;
   /// Tracks perceived in total (also counted with dynamic_avoidance off).
   int64_t tracks_perceived = 0;
-  /// The executor's own summary at the end.
+  /// The executor's own summary at the end (of the last repeat).
   MissionExecutorSummary executor;
+  /// Repeats whose executor reached its Done phase, of SimulatorOptions::repeat.
+  int missions_done = 0;
   /// Per entry of SimulatorOptions::faults: whether it started before the end, and where it
   /// was put or why it could not be (e.g. "panel at (3.10, 2.00) across the route").
   std::vector<bool> faults_started;

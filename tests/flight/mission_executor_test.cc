@@ -486,6 +486,36 @@ TEST(MissionExecutorTest, WaitsBehindAPersonBlockingTheCorridorThenGoesOn) {
   EXPECT_NE(r.log.find("\"reference_wait_s\""), std::string::npos);
 }
 
+// The same trolley, standing for good, with the leg time-out lifted: nothing the executor
+// knows of ends the wait, so the watchdog lands it (issue 15: "no stuck state").
+TEST(MissionExecutorTest, TheWatchdogLandsAVehicleThatMakesNoProgress) {
+  World world;
+  world.reference = CorridorWalls();
+  Person person;
+  person.start_W = Eigen::Vector3d(4.0, 0.0, 0.9);
+  person.velocity_W = Eigen::Vector3d::Zero();
+  person.half_size_m = Eigen::Vector3d(0.3, 0.9, 0.9);
+  person.t_begin_s = 0.0;
+  person.t_end_s = 1e9;
+  world.people = {person};
+  const Mission mission = CorridorMission({{8.0, 0.0, 1.2}}, {kPi / 2});
+  MissionExecutorOptions options = TestOptions();
+  options.land_at_end = true;
+  options.leg_timeout_extra_s = 1e6;
+  options.watchdog_s = 20.0;
+  const RunResult r = Fly(world, mission, options, 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_GT(r.min_person_distance_m, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.watchdog_landings, 1);
+  EXPECT_NE(r.log.find("watchdog: no progress for 20 s (transit"), std::string::npos);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 0);
+  // Landed at the landing height, home's (this test starts in the air at 1 m).
+  EXPECT_NE(r.log.find("\"detail\":\"landed\""), std::string::npos);
+  EXPECT_LT(r.final_p_W.z(), 1.1);
+  EXPECT_LT(r.final_p_W.x(), 4.0 - 0.3);  // Short of the trolley.
+}
+
 // A corridor 1.4 m wide along x (walls at |y| = 0.7), with an alcove 1.5 m wide and 1.8 m deep
 // on the north side at x = 6 .. 7.5: a person (0.5 m wide) and the drone (0.3 m radius) can
 // just pass each other in the corridor, with no room for the MPC's safety distance.

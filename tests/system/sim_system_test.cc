@@ -239,6 +239,32 @@ TEST_F(SimSystemTest, InjectedFaultsAreLoggedAndRiddenOut) {
       nlohmann::json::parse(ReadText(*dir_ / "out_no_faults" / "report.json")).contains("faults"));
 }
 
+// The soak mode (issue 15): missions back to back, each with a new onboard stack.
+TEST_F(SimSystemTest, RepeatFliesTheMissionBackToBack) {
+  const fs::path scenario = Scenario("repeat", "room.ply", "", "");
+  const fs::path once = *dir_ / "out_once";
+  const fs::path twice = *dir_ / "out_twice";
+  const RunResult r1 = Sim(scenario, once, "--seed 7");
+  const RunResult r2 = Sim(scenario, twice, "--seed 7 --repeat 2");
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  EXPECT_NE(r2.output.find("2 of 2 flights done"), std::string::npos) << r2.output;
+  const std::string log = ReadText(twice / "flight_log.jsonl");
+  size_t done = 0;
+  for (size_t at = log.find("\"event\":\"mission_done\""); at != std::string::npos;
+       at = log.find("\"event\":\"mission_done\"", at + 1)) {
+    ++done;
+  }
+  EXPECT_EQ(done, 2u);
+  EXPECT_NE(log.find("\"type\":\"repeat\""), std::string::npos);
+  const nlohmann::json a = nlohmann::json::parse(ReadText(once / "report.json"));
+  const nlohmann::json b = nlohmann::json::parse(ReadText(twice / "report.json"));
+  EXPECT_EQ(b["collisions"].get<int>(), 0);
+  // Flight time and path length cover both flights (the states are not kept for a soak).
+  EXPECT_GT(b["flight_time_s"].get<double>(), 1.8 * a["flight_time_s"].get<double>());
+  EXPECT_GT(b["path_length_m"].get<double>(), 1.8 * a["path_length_m"].get<double>());
+}
+
 TEST_F(SimSystemTest, ABrokenFaultSpecIsRefusedWithoutOutput) {
   const fs::path scenario = Scenario("bad_fault", "room.ply", "", "");
   for (const char* spec : {"gps-loss@3:1", "lidar-dropout@10", "mpc-fail@1:2.5"}) {
