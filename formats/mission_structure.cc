@@ -212,8 +212,9 @@ void CheckCamera(Checker& c, const Json& j, const std::string& path) {
   c.Field(j, path, "max_incidence_rad", [&c](const Json& v, const std::string& p) {
     c.Number(v, p, 0, kPi / 2, true, false, "rad");
   });
-  c.Field(j, path, "frame_rate_hz",
-          [&c](const Json& v, const std::string& p) { c.Positive(v, p, "Hz"); });
+  c.Field(j, path, "frame_rate_hz", [&c](const Json& v, const std::string& p) {
+    c.Number(v, p, 0, 1000, true, false, "Hz");
+  });
 }
 
 void CheckLimits(Checker& c, const Json& j, const std::string& path) {

@@ -18,7 +18,10 @@ Status CameraModel::Validate() const {
   if (!(std::abs(pitch_rad) < kPi / 2)) return bad("pitch_rad", "must be in (-pi/2, pi/2)");
   if (!(max_incidence_rad > 0.0 && max_incidence_rad <= kPi / 2))
     return bad("max_incidence_rad", "must be in (0, pi/2]");
-  if (!(frame_rate_hz > 0.0)) return bad("frame_rate_hz", "must be > 0");
+  // Inspection cameras run at 1-60 Hz; 10^9 Hz (a typo) made vantage-fly log a frame per
+  // nanosecond (issue 15).
+  if (!(frame_rate_hz > 0.0 && frame_rate_hz <= 1000.0))
+    return bad("frame_rate_hz", "must be in (0, 1000] Hz");
   return Status::Ok();
 }
 

@@ -8,6 +8,12 @@
 namespace vantage {
 namespace {
 
+// The largest planning grid a plan may build (docs/planner.md, "Memory").
+// 72 bytes per cell is the whole plan's peak memory per grid cell, measured on square rooms
+// 60-240 m wide: the grid's own arrays and what scales with them.
+constexpr int64_t kMaxPlanningGridCells = 50000000;
+constexpr double kPlanningGridBytesPerCell = 72.0;
+
 std::string FormatPoint(const Eigen::Vector3d& p) {
   char buf[96];
   std::snprintf(buf, sizeof(buf), "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
@@ -38,6 +44,19 @@ Status FreeSpace::Build(const std::vector<Eigen::Vector3d>& obstacle_points_W,
   // Planning lattice over the bounds; no padding: the geofence is the map's box.
   const double res = options.grid_resolution_m;
   const VoxelLattice lattice = VoxelLattice::Covering(fs->bounds_min_W_, fs->bounds_max_W_, res, 0);
+  // The memory bound (docs/planner.md, "Memory"): refused before anything is allocated.
+  if (lattice.cell_count() > kMaxPlanningGridCells) {
+    const Eigen::Vector3d size = fs->bounds_max_W_ - fs->bounds_min_W_;
+    char text[320];
+    std::snprintf(text, sizeof(text),
+                  "the planning grid over %.0f x %.0f x %.1f m at grid_resolution_m %.2f would "
+                  "have %.3g cells, more than the %.3g (about %.0f GB) a plan may use; set a "
+                  "coarser grid_resolution_m, or crop the map to the part to inspect",
+                  size.x(), size.y(), size.z(), res, static_cast<double>(lattice.cell_count()),
+                  static_cast<double>(kMaxPlanningGridCells),
+                  static_cast<double>(kMaxPlanningGridCells) * kPlanningGridBytesPerCell / 1e9);
+    return Status::InvalidArgument(text);
+  }
   OccupancyGrid occupancy(lattice);
   for (const auto& p : obstacle_points_W) occupancy.MarkPoint(p);
   const std::vector<float> edt = ComputeDistanceTransform(occupancy);

@@ -32,7 +32,7 @@ TEST(MissionStructureTest, NamesEveryProblemByItsPath) {
   EXPECT_EQ(problems[0].path, "colour");
   EXPECT_EQ(problems[0].message, "unknown key (a typo, or a field of another version?)");
   EXPECT_EQ(problems[1].path, "camera.frame_rate_hz");
-  EXPECT_EQ(problems[1].message, "-5 Hz is below the allowed (0, 1000000]");
+  EXPECT_EQ(problems[1].message, "-5 Hz is below the allowed (0, 1000]");
   EXPECT_EQ(problems[2].path, "viewpoints[3].yaw");
   EXPECT_EQ(problems[2].ToString(), "viewpoints[3].yaw: must be a number, not a string");
 }

@@ -175,6 +175,14 @@ std::vector<BadCase> Cases() {
                                              {8000, 0, 0, 8200, 6000, 2500}}));
        },
        plan, "out.json", "room.ply", ""},
+      {"PlanGridTooLarge", "plan", "a 1.5 km hall: its planning grid would need about 60 GB",
+       [](const fs::path& d) {
+         WriteText(d / "room.ply", BoxesPly({{-0.2, -0.2, 0, 1500.2, 0, 3},
+                                             {-0.2, 1500, 0, 1500.2, 1500.2, 3},
+                                             {-0.2, 0, 0, 0, 1500, 3},
+                                             {1500, 0, 0, 1500.2, 1500, 3}}));
+       },
+       plan, "out.json", "room.ply", "grid_resolution_m"},
       {"PlanUnknownExtension", "plan", "a map with an unknown extension (.dwg)",
        WriteFile("room.dwg", "AC1032"), "{d}/room.dwg -q -o {d}/out.json", "out.json", "room.dwg",
        ""},
@@ -315,6 +323,9 @@ std::vector<BadCase> Cases() {
          for (Json& v : m["viewpoints"]) v["position"][0] = 500.0;
        }),
        fly, "out.jsonl", "room.mission.json", "validate"},
+      {"FlyCameraRateTooHigh", "vantage-fly", "a camera frame rate of 10^9 Hz",
+       EditMission([](Json& m) { m["camera"]["frame_rate_hz"] = 1e9; }), fly, "out.jsonl",
+       "room.mission.json", "frame_rate_hz"},
       {"FlyLogIsTheMission", "vantage-fly", "--log names the mission itself", nullptr,
        mission + " --dry-run --quiet --log " + mission, "", "room.mission.json", "is also an input",
        2, false},
