@@ -39,29 +39,41 @@ def main():
     p.add_argument("--scenario", default=os.path.join(HERE, "samples/scenarios/office_floor_people.json"))
     p.add_argument("--vantage", default=os.environ.get(
         "VANTAGE_BIN", os.path.join(HERE, "build", "cli", "vantage")))
+    p.add_argument("--docs", default="",
+                   help="also write the summary between <!-- soak:begin --> and "
+                        "<!-- soak:end --> of this file (docs/reliability.md)")
+    p.add_argument("--summarize", action="store_true",
+                   help="do not fly: summarize an earlier run's OUT/ and OUT.rss.csv")
     args = p.parse_args()
     out = os.path.abspath(args.out)
-    if os.path.exists(os.path.join(out, "report.json")):
-        subprocess.run(["rm", "-rf", out], check=True)
-    cmd = [args.vantage, "sim", args.mission, "--scenario", args.scenario, "--repeat",
-           str(args.repeat), "-q", "-o", out]
-    start = time.time()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if not args.summarize:
+        if os.path.exists(os.path.join(out, "report.json")):
+            subprocess.run(["rm", "-rf", out], check=True)
+        cmd = [args.vantage, "sim", args.mission, "--scenario", args.scenario, "--repeat",
+               str(args.repeat), "-q", "-o", out]
+        start = time.time()
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        samples = []
+        while proc.poll() is None:
+            kb = rss_kb(proc.pid)
+            if kb is not None:
+                samples.append((time.time() - start, kb))
+            time.sleep(2.0)
+        text = proc.stdout.read()
+        with open(out + ".rss.csv", "w") as f:
+            f.write("wall_s,rss_kb\n")
+            for t, kb in samples:
+                f.write("%.1f,%d\n" % (t, kb))
+        if proc.returncode != 0:
+            sys.stderr.write(text)
+            sys.exit("soak.py: vantage sim exited %d" % proc.returncode)
     samples = []
-    while proc.poll() is None:
-        kb = rss_kb(proc.pid)
-        if kb is not None:
-            samples.append((time.time() - start, kb))
-        time.sleep(2.0)
-    text = proc.stdout.read()
-    wall = time.time() - start
-    with open(out + ".rss.csv", "w") as f:
-        f.write("wall_s,rss_kb\n")
-        for t, kb in samples:
-            f.write("%.1f,%d\n" % (t, kb))
-    if proc.returncode != 0:
-        sys.stderr.write(text)
-        sys.exit("soak.py: vantage sim exited %d" % proc.returncode)
+    with open(out + ".rss.csv") as f:
+        next(f)
+        for line in f:
+            t, kb = line.strip().split(",")
+            samples.append((float(t), int(kb)))
+    wall = samples[-1][0] if samples else 0.0
     report = json.load(open(os.path.join(out, "report.json")))
     summaries, repeats = [], []
     with open(os.path.join(out, "flight_log.jsonl")) as f:
@@ -80,21 +92,40 @@ def main():
     growth_per_h = 0.0
     if len(after) >= 2 and sim_s > first_end_sim:
         growth_per_h = (after[-1] - after[0]) / 1024.0 / ((sim_s - first_end_sim) / 3600.0)
-    print("soak: %d of %d flights done, %.0f s simulated (%.2f h) in %.0f s wall" % (
+    lines = []
+    lines.append("soak: %d of %d flights done, %.0f s simulated (%.2f h) in %.0f s wall" % (
         done, args.repeat, sim_s, sim_s / 3600.0, wall))
-    print("  collisions %d (people %d, boxes %d, walls %d), min clearance %.3f m, outcome %s" % (
-        report["collisions"], report["collisions_by_kind"]["person"],
-        report["collisions_by_kind"]["box"], report["collisions_by_kind"]["wall"],
-        report["min_clearance_m"], report["outcome"]))
-    print("  watchdog landings %d" % watchdog)
-    print("  RSS after the first flight %.1f MB, largest %.1f MB, last %.1f MB; "
-          "growth %.2f MB per simulated hour after the first flight" % (
-              after[0] / 1024.0, max(kb for _, kb in samples) / 1024.0, after[-1] / 1024.0,
-              growth_per_h))
-    for s in summaries:
-        print("  flight: phase %s, %d visited, %d skipped, give-way %.0f s, watchdog %d" % (
-            s.get("phase"), s.get("visited", -1), s.get("skipped", -1),
-            s.get("give_way_s", 0.0), s.get("watchdog_landings", 0)))
+    lines.append("  collisions %d (people %d, boxes %d, walls %d), min clearance %.3f m, "
+                 "outcome %s" % (
+                     report["collisions"], report["collisions_by_kind"]["person"],
+                     report["collisions_by_kind"]["box"], report["collisions_by_kind"]["wall"],
+                     report["min_clearance_m"], report["outcome"]))
+    lines.append("  watchdog landings %d" % watchdog)
+    lines.append("  RSS after the first flight %.1f MB, largest %.1f MB, last %.1f MB; "
+                 "growth %.2f MB per simulated hour after the first flight" % (
+                     after[0] / 1024.0, max(kb for _, kb in samples) / 1024.0,
+                     after[-1] / 1024.0, growth_per_h))
+    for i, s in enumerate(summaries):
+        lines.append("  flight %d: phase %s, %d visited, %d skipped, give-way %.0f s, "
+                     "watchdog %d" % (
+                         i + 1, s.get("phase"), s.get("visited", -1), s.get("skipped", -1),
+                         s.get("give_way_s", 0.0), s.get("watchdog_landings", 0)))
+    print("\n".join(lines))
+    if args.docs:
+        with open(args.docs) as f:
+            doc = f.read()
+        begin, end = "<!-- soak:begin -->", "<!-- soak:end -->"
+        if begin not in doc or end not in doc:
+            sys.exit("soak.py: %s has no %s ... %s markers" % (args.docs, begin, end))
+        head, rest = doc.split(begin, 1)
+        _, tail = rest.split(end, 1)
+        block = ("Generated by `scripts/soak.py --repeat %d` (mission %s, scenario %s; do not "
+                 "edit by hand):\n\n```\n%s\n```\n" % (
+                     args.repeat, os.path.basename(args.mission),
+                     os.path.basename(args.scenario), "\n".join(lines)))
+        with open(args.docs + ".tmp", "w") as f:
+            f.write(head + begin + "\n" + block + end + tail)
+        os.replace(args.docs + ".tmp", args.docs)
 
 
 if __name__ == "__main__":
