@@ -113,6 +113,78 @@ bool PlacePanel(const World& world, const MissionExecutor& executor, const SimVe
   return false;
 }
 
+// What the faults have changed so far: the world (a copy, once an obstacle is added) and the
+// offset of the position estimate.
+struct FaultedWorld {
+  const World* active = nullptr;
+  std::unique_ptr<World> owned;
+  Eigen::Vector3d odometry_offset_W = Eigen::Vector3d::Zero();
+
+  template <typename Box, typename Add>
+  void AddObstacle(const Box& box, Add add) {
+    auto next = std::make_unique<World>(*active);
+    if ((next.get()->*add)(box).ok()) {
+      owned = std::move(next);
+      active = owned.get();
+    }
+  }
+};
+
+// Starts fault `f` at t_s; returns what the log and the report say of it.
+std::string StartFault(const FaultSpec& f, const Mission& mission, const SimVehicleState& truth,
+                       double t_s, double body_radius_m, MissionExecutor* executor,
+                       FaultedWorld* faulted) {
+  std::string detail;
+  switch (f.kind) {
+    case FaultKind::kOdometryJump: {
+      faulted->odometry_offset_W.x() += f.magnitude_m;
+      char text[96];
+      std::snprintf(text, sizeof(text), "the position estimate is now %.2f m east of the truth",
+                    faulted->odometry_offset_W.x());
+      return text;
+    }
+    case FaultKind::kMpcFailure:
+      executor->InjectFailures(MissionExecutor::InjectedFailure::kMpc, f.count);
+      return std::to_string(f.count) + " MPC solves fail";
+    case FaultKind::kPlannerFailure:
+      executor->InjectFailures(MissionExecutor::InjectedFailure::kPlanner, f.count);
+      return std::to_string(f.count) + " static-planner runs fail";
+    case FaultKind::kPersonStepsIn: {
+      MovingBox person;
+      if (PlacePerson(*faulted->active, truth, t_s, &person, &detail)) {
+        faulted->AddObstacle(person, &World::AddMovingBox);
+      }
+      return detail;
+    }
+    case FaultKind::kDoorCloses: {
+      OrientedBox panel;
+      if (PlacePanel(*faulted->active, *executor, truth, t_s, body_radius_m, &panel, &detail)) {
+        faulted->AddObstacle(panel, &World::AddStaticBox);
+      }
+      return detail;
+    }
+    case FaultKind::kViewpointBlocked: {
+      if (f.count >= static_cast<int>(mission.viewpoints.size())) {
+        return "not placed: the mission has " + std::to_string(mission.viewpoints.size()) +
+               " viewpoints";
+      }
+      const Viewpoint& vp = mission.viewpoints[static_cast<size_t>(f.count)];
+      if ((truth.p_W - vp.p_W).cwiseAbs().maxCoeff() < 0.3 + body_radius_m + 0.1) {
+        return "not placed: the drone is at the viewpoint";
+      }
+      OrientedBox box;
+      box.center_W = vp.p_W;
+      box.size_m = Eigen::Vector3d::Constant(0.6);
+      faulted->AddObstacle(box, &World::AddStaticBox);
+      return "a 0.6 m box stands on viewpoint " + std::to_string(vp.id.value()) + " at " +
+             Plan(vp.p_W);
+    }
+    default:
+      return "until t = " +
+             std::to_string(static_cast<int>(std::lround(f.start_s + f.duration_s))) + " s";
+  }
+}
+
 }  // namespace
 
 Status SimulatorOptions::Validate() const {
@@ -205,9 +277,10 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   summary.faults_started.assign(faults.size(), false);
   summary.fault_details.assign(faults.size(), std::string());
   std::vector<bool> fault_ended(faults.size(), false);
-  std::unique_ptr<World> faulted_world;
-  const World* active = &world;
-  Eigen::Vector3d odometry_offset_W = Eigen::Vector3d::Zero();
+  FaultedWorld faulted;
+  faulted.active = &world;
+  const World*& active = faulted.active;
+  const Eigen::Vector3d& odometry_offset_W = faulted.odometry_offset_W;
   const auto log_fault = [&](double t, size_t i, const char* what) {
     if (log == nullptr) return;
     log->WriteRecord("fault", t,
@@ -238,71 +311,8 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
       const FaultSpec& f = faults[i];
       if (!summary.faults_started[i] && t_s >= f.start_s - 1e-9) {
         summary.faults_started[i] = true;
-        std::string& detail = summary.fault_details[i];
-        switch (f.kind) {
-          case FaultKind::kOdometryJump:
-            odometry_offset_W.x() += f.magnitude_m;
-            detail = "the position estimate is now " +
-                     std::to_string(odometry_offset_W.x()).substr(0, 4) + " m east of the truth";
-            break;
-          case FaultKind::kMpcFailure:
-            executor_ptr->InjectFailures(MissionExecutor::InjectedFailure::kMpc, f.count);
-            detail = std::to_string(f.count) + " MPC solves fail";
-            break;
-          case FaultKind::kPlannerFailure:
-            executor_ptr->InjectFailures(MissionExecutor::InjectedFailure::kPlanner, f.count);
-            detail = std::to_string(f.count) + " static-planner runs fail";
-            break;
-          case FaultKind::kPersonStepsIn: {
-            MovingBox person;
-            if (PlacePerson(*active, truth, t_s, &person, &detail)) {
-              auto next = std::make_unique<World>(*active);
-              if (next->AddMovingBox(person).ok()) {
-                faulted_world = std::move(next);
-                active = faulted_world.get();
-              }
-            }
-            break;
-          }
-          case FaultKind::kDoorCloses: {
-            OrientedBox panel;
-            if (PlacePanel(*active, *executor_ptr, truth, t_s, body_radius_m, &panel, &detail)) {
-              auto next = std::make_unique<World>(*active);
-              if (next->AddStaticBox(panel).ok()) {
-                faulted_world = std::move(next);
-                active = faulted_world.get();
-              }
-            }
-            break;
-          }
-          case FaultKind::kViewpointBlocked: {
-            if (f.count >= static_cast<int>(mission.viewpoints.size())) {
-              detail = "not placed: the mission has " + std::to_string(mission.viewpoints.size()) +
-                       " viewpoints";
-              break;
-            }
-            const Viewpoint& vp = mission.viewpoints[static_cast<size_t>(f.count)];
-            OrientedBox box;
-            box.center_W = vp.p_W;
-            box.size_m = Eigen::Vector3d::Constant(0.6);
-            if ((truth.p_W - vp.p_W).cwiseAbs().maxCoeff() < 0.3 + body_radius_m + 0.1) {
-              detail = "not placed: the drone is at the viewpoint";
-              break;
-            }
-            auto next = std::make_unique<World>(*active);
-            if (next->AddStaticBox(box).ok()) {
-              faulted_world = std::move(next);
-              active = faulted_world.get();
-            }
-            detail = "a 0.6 m box stands on viewpoint " + std::to_string(vp.id.value()) + " at " +
-                     Plan(vp.p_W);
-            break;
-          }
-          default:
-            detail = "until t = " +
-                     std::to_string(static_cast<int>(std::lround(f.start_s + f.duration_s))) + " s";
-            break;
-        }
+        summary.fault_details[i] =
+            StartFault(f, mission, truth, t_s, body_radius_m, executor_ptr.get(), &faulted);
         log_fault(t_s, i, "start");
       }
       if (f.duration_s > 0.0 && summary.faults_started[i] && !fault_ended[i] &&
