@@ -55,7 +55,7 @@ FAULTS = [
     ("tracks lost 10 s", f"tracks-lost@{FAULT_AT_S}:10"),
     ("person steps in", f"person-steps-in@{FAULT_AT_S}"),
     ("door closes on route", f"door-closes@{FAULT_AT_S}"),
-    ("viewpoint in obstacle", "viewpoint-blocked@0:5"),
+    ("viewpoint in obstacle", "viewpoint-blocked@0:10"),
 ]
 
 
@@ -178,7 +178,7 @@ REACTION_WORDS = [
 ]
 
 
-def reaction(events, t0, t1):
+def reaction(events, t0, t1, people_fault):
     seen = []
     for e in events:
         if not (t0 - 1e-6 <= e["t"] <= t1):
@@ -188,6 +188,8 @@ def reaction(events, t0, t1):
             if word in text:
                 if label is None:
                     label = "MPC kept plan" if "kept" in text else "MPC brake"
+                if label == "people guard" and not people_fault:
+                    break  # The scenario's own people, not the fault.
                 if label not in seen:
                     seen.append(label)
                 break
@@ -213,7 +215,9 @@ def cell(work, world_name, fault, seed):
         "coverage": rep["coverage"],
         "visited": rep["viewpoints_visited"],
         "skipped": rep["viewpoints_skipped"],
-        "reaction": reaction(events, t0, t0 + 20.0) if fault[1] else "",
+        "reaction": reaction(events, t0, t0 + 20.0,
+                             fault[1].startswith(("person", "tracks")))
+        if fault[1] else "",
         "placed": all(f.get("started") and not f.get("detail", "").startswith("not placed")
                       for f in rep.get("faults", [])),
         "detail": "; ".join(f.get("detail", "") for f in rep.get("faults", [])),
@@ -258,7 +262,7 @@ def cmd_table(args):
             first = cells[0] if cells[0] is not None else flown[0]
             react = first["reaction"]
             if fault[1] and not first["placed"]:
-                react += " (not placed: " + first["detail"] + ")"
+                react += " (seed 1: " + first["detail"] + ")"
             lines.append("| %s | %s | %d | %s | %.3f | %.3f | %s | %.1f | %s |" % (
                 fault[0], world[0], len(flown), "**%d**" % coll if coll else "0", clear, cov,
                 delta, visited, react or "–"))

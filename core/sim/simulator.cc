@@ -48,32 +48,46 @@ bool ColumnFree(const World& world, const Eigen::Vector3d& b_W, double t_s) {
   return true;
 }
 
-// person-steps-in: a person 2.5 m (else 2 or 1.5 m) ahead of the drone who walks through the
-// drone's place at 1.2 m/s to as far behind it, then paces back and forth. False when no
-// place ahead is free.
-bool PlacePerson(const World& world, const SimVehicleState& truth, double t_s, MovingBox* box,
-                 std::string* detail) {
-  const Eigen::Vector3d dir = Heading(truth);
+// person-steps-in: a person 2.5 m (else 2 or 1.5 m) from the drone who walks through the
+// drone's place at 1.2 m/s to as far past it (up to 2.5 m), then paces back and forth. They come
+// from where the drone is heading: its velocity, else its reference 2 s ahead, else its yaw,
+// else its left, right or back (a drone at a capture faces a wall). False when no such place is
+// free.
+bool PlacePerson(const World& world, const MissionExecutor& executor, const SimVehicleState& truth,
+                 double t_s, MovingBox* box, std::string* detail) {
   const Eigen::Vector3d p(truth.p_W.x(), truth.p_W.y(), 0.0);
-  for (double ahead : {2.5, 2.0, 1.5}) {
-    const Eigen::Vector3d from = p + ahead * dir;
-    bool free = true;
-    for (double s = 0.0; s <= ahead - 0.6 && free; s += 0.1) {
-      free = ColumnFree(world, from - s * dir, t_s);
-    }
-    if (!free) continue;
-    double behind = 0.0;
-    while (behind < 2.5 && ColumnFree(world, p - (behind + 0.1) * dir, t_s)) behind += 0.1;
-    box->size_m = Eigen::Vector3d(0.5, 0.5, 1.8);
-    box->speed_mps = 1.2;
-    box->waypoints_W = {from, p - behind * dir};
-    box->loop = false;
-    box->dwell_s = {t_s, 5.0};  // Stands at its first waypoint until now, then walks.
-    *detail = "a person walks at 1.2 m/s from " + Plan(from) + " to " + Plan(box->waypoints_W[1]) +
-              " through the drone's place " + Plan(p);
-    return true;
+  std::vector<Eigen::Vector3d> directions;
+  const Eigen::Vector3d v(truth.v_W.x(), truth.v_W.y(), 0.0);
+  if (v.norm() > 0.2) directions.push_back(v.normalized());
+  Eigen::Vector3d ref_W, ref_v_W;
+  if (executor.ReferenceAhead(t_s, 2.0, &ref_W, &ref_v_W)) {
+    const Eigen::Vector3d to(ref_W.x() - p.x(), ref_W.y() - p.y(), 0.0);
+    if (to.norm() > 0.3) directions.push_back(to.normalized());
   }
-  *detail = "not placed: no free place 1.5-2.5 m ahead of the drone";
+  for (double turn : {0.0, M_PI / 2, -M_PI / 2, M_PI}) {
+    directions.emplace_back(std::cos(truth.yaw_rad + turn), std::sin(truth.yaw_rad + turn), 0.0);
+  }
+  for (const Eigen::Vector3d& dir : directions) {
+    for (double ahead : {2.5, 2.0, 1.5}) {
+      const Eigen::Vector3d from = p + ahead * dir;
+      bool free = true;
+      for (double s = 0.0; s <= ahead - 0.6 && free; s += 0.1) {
+        free = ColumnFree(world, from - s * dir, t_s);
+      }
+      if (!free) continue;
+      double behind = 0.0;
+      while (behind < 2.5 && ColumnFree(world, p - (behind + 0.1) * dir, t_s)) behind += 0.1;
+      box->size_m = Eigen::Vector3d(0.5, 0.5, 1.8);
+      box->speed_mps = 1.2;
+      box->waypoints_W = {from, p - behind * dir};
+      box->loop = false;
+      box->dwell_s = {t_s, 5.0};  // Stands at its first waypoint until now, then walks.
+      *detail = "a person walks at 1.2 m/s from " + Plan(from) + " to " +
+                Plan(box->waypoints_W[1]) + " through the drone's place " + Plan(p);
+      return true;
+    }
+  }
+  *detail = "not placed: no free place 1.5-2.5 m from the drone in any direction tried";
   return false;
 }
 
@@ -151,7 +165,7 @@ std::string StartFault(const FaultSpec& f, const Mission& mission, const SimVehi
       return std::to_string(f.count) + " static-planner runs fail";
     case FaultKind::kPersonStepsIn: {
       MovingBox person;
-      if (PlacePerson(*faulted->active, truth, t_s, &person, &detail)) {
+      if (PlacePerson(*faulted->active, *executor, truth, t_s, &person, &detail)) {
         faulted->AddObstacle(person, &World::AddMovingBox);
       }
       return detail;
