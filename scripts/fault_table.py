@@ -71,14 +71,15 @@ def slug(name):
 def mission_of(work, world):
     name, source, scenario, config = world
     if source.endswith(".mission.json"):
-        return os.path.join(HERE, source)
+        return source if os.path.isabs(source) else os.path.join(HERE, source)
     out = os.path.join(work, "missions", name + ".mission.json")
     if os.path.exists(out):
         return out
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(scenario_path(world)) as f:
         start = json.load(f)["start"]
-    cmd = [vantage(), "plan", source, "--config", os.path.join(HERE, config), "--start"] + \
+    config = config if os.path.isabs(config) else os.path.join(HERE, config)
+    cmd = [vantage(), "plan", source, "--config", config, "--start"] + \
         [str(v) for v in start] + ["-q", "-o", out]
     print("plan", name, flush=True)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)

@@ -1,4 +1,6 @@
-# scripts/montecarlo.py (docs/montecarlo.md). Python 3 standard library only.
+# scripts/montecarlo.py (docs/montecarlo.md) and scripts/fault_table.py (docs/reliability.md).
+# Python 3 standard library only; test_fault_table.py runs in both tests below (its smoke test,
+# one room and two 20 s flights, in the second).
 #  montecarlo_script_test: its statistics and bookkeeping, and its orchestration (run, resume,
 #    shards, merge, table) on tests/scripts/fake_vantage.py, a test double of the CLI that
 #    writes canned files (no simulation; a few seconds).
