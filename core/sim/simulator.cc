@@ -39,9 +39,10 @@ Eigen::Vector3d Heading(const SimVehicleState& truth) {
   return Eigen::Vector3d(std::cos(truth.yaw_rad), std::sin(truth.yaw_rad), 0.0);
 }
 
-// Whether a person's column (0.25 m half width + 0.05 m) stands free at base point b_W.
+// Whether a person's column (0.25 m half width + 0.05 m) stands free at base point b_W, from
+// 0.5 m up: a tunnel mesh has its floor among its triangles.
 bool ColumnFree(const World& world, const Eigen::Vector3d& b_W, double t_s) {
-  for (double z : {0.3, 0.9, 1.5}) {
+  for (double z : {0.5, 0.9, 1.5}) {
     if (world.Distance(Eigen::Vector3d(b_W.x(), b_W.y(), z), t_s, kSolidLayers).distance_m < 0.3)
       return false;
   }
