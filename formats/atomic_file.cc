@@ -106,6 +106,15 @@ std::string ReadFileToString(const std::string& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(path, "is a folder, not a file; give the file's path");
   }
+  // Missions, scenarios and configs: a mission of 10^6 viewpoints is about 300 MB of JSON and
+  // would take gigabytes to parse (issue 15: "a mission with 10^7 viewpoints").
+  constexpr uintmax_t kMaxTextFileBytes = uintmax_t{512} << 20;
+  const uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxTextFileBytes) {
+    throw InputError(path, "is " + std::to_string(bytes >> 20) +
+                               " MB; Vantage's JSON files are at most 512 MB (a mission of "
+                               "about 10^6 viewpoints): split the mission, or check the path");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open the file: " + std::string(std::strerror(errno)));
   std::ostringstream ss;

@@ -27,7 +27,8 @@ void RefuseOutputDirHoldingInput(const std::string& output_dir,
                                  const std::vector<std::string>& input_paths,
                                  const std::string& option);
 
-/// Reads a whole file. Throws InputError(path, ...) when it cannot be read.
+/// Reads a whole file. Throws InputError(path, ...) when it cannot be read, is a folder, or is
+/// larger than 512 MB (every file read so is a JSON mission, scenario or config).
 std::string ReadFileToString(const std::string& path);
 
 }  // namespace vantage

@@ -230,6 +230,12 @@ std::vector<BadCase> Cases() {
       {"RenderInfinitePosition", "render", "a viewpoint position of 1e999 (infinite)",
        Infinite("room.mission.json", "/viewpoints/0/position"), render, "out.png",
        "room.mission.json", ""},
+      {"RenderHugeMission", "render", "a 600 MB mission file (10^7 viewpoints would be 3 GB)",
+       [](const fs::path& d) {
+         // Sparse: the size is what is refused, before a byte is read.
+         std::filesystem::resize_file(d / "room.mission.json", uintmax_t{600} << 20);
+       },
+       render, "out.png", "room.mission.json", "at most 512 MB"},
       {"RenderUnknownExtension", "render", "-o with an unknown picture type (.gif)", nullptr,
        mission + " -o {d}/out.gif", "out.gif", "", "png"},
       {"RenderOutputIsTheInput", "render", "-o names the mission itself", nullptr,
@@ -396,6 +402,11 @@ std::map<std::string, std::string> Snapshot(const fs::path& dir) {
     const std::string rel = fs::relative(e.path(), dir).string();
     if (!e.is_regular_file()) {
       files[rel] = "<folder>";
+      continue;
+    }
+    if (e.file_size() > (uintmax_t{16} << 20)) {  // The huge (sparse) input: size and time.
+      files[rel] = std::to_string(e.file_size()) + " bytes, written " +
+                   std::to_string(e.last_write_time().time_since_epoch().count());
       continue;
     }
     const std::string bytes = ReadText(e.path());
