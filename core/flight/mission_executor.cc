@@ -741,6 +741,7 @@ void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason, bool 
   record.outcome = ViewpointOutcome::kSkipped;
   record.reason = reason;
   ++summary_.viewpoints_skipped;
+  ++outcome_events_;
   Event(t_s, FlightEventType::kSkipped, record.id, reason);
   if (blocked_by_people) {
     ++summary_.viewpoints_blocked_by_people;
@@ -1548,7 +1549,9 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   if (options_.watchdog_s > 0.0 && phase_ != ExecutorPhase::kLand &&
       phase_ != ExecutorPhase::kDone) {
     const double goal_m = (state.p_W - goal_.p_W).norm();
-    const int outcomes = summary_.viewpoints_visited + summary_.viewpoints_skipped;
+    // Not visited + skipped: in the revisit round a skip and the next viewpoint's reset to
+    // pending cancel out (the first soak's watchdog landed twice on such rounds).
+    const int outcomes = outcome_events_;
     if (phase_ != watchdog_phase_ || outcomes != watchdog_outcomes_ ||
         goal_m < watchdog_best_m_ - 0.5) {
       watchdog_phase_ = phase_;
@@ -1689,6 +1692,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
         record.p_W = goal_.p_W;
         record.yaw_rad = goal_.yaw_rad;
         ++summary_.viewpoints_visited;
+        ++outcome_events_;
         if (record.outcome == ViewpointOutcome::kAdapted) ++summary_.viewpoints_adapted;
         if (record.outcome == ViewpointOutcome::kRelocated) ++summary_.viewpoints_relocated;
         Event(t_s, FlightEventType::kCaptured, record.id,

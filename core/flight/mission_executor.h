@@ -373,6 +373,8 @@ class MissionExecutor {
   // Watchdog: what counted as progress last, and when.
   ExecutorPhase watchdog_phase_ = ExecutorPhase::kTakeoff;
   int watchdog_outcomes_ = -1;
+  // Viewpoint outcomes so far (captured or skipped), counting each again in the revisit round.
+  int outcome_events_ = 0;
   double watchdog_best_m_ = 0.0;
   double watchdog_since_s_ = 0.0;
   double last_scan_time_s_ = -1.0;
