@@ -209,15 +209,25 @@ def cell(work, world_name, fault, seed):
     with open(rp) as f:
         rep = json.load(f)
     events, summary = read_log(os.path.join(out, "flight_log.jsonl"))
-    t0 = 0.0 if fault[1] and fault[1].startswith("viewpoint-blocked") else FAULT_AT_S
+    t0 = FAULT_AT_S
+    if fault[1] and fault[1].startswith("viewpoint-blocked"):
+        # The box is there from the start; the reaction is at that viewpoint, when reached.
+        detail = " ".join(f.get("detail", "") for f in rep.get("faults", []))
+        words = detail.split()
+        vp = int(words[words.index("viewpoint") + 1]) if "viewpoint" in words else None
+        mine = [e for e in events if e.get("viewpoint") == vp and
+                e["event"] in ("blocked", "relocated", "skipped", "view_angle_adapted",
+                               "captured")]
+        react = ", ".join(dict.fromkeys(e["event"].replace("_", " ") for e in mine)) or \
+            "viewpoint not reached in the window"
     return {
         "collisions": rep["collisions"],
         "clearance": rep["min_clearance_m"],
         "coverage": rep["coverage"],
         "visited": rep["viewpoints_visited"],
         "skipped": rep["viewpoints_skipped"],
-        "reaction": reaction(events, t0, t0 + 20.0,
-                             fault[1].startswith(("person", "tracks")))
+        "reaction": (react if fault[1].startswith("viewpoint-blocked") else
+                     reaction(events, t0, t0 + 20.0, fault[1].startswith(("person", "tracks"))))
         if fault[1] else "",
         "placed": all(f.get("started") and not f.get("detail", "").startswith("not placed")
                       for f in rep.get("faults", [])),
