@@ -15,6 +15,9 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from docs_section import replace_section  # noqa: E402
+
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -43,17 +46,7 @@ def main():
             "the exit code shown, the message naming the file, no output created, and "
             "(where the case has an output) an earlier output left byte for byte as it was. "
             "The temporary folder of each case is left out of the messages.\n\n" % cases) + rows
-    with open(args.docs) as f:
-        doc = f.read()
-    begin, end = "<!-- bad-inputs:begin -->", "<!-- bad-inputs:end -->"
-    if begin not in doc or end not in doc:
-        sys.exit("bad_input_table.py: %s has no %s ... %s markers" % (args.docs, begin, end))
-    head, rest = doc.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    tmp_doc = args.docs + ".tmp"
-    with open(tmp_doc, "w") as f:
-        f.write(head + begin + "\n" + text + end + tail)
-    os.replace(tmp_doc, args.docs)
+    replace_section(args.docs, "bad-inputs", text, "bad_input_table.py")
     print("bad_input_table.py: %d cases in %.0f s -> %s" % (cases, seconds, args.docs))
 
 

@@ -21,6 +21,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from docs_section import replace_section  # noqa: E402
+
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.path.normpath(os.path.join(HERE, "..", "shared"))
 
@@ -280,18 +283,7 @@ def cmd_table(args):
     lines.append("")
     lines.append("Cells: %d; with a collision: %d%s." % (
         total_cells, len(missed), (" (" + "; ".join(missed) + ")") if missed else ""))
-    text = "\n".join(lines) + "\n"
-    with open(args.docs) as f:
-        doc = f.read()
-    begin, end = "<!-- faults:begin -->", "<!-- faults:end -->"
-    if begin not in doc or end not in doc:
-        sys.exit("fault_table.py: %s has no %s ... %s markers" % (args.docs, begin, end))
-    head, rest = doc.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    tmp = args.docs + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(head + begin + "\n" + text + end + tail)
-    os.replace(tmp, args.docs)
+    replace_section(args.docs, "faults", "\n".join(lines) + "\n", "fault_table.py")
     print("table: %d cells, %d collisions -> %s" % (total_cells, total_collisions, args.docs))
 
 

@@ -464,18 +464,24 @@ TEST(MissionExecutorTest, AvoidsAPersonCrossingTheLeg) {
   EXPECT_EQ(r.summary.viewpoints_blocked, 0);
 }
 
-TEST(MissionExecutorTest, WaitsBehindAPersonBlockingTheCorridorThenGoesOn) {
+// The corridor with a person and a trolley standing across it at x = 4 until `until_s`.
+World CorridorWithTrolley(double until_s) {
   World world;
   world.reference = CorridorWalls();
-  // A person with a trolley stands across the corridor at x = 4 for 15 s, then leaves: there is
-  // no way past, so the reference governor must hold the reference while the MPC holds back.
   Person person;
   person.start_W = Eigen::Vector3d(4.0, 0.0, 0.9);
   person.velocity_W = Eigen::Vector3d::Zero();
   person.half_size_m = Eigen::Vector3d(0.3, 0.9, 0.9);
   person.t_begin_s = 0.0;
-  person.t_end_s = 15.0;
+  person.t_end_s = until_s;
   world.people = {person};
+  return world;
+}
+
+TEST(MissionExecutorTest, WaitsBehindAPersonBlockingTheCorridorThenGoesOn) {
+  // A person with a trolley stands across the corridor at x = 4 for 15 s, then leaves: there is
+  // no way past, so the reference governor must hold the reference while the MPC holds back.
+  const World world = CorridorWithTrolley(15.0);
   const Mission mission = CorridorMission({{8.0, 0.0, 1.2}}, {kPi / 2});
   const RunResult r = Fly(world, mission, TestOptions(), 90.0);
   ExpectSafe(r, mission.limits.drone_radius_m);
@@ -489,15 +495,7 @@ TEST(MissionExecutorTest, WaitsBehindAPersonBlockingTheCorridorThenGoesOn) {
 // The same trolley, standing for good, with the leg time-out lifted: nothing the executor
 // knows of ends the wait, so the watchdog lands it (issue 15: "no stuck state").
 TEST(MissionExecutorTest, TheWatchdogLandsAVehicleThatMakesNoProgress) {
-  World world;
-  world.reference = CorridorWalls();
-  Person person;
-  person.start_W = Eigen::Vector3d(4.0, 0.0, 0.9);
-  person.velocity_W = Eigen::Vector3d::Zero();
-  person.half_size_m = Eigen::Vector3d(0.3, 0.9, 0.9);
-  person.t_begin_s = 0.0;
-  person.t_end_s = 1e9;
-  world.people = {person};
+  const World world = CorridorWithTrolley(1e9);
   const Mission mission = CorridorMission({{8.0, 0.0, 1.2}}, {kPi / 2});
   MissionExecutorOptions options = TestOptions();
   options.land_at_end = true;

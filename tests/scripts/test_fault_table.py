@@ -13,6 +13,9 @@ import sys
 import tempfile
 import unittest
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from test_montecarlo import boxes_ply  # noqa: E402  (the same room writer)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "fault_table.py")
 
@@ -94,21 +97,6 @@ class FaultTableTest(unittest.TestCase):
             self.assertIn("Cells: 3; with a collision: 1 (person steps in in room).", text)
         finally:
             shutil.rmtree(work)
-
-
-def boxes_ply(boxes):
-    faces = [(0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4), (2, 6, 3),
-             (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)]
-    verts, tris = [], []
-    for b in boxes:
-        base = len(verts)
-        for i in range(8):
-            verts.append("%g %g %g" % (b[3] if i & 1 else b[0], b[4] if i & 2 else b[1],
-                                       b[5] if i & 4 else b[2]))
-        tris += ["3 %d %d %d" % (base + t[0], base + t[1], base + t[2]) for t in faces]
-    return ("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
-            "property float z\nelement face %d\nproperty list uchar int vertex_indices\n"
-            "end_header\n" % (len(verts), len(tris)) + "\n".join(verts + tris) + "\n")
 
 
 @unittest.skipUnless(os.environ.get("VANTAGE_BIN"), "set VANTAGE_BIN to the real vantage")
