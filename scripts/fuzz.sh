@@ -27,7 +27,7 @@ CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DVANTAGE_FUZZ=ON -DVANTAGE_
 cmake --build build-fuzz --target vantage_fuzzers -j "$jobs"
 if [ ${#harnesses[@]} -eq 0 ]; then
   harnesses=(map_ply map_pcd map_obj map_stl map_off map_xyz map_bt mission_json scenario_json
-             options_json tsplib)
+             options_json tsplib mavlink sensor_channel)
 fi
 corpus_of() {
   case "$1" in
