@@ -1,11 +1,23 @@
 # vantage-fly: the onboard runtime. Links the flight library and the PCL-free JSON formats
 # only; a CTest test checks with ldd that no PCL, CGAL or VTK library comes in.
+
+# The vehicle adapters and links (docs/onboard.md): UDP and serial links, and the MAVLink v2
+# PX4 offboard adapter. The executor's VehicleInterface comes from vantage_flight.
+add_library(vantage_runtime_mavlink STATIC
+  link.cc
+  mavlink_vehicle.cc
+  sensor_channel_source.cc
+)
+target_link_libraries(vantage_runtime_mavlink PUBLIC vantage_flight vantage_common
+  PRIVATE vantage_formats_mavlink vantage_formats_sensor_channel)
+vantage_target_defaults(vantage_runtime_mavlink)
+
 add_executable(vantage-fly
   main.cc
   dry_run_vehicle.cc
 )
 target_link_libraries(vantage-fly PRIVATE vantage_flight vantage_formats_json vantage_formats_onboard_map
-  vantage_formats_mission_check
+  vantage_formats_mission_check vantage_runtime_mavlink vantage_formats_mavlink
   CLI11::CLI11)
 target_compile_definitions(vantage-fly PRIVATE VANTAGE_VERSION="${PROJECT_VERSION}")
 vantage_target_defaults(vantage-fly)

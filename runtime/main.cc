@@ -1,7 +1,7 @@
 // vantage-fly: the onboard runtime. Loads a mission and its reference OctoMap, and flies it
-// with the mission executor against a vehicle adapter. Only the built-in --dry-run adapter (an
-// ideal double integrator in simulated time) exists so far; a MAVLink adapter implements the
-// same VehicleInterface. Links neither PCL nor CGAL.
+// with the mission executor against a vehicle adapter: the built-in --dry-run model (an ideal
+// double integrator in simulated time) or a PX4 autopilot over MAVLink v2 (--connect URL), with
+// LiDAR scans and tracks from the sensor channel (docs/onboard.md). Links neither PCL nor CGAL.
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -22,7 +22,11 @@
 #include "formats/mission_check.h"
 #include "formats/mission_json.h"
 #include "formats/onboard_map.h"
+#include "formats/tlog.h"
 #include "runtime/dry_run_vehicle.h"
+#include "runtime/link.h"
+#include "runtime/mavlink_vehicle.h"
+#include "runtime/sensor_channel_source.h"
 
 namespace vantage {
 namespace {
@@ -35,7 +39,20 @@ struct FlyArgs {
   double max_time_s = 0.0;
   bool quiet = false;
   bool no_return = false;
+  // A real vehicle (issue 14).
+  std::string connect;
+  std::string sensors;
+  std::string tlog_file;
+  double max_start_distance_m = 1.0;
+  double prearm_timeout_s = 30.0;
+  double engage_timeout_s = 15.0;
 };
+
+// The sensor channel's default address: the MAVLink port plus 1000, listening (14540 gives
+// 15540), so that `--connect URL` alone is enough.
+std::string DefaultSensorsUrl(const LinkAddress& mavlink) {
+  return "udpin://:" + std::to_string((mavlink.port > 0 ? mavlink.port : 14540) % 64536 + 1000);
+}
 
 // Removes a temporary output file when it goes out of scope, unless kept: a refused mission,
 // an error or an interrupt leaves no "<log>.tmp" behind.
@@ -60,10 +77,21 @@ std::string FileNameOf(const std::string& path) {
 }
 
 int Fly(const FlyArgs& args) {
-  if (!args.dry_run) {
-    throw InputError("",
-                     "no vehicle adapter is available yet (the MAVLink adapter is a later "
-                     "issue); pass --dry-run to fly the mission on the built-in ideal model");
+  if (args.dry_run == !args.connect.empty()) {
+    throw InputError("", args.dry_run ? "give either --dry-run or --connect, not both"
+                                      : "say which vehicle to fly: --connect URL (a PX4 "
+                                        "autopilot over MAVLink, e.g. udpin://:14540 for PX4 "
+                                        "SITL) or --dry-run (the built-in ideal model)");
+  }
+  if (args.dry_run && (!args.sensors.empty() || !args.tlog_file.empty())) {
+    throw InputError("", "--sensors and --tlog need --connect (the dry-run model has no link)");
+  }
+  if (!(std::isfinite(args.prearm_timeout_s) && args.prearm_timeout_s > 0.0 &&
+        args.prearm_timeout_s <= 3600.0)) {
+    throw InputError("", "--prearm-timeout-s must be a number of seconds in (0, 3600]");
+  }
+  if (!(std::isfinite(args.max_start_distance_m) && args.max_start_distance_m > 0.0)) {
+    throw InputError("", "--max-start-distance-m must be a positive number of metres");
   }
   if (!(std::isfinite(args.rate_hz) && args.rate_hz >= 20.0 && args.rate_hz <= 200.0)) {
     throw InputError("", "--rate-hz must be between 20 and 200 (setpoints at 50-100 Hz)");
@@ -73,6 +101,20 @@ int Fly(const FlyArgs& args) {
   }
   RefuseOutputOverInput(args.log_file, {args.mission_file}, "--log");
   RefuseMissingOutputFolder(args.log_file, "--log");
+  RefuseOutputOverInput(args.tlog_file, {args.mission_file, args.log_file}, "--tlog");
+  RefuseMissingOutputFolder(args.tlog_file, "--tlog");
+  LinkAddress mavlink_address;
+  LinkAddress sensors_address;
+  if (!args.connect.empty()) {
+    mavlink_address = ParseLinkUrl(args.connect, "--connect");
+    sensors_address = ParseLinkUrl(
+        args.sensors.empty() ? DefaultSensorsUrl(mavlink_address) : args.sensors, "--sensors");
+    if (sensors_address.kind != LinkAddress::Kind::kUdpIn) {
+      throw InputError("",
+                       "--sensors must be udpin://[HOST]:PORT (vantage-fly listens for the "
+                       "sensor channel's datagrams)");
+    }
+  }
   const Mission mission =
       MissionFromJson(ReadFileToString(args.mission_file), FileNameOf(args.mission_file));
   RefuseInconsistentMission(mission, args.mission_file);
@@ -81,13 +123,16 @@ int Fly(const FlyArgs& args) {
         (std::filesystem::path(args.mission_file).parent_path() / mission.reference_octomap->file)
             .string();
     RefuseOutputOverInput(args.log_file, {reference}, "--log");
+    RefuseOutputOverInput(args.tlog_file, {reference}, "--tlog");
   }
   std::unique_ptr<OccupancyMap> map = LoadOnboardMap(mission, args.mission_file);
 
   Mission flown = mission;
   if (args.no_return) flown.return_to_start = false;
   MissionExecutorOptions options;
-  options.deterministic = true;  // Simulated time: the result must not depend on CPU speed.
+  // Simulated time: the result must not depend on CPU speed. On a real vehicle the solvers'
+  // wall-clock caps apply.
+  options.deterministic = args.dry_run;
   const Status valid = options.Validate();
   if (!valid.ok()) throw InputError("", "executor options: " + valid.message());
 
@@ -107,7 +152,7 @@ int Fly(const FlyArgs& args) {
     log->WriteHeader(
         {{"mission", FlightLogWriter::String(FileNameOf(args.mission_file))},
          {"reference_sha256", FlightLogWriter::String(mission.reference_octomap->sha256)},
-         {"vehicle", FlightLogWriter::String("dry-run")},
+         {"vehicle", FlightLogWriter::String(args.dry_run ? "dry-run" : "mavlink")},
          {"setpoint_rate_hz", FlightLogWriter::Number(args.rate_hz, 3)},
          {"camera_rate_hz", FlightLogWriter::Number(mission.camera.frame_rate_hz, 3)},
          {"viewpoints",
@@ -117,7 +162,40 @@ int Fly(const FlyArgs& args) {
   if (!executor.status().ok()) {
     throw InputError(args.mission_file, "cannot fly this mission: " + executor.status().message());
   }
-  DryRunVehicle vehicle(DryRunVehicleOptions(), mission.start_p_W, mission.start_yaw_rad);
+  // The vehicle: the dry-run model, or the MAVLink adapter with its telemetry log and sensor
+  // channel.
+  std::unique_ptr<DryRunVehicle> dry_run;
+  std::unique_ptr<MavlinkVehicle> mavlink;
+  std::unique_ptr<SensorChannelSource> sensors;
+  SteadyLoopClock wall_clock;
+  std::ofstream tlog_stream;
+  std::unique_ptr<TlogWriter> tlog;
+  const std::string tlog_tmp = args.tlog_file + ".tmp";
+  TempFileGuard tlog_tmp_guard(args.tlog_file.empty() ? std::string() : tlog_tmp);
+  VehicleInterface* vehicle = nullptr;
+  if (args.dry_run) {
+    dry_run = std::make_unique<DryRunVehicle>(DryRunVehicleOptions(), mission.start_p_W,
+                                              mission.start_yaw_rad);
+    vehicle = dry_run.get();
+  } else {
+    if (!args.tlog_file.empty()) {
+      tlog_stream.open(tlog_tmp, std::ios::out | std::ios::trunc | std::ios::binary);
+      if (!tlog_stream) {
+        throw InputError(args.tlog_file,
+                         "cannot write the telemetry log; check that the "
+                         "directory exists and is writable");
+      }
+      tlog = std::make_unique<TlogWriter>(&tlog_stream);
+    }
+    sensors = std::make_unique<SensorChannelSource>(OpenLink(sensors_address, "--sensors"));
+    const MavlinkVehicleOptions mavlink_options;
+    const Status valid_link = mavlink_options.Validate();
+    if (!valid_link.ok()) throw InputError("", valid_link.message());
+    mavlink =
+        std::make_unique<MavlinkVehicle>(mavlink_options, OpenLink(mavlink_address, "--connect"),
+                                         &wall_clock, sensors.get(), tlog.get());
+    vehicle = mavlink.get();
+  }
 
   const double period = 1.0 / args.rate_hz;
   const double max_time = args.max_time_s > 0.0
@@ -126,30 +204,105 @@ int Fly(const FlyArgs& args) {
                                     10.0 * static_cast<double>(mission.viewpoints.size());
   const int total = static_cast<int>(mission.viewpoints.size());
   if (!args.quiet) {
-    std::printf("vantage-fly: %s, %d viewpoints, dry-run vehicle, setpoints at %.0f Hz\n",
-                FileNameOf(args.mission_file).c_str(), total, args.rate_hz);
+    std::printf("vantage-fly: %s, %d viewpoints, %s, setpoints at %.0f Hz\n",
+                FileNameOf(args.mission_file).c_str(), total,
+                args.dry_run ? "dry-run vehicle" : ("MAVLink " + args.connect).c_str(),
+                args.rate_hz);
   }
-  int reported = 0;
-  ExecutorPhase last_phase = ExecutorPhase::kIdle;
   double t = 0.0;
   int64_t tick = 0;
+  if (mavlink) {
+    // Before arming: stream a hold setpoint where the vehicle is until its estimate and the
+    // LiDAR arrive, check the start, then hand-shake into OFFBOARD and arm.
+    const auto hold_tick = [&]() -> Status {
+      VehicleState state;
+      if (mavlink->ReadState(&state)) {
+        PointCloudInput cloud;
+        mavlink->PollPointCloud(&cloud);
+        FlightSetpoint hold;
+        hold.t_s = t;
+        hold.p_W = state.p_W;
+        hold.yaw_rad = state.yaw_rad;
+        mavlink->SendSetpoint(hold);
+      }
+      ++tick;
+      t = tick * period;
+      return mavlink->WaitForTick(t);
+    };
+    Status link_status;
+    while (link_status.ok() && t < args.prearm_timeout_s && !InterruptRequested() &&
+           !(mavlink->HasState() && mavlink->LidarArriving(1.0) &&
+             mavlink->offboard_state() == OffboardState::kStreaming)) {
+      link_status = hold_tick();
+    }
+    if (InterruptRequested()) return 128 + InterruptSignal();
+    if (!link_status.ok())
+      throw InputError("", "--connect " + args.connect + ": " + link_status.message());
+    if (mavlink->offboard_state() == OffboardState::kWaitingForAutopilot) {
+      throw InputError("", "--connect " + args.connect + ": no autopilot heartbeat in " +
+                               std::to_string(static_cast<int>(args.prearm_timeout_s)) +
+                               " s; check the URL and that the autopilot sends MAVLink there");
+    }
+    if (!mavlink->HasState()) {
+      throw InputError("", "--connect " + args.connect +
+                               ": the autopilot sends no position estimate (LOCAL_POSITION_NED "
+                               "or ODOMETRY); check its estimator (EKF2) and its MAVLink "
+                               "stream");
+    }
+    if (!mavlink->LidarArriving(1.0)) {
+      throw InputError(
+          "", "--sensors " +
+                  (args.sensors.empty() ? DefaultSensorsUrl(mavlink_address) : args.sensors) +
+                  ": no LiDAR scan arrived; start the LiDAR driver or bridge that "
+                  "feeds the sensor channel (docs/onboard.md)");
+    }
+    VehicleState state;
+    mavlink->ReadState(&state);
+    const double off_m = (state.p_W - mission.start_p_W).head<2>().norm();
+    if (off_m > args.max_start_distance_m) {
+      char text[256];
+      std::snprintf(text, sizeof(text),
+                    "the vehicle is %.2f m (horizontally) from the mission's start (%.2f, %.2f); "
+                    "place it there, or raise --max-start-distance-m (now %.2f m)",
+                    off_m, mission.start_p_W.x(), mission.start_p_W.y(), args.max_start_distance_m);
+      throw InputError(args.mission_file, text);
+    }
+    mavlink->BeginEngage();
+    const double engage_start = t;
+    while (link_status.ok() && !mavlink->engaged() && t - engage_start < args.engage_timeout_s &&
+           !InterruptRequested()) {
+      link_status = hold_tick();
+    }
+    if (InterruptRequested() || !mavlink->engaged()) {
+      const std::string why = InterruptRequested() ? std::string("interrupted")
+                              : !link_status.ok()  ? link_status.message()
+                                                   : std::string("timed out");
+      mavlink->HandBack(1.0);
+      std::fprintf(stderr, "vantage-fly: could not engage OFFBOARD: %s\n", why.c_str());
+      return InterruptRequested() ? 128 + InterruptSignal() : 1;
+    }
+    if (!args.quiet) std::printf("  t = %7.1f s  armed in OFFBOARD\n", t);
+  }
+  const double flight_start = t;
+  int reported = 0;
+  ExecutorPhase last_phase = ExecutorPhase::kIdle;
   Status link;
   bool interrupted = false;
-  while (!executor.done() && t <= max_time) {
+  while (!executor.done() && t - flight_start <= max_time) {
     if (InterruptRequested()) {
-      // The dry-run vehicle just stops; a real vehicle adapter will hand over to the
-      // autopilot's own hold or land here (issue 14).
+      // The dry-run vehicle just stops; a real vehicle is handed back to the autopilot (it
+      // holds in Position mode) after the loop.
       interrupted = true;
       break;
     }
     VehicleState state;
     ExecutorInputs inputs;
-    if (vehicle.ReadState(&state)) inputs.state = &state;
+    if (vehicle->ReadState(&state)) inputs.state = &state;
     PointCloudInput cloud;
-    if (vehicle.PollPointCloud(&cloud)) inputs.cloud = &cloud;
+    if (vehicle->PollPointCloud(&cloud)) inputs.cloud = &cloud;
     DynamicObstacleInput obstacles;
-    if (vehicle.PollObstacles(&obstacles)) inputs.obstacles = &obstacles;
-    vehicle.SendSetpoint(executor.Step(t, inputs));
+    if (vehicle->PollObstacles(&obstacles)) inputs.obstacles = &obstacles;
+    vehicle->SendSetpoint(executor.Step(t, inputs));
     if (!args.quiet) {
       const int index = executor.current_viewpoint_index();
       if (index != reported && index <= total) {
@@ -165,10 +318,22 @@ int Fly(const FlyArgs& args) {
     }
     ++tick;
     t = tick * period;
-    link = vehicle.WaitForTick(t);
+    link = vehicle->WaitForTick(t);
     if (!link.ok()) break;
   }
-  if (interrupted) {
+  if (mavlink) {
+    if (interrupted) {
+      const Status handed = mavlink->HandBack(2.0);
+      std::fprintf(stderr, "vantage-fly: interrupted (signal %d) at t = %.1f s: %s\n",
+                   InterruptSignal(), t,
+                   handed.ok() ? "control handed back to the autopilot (Position mode)"
+                               : ("handing back failed: " + handed.message()).c_str());
+    } else if (executor.done()) {
+      mavlink->CommandLand();  // The executor's landing ends above the floor; PX4 finishes it.
+    } else if (link.ok()) {
+      mavlink->HandBack(2.0);  // Time limit: the autopilot holds.
+    }
+  } else if (interrupted) {
     std::fprintf(stderr,
                  "vantage-fly: interrupted (signal %d) at t = %.1f s; no flight log written\n",
                  InterruptSignal(), t);
@@ -183,6 +348,15 @@ int Fly(const FlyArgs& args) {
     }
     log_tmp_guard.Keep();  // Renamed: nothing left to remove.
   }
+  if (tlog) {
+    // A real flight's record is kept even when it was interrupted: it is complete up to there.
+    tlog_stream.close();
+    if (!tlog_stream || std::rename(tlog_tmp.c_str(), args.tlog_file.c_str()) != 0) {
+      throw InputError(args.tlog_file, "writing the telemetry log failed (disk full?)");
+    }
+    tlog_tmp_guard.Keep();
+  }
+  if (interrupted) return 128 + InterruptSignal();
   const bool finished = executor.done();
   if (!args.quiet) {
     std::printf(
@@ -224,6 +398,20 @@ int main(int argc, char** argv) {
   app.add_option("--log", args.log_file, "Write the flight log (JSON lines) to this file");
   app.add_flag("--dry-run", args.dry_run,
                "Fly on the built-in ideal double-integrator vehicle in simulated time");
+  app.add_option("--connect", args.connect,
+                 "Fly a PX4 autopilot over MAVLink v2: udp://HOST:PORT, udpin://:PORT (PX4 "
+                 "SITL: udpin://:14540) or serial:///dev/ttyX:BAUD");
+  app.add_option("--sensors", args.sensors,
+                 "Listen for the sensor channel (LiDAR scans, tracks) here (default "
+                 "udpin://:<MAVLink port + 1000>)");
+  app.add_option("--tlog", args.tlog_file,
+                 "Write every MAVLink frame sent and received to this .tlog file");
+  app.add_option("--max-start-distance-m", args.max_start_distance_m,
+                 "Refuse to arm when the vehicle is farther than this from the mission's start, "
+                 "metres (default 1)");
+  app.add_option("--prearm-timeout-s", args.prearm_timeout_s,
+                 "Wait this long for the autopilot, its estimate and the LiDAR before refusing, "
+                 "seconds (default 30)");
   app.add_option("--rate-hz", args.rate_hz, "Setpoint rate, Hz (default 50)");
   app.add_option("--max-time-s", args.max_time_s,
                  "Stop after this much flight time, seconds (default from the mission)");
