@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "cli/commands.h"
+#include "cli/sitl_autopilot.h"
 #include "cli/terminal_progress.h"
 #include "core/common/errors.h"
 #include "core/common/interrupt.h"
@@ -56,6 +57,8 @@ struct SimArgs {
   std::vector<std::string> faults;
   int repeat = 1;
   bool quiet = false;
+  std::string sitl;  // HOST:PORT: play the autopilot for vantage-fly (docs/onboard.md).
+  bool realtime = false;
 };
 
 // Removes the staging directory unless Release() was called.
@@ -118,6 +121,16 @@ int RunSim(const SimArgs& args) {
     throw InputError(args.output_dir, "-o must name a folder to create, e.g. -o runs/office");
   }
   CheckOutputDir(out_dir);
+  if (args.realtime && args.sitl.empty()) {
+    throw InputError("", "--realtime paces a --sitl run; without --sitl the simulation has no "
+                         "partner to pace for");
+  }
+  std::optional<SitlOptions> sitl_options;
+  if (!args.sitl.empty()) {
+    sitl_options = ParseSitlAddress(args.sitl);
+    sitl_options->realtime = args.realtime;
+    if (args.repeat != 1) throw InputError("", "--repeat cannot be combined with --sitl");
+  }
   std::vector<FaultSpec> faults;
   for (const std::string& text : args.faults) {
     FaultSpec f;
@@ -179,8 +192,22 @@ int RunSim(const SimArgs& args) {
     options.keep_states = false;
     options.next_map = [&mission, &args] { return LoadOnboardMap(mission, args.mission_path); };
   }
+  std::unique_ptr<SitlAutopilot> sitl;
+  if (sitl_options.has_value()) {
+    sitl = std::make_unique<SitlAutopilot>(*sitl_options);
+    options.external = sitl.get();
+  }
   if (Status s = options.Validate(); !s.ok()) {
     throw InputError(args.scenario_path, "invalid simulator settings: " + s.message());
+  }
+  if (sitl) {
+    // Always printed, also with -q: the other half of the pair has to be started by hand.
+    std::fprintf(stderr,
+                 "sim: playing the autopilot on %s:%d (sensor channel to port %d, %s); "
+                 "start: vantage-fly %s --connect udp://%s:%d\n",
+                 sitl_options->host.c_str(), sitl->port(), sitl->sensor_port(),
+                 args.realtime ? "real time" : "lockstep", args.mission_path.c_str(),
+                 sitl_options->host.c_str(), sitl->port());
   }
 
   // Everything is written into a staging folder beside DIR, renamed to DIR at the end.
@@ -206,7 +233,7 @@ int RunSim(const SimArgs& args) {
       {{"mission", FlightLogWriter::String(fs::path(args.mission_path).filename().string())},
        {"scenario", FlightLogWriter::String(scenario.name)},
        {"reference_sha256", FlightLogWriter::String(mission.reference_octomap->sha256)},
-       {"vehicle", FlightLogWriter::String("sim")},
+       {"vehicle", FlightLogWriter::String(sitl ? "sim-sitl" : "sim")},
        {"seed", FlightLogWriter::Integer(static_cast<int64_t>(options.seed))},
        {"setpoint_rate_hz", FlightLogWriter::Number(options.setpoint_rate_hz, 3)},
        {"camera_rate_hz", FlightLogWriter::Number(mission.camera.frame_rate_hz, 3)},
@@ -221,6 +248,9 @@ int RunSim(const SimArgs& args) {
     throw InputError(args.mission_path, "cannot fly this mission: " + sim.status.message());
   }
   if (sim.interrupted) throw Interrupted();  // The staging folder goes with `staging`.
+  if (sitl && !sim.external_status.ok()) {
+    progress.Warn("the SITL flight stopped: " + sim.external_status.message());
+  }
 
   log_stream.close();
   if (!log_stream) throw InputError(out_dir.string(), "writing the flight log failed (disk full?)");
@@ -327,8 +357,14 @@ int RunSim(const SimArgs& args) {
       SimOutcomeName(report.outcome), report.collisions_person, report.collisions_box,
       report.collisions_wall, report.min_clearance_by_kind.person_m,
       report.min_clearance_by_kind.box_m, report.min_clearance_by_kind.wall_m);
-  std::printf("  viewpoints %d visited, %d blocked, %d skipped of %zu\n", report.viewpoints_visited,
-              report.viewpoints_blocked, report.viewpoints_skipped, mission.viewpoints.size());
+  if (sitl) {
+    std::printf("  SITL: %s; viewpoint outcomes are in vantage-fly's flight log (--log)\n",
+                sitl->ending().empty() ? "stopped at the time limit" : sitl->ending().c_str());
+  } else {
+    std::printf("  viewpoints %d visited, %d blocked, %d skipped of %zu\n",
+                report.viewpoints_visited, report.viewpoints_blocked, report.viewpoints_skipped,
+                mission.viewpoints.size());
+  }
   for (const SimFaultInfo& f : info.faults) {
     std::printf("  fault %s: %s\n", f.fault.c_str(),
                 f.started ? f.detail.c_str() : "did not start before the end");
@@ -370,6 +406,13 @@ CommandRunner AddSimCommand(CLI::App& app) {
   cmd->add_option("--repeat", args->repeat,
                   "Fly the mission N times back to back, each with a new onboard stack from where "
                   "the last landed (a soak test; default 1)");
+  cmd->add_option("--sitl", args->sitl,
+                  "Play the autopilot, vehicle and sensors for vantage-fly over loopback instead of "
+                  "flying the executor in-process: HOST:PORT, then run vantage-fly MISSION "
+                  "--connect udp://HOST:PORT (docs/onboard.md)")
+      ->type_name("HOST:PORT");
+  cmd->add_flag("--realtime", args->realtime,
+                "With --sitl: pace the simulation to the wall clock instead of lockstep");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   return [cmd, args]() -> int { return cmd->parsed() ? RunSim(*args) : -1; };
 }

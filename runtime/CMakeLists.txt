@@ -3,13 +3,19 @@
 
 # The vehicle adapters and links (docs/onboard.md): UDP and serial links, and the MAVLink v2
 # PX4 offboard adapter. The executor's VehicleInterface comes from vantage_flight.
-add_library(vantage_runtime_mavlink STATIC
+# vantage_runtime_link (links alone) is also what `vantage sim --sitl` talks through.
+add_library(vantage_runtime_link STATIC
   link.cc
+)
+target_link_libraries(vantage_runtime_link PUBLIC vantage_common)
+vantage_target_defaults(vantage_runtime_link)
+
+add_library(vantage_runtime_mavlink STATIC
   mavlink_vehicle.cc
   sensor_channel_source.cc
 )
 target_link_libraries(vantage_runtime_mavlink PUBLIC vantage_flight vantage_common
-  PRIVATE vantage_formats_mavlink vantage_formats_sensor_channel)
+  vantage_runtime_link PRIVATE vantage_formats_mavlink vantage_formats_sensor_channel)
 vantage_target_defaults(vantage_runtime_mavlink)
 
 add_executable(vantage-fly

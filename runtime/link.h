@@ -27,6 +27,13 @@ struct LinkAddress {
   std::string url;     ///< As given, for messages.
 };
 
+/// The sensor channel's port that goes with a MAVLink port (vantage-fly listens there unless
+/// --sensors says otherwise; vantage sim --sitl sends there): 1000 above it, wrapping below
+/// 65536 (14540 gives 15540).
+inline int DefaultSensorChannelPort(int mavlink_port) {
+  return (mavlink_port > 0 ? mavlink_port : 14540) % 64536 + 1000;
+}
+
 /// Parses a link URL. Throws InputError naming the flag (`what`, e.g. "--connect") and the
 /// accepted forms when the URL is malformed.
 LinkAddress ParseLinkUrl(const std::string& url, const std::string& what);

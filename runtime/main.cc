@@ -51,7 +51,7 @@ struct FlyArgs {
 // The sensor channel's default address: the MAVLink port plus 1000, listening (14540 gives
 // 15540), so that `--connect URL` alone is enough.
 std::string DefaultSensorsUrl(const LinkAddress& mavlink) {
-  return "udpin://:" + std::to_string((mavlink.port > 0 ? mavlink.port : 14540) % 64536 + 1000);
+  return "udpin://:" + std::to_string(DefaultSensorChannelPort(mavlink.port));
 }
 
 // Removes a temporary output file when it goes out of scope, unless kept: a refused mission,

@@ -224,6 +224,15 @@ Status SimulatorOptions::Validate() const {
     FaultSpec parsed;
     if (Status s = ParseFaultSpec(FaultSpecToString(faults[i]), &parsed); !s.ok())
       return Status::InvalidArgument("faults[" + std::to_string(i) + "]: " + s.message());
+    if (external != nullptr &&
+        (faults[i].kind == FaultKind::kMpcFailure || faults[i].kind == FaultKind::kPlannerFailure)) {
+      return Status::InvalidArgument("faults[" + std::to_string(i) +
+                                     "]: acts inside the executor, which runs elsewhere "
+                                     "with an external flight stack");
+    }
+  }
+  if (external != nullptr && repeat != 1) {
+    return Status::InvalidArgument("repeat must be 1 with an external flight stack");
   }
   return Status::Ok();
 }
@@ -368,7 +377,9 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
       ++flights;
       reported = -1;
     }
-    if (executor_ptr->done() || t_s > max_time_s) break;
+    const bool finished =
+        options.external != nullptr ? options.external->done() : executor_ptr->done();
+    if (finished || t_s > max_time_s) break;
     // Polled once per simulated second: a Ctrl-C stops within a fraction of a second.
     constexpr int64_t kStopPollTicks = 50;
     if (progress != nullptr && tick % kStopPollTicks == 0 && progress->StopRequested()) {
@@ -421,7 +432,13 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     }
 
     const Clock::time_point step_start = Clock::now();
-    const FlightSetpoint sp = executor_ptr->Step(t_s, inputs);
+    FlightSetpoint sp;
+    if (options.external != nullptr) {
+      summary.external_status = options.external->Exchange(t_s, inputs, &sp);
+      if (!summary.external_status.ok()) break;
+    } else {
+      sp = executor_ptr->Step(t_s, inputs);
+    }
     record->planner_cycle_ms.push_back(1e3 * SecondsSince(step_start));
 
     VehicleSetpoint vs;
@@ -446,10 +463,16 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   summary.steps = tick;
   summary.sim_time_s = t_s;
   MissionExecutor& executor = *executor_ptr;
-  summary.mission_done = executor.done();
-  if (executor.done()) ++summary.missions_done;
-  executor.WriteSummaryToLog(t_s);
-  summary.executor = executor.Summary();
+  if (options.external != nullptr) {
+    // The executor ran elsewhere: its summary (viewpoint outcomes) is in that side's log.
+    summary.mission_done = options.external->mission_completed();
+    if (summary.mission_done) ++summary.missions_done;
+  } else {
+    summary.mission_done = executor.done();
+    if (executor.done()) ++summary.missions_done;
+    executor.WriteSummaryToLog(t_s);
+    summary.executor = executor.Summary();
+  }
 
   record->collisions = monitor.events();
   record->min_clearance_m = monitor.min_clearance_m();

@@ -22,6 +22,21 @@
 
 namespace vantage {
 
+/// A flight stack outside the simulator (vantage sim --sitl, docs/onboard.md): instead of
+/// stepping the in-process executor, the simulator hands each tick's inputs over and gets that
+/// tick's setpoint back, in lockstep.
+class ExternalFlightStack {
+ public:
+  virtual ~ExternalFlightStack() = default;
+  /// Inputs of the tick at `t_s` (the estimate may be invalid, the scan and tracks absent);
+  /// blocks until the setpoint for it is known. Not OK when the other side is gone.
+  virtual Status Exchange(double t_s, const ExecutorInputs& inputs, FlightSetpoint* setpoint) = 0;
+  /// The other side has ended the flight (it asked to land, or gave control back).
+  virtual bool done() const = 0;
+  /// It ended by landing after its mission (not by giving up or a time limit).
+  virtual bool mission_completed() const = 0;
+};
+
 /// Settings of the closed-loop simulation (docs/simulator.md).
 struct SimulatorOptions {
   /// Rate at which the executor is stepped and setpoints are sent [Hz]. Default 50 Hz.
@@ -62,6 +77,10 @@ struct SimulatorOptions {
   /// Faults to inject (`vantage sim --fault`, core/sim/faults.h); default none. Each is
   /// logged as a "fault" record when it starts (and ends), with where it was put.
   std::vector<FaultSpec> faults;
+  /// When set (not owned), this flight stack flies instead of the in-process executor; the
+  /// executor is still built, to check the mission. Needs repeat == 1 and no fault that acts
+  /// inside the executor (mpc-fail, planner-fail). Default null.
+  ExternalFlightStack* external = nullptr;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -92,6 +111,8 @@ struct SimulationSummary {
   /// was put or why it could not be (e.g. "panel at (3.10, 2.00) across the route").
   std::vector<bool> faults_started;
   std::vector<std::string> fault_details;
+  /// With an external flight stack: why the exchange stopped, if it did (OK otherwise).
+  Status external_status;
 };
 
 /// Flies `mission` in `world`: the onboard mission executor (the code the drone runs) is

@@ -341,6 +341,18 @@ std::vector<BadCase> Cases() {
       {"FlyNegativeMaxTime", "vantage-fly", "--max-time-s -5", nullptr,
        mission + " --dry-run --quiet --max-time-s -5 --log {d}/out.jsonl", "out.jsonl", "",
        "max-time"},
+      {"FlyNoVehicle", "vantage-fly", "neither --dry-run nor --connect", nullptr,
+       mission + " --quiet --log {d}/out.jsonl", "out.jsonl", "", "--connect URL"},
+      {"FlyBadConnectUrl", "vantage-fly", "--connect tcp://host:5760 (no such scheme)", nullptr,
+       mission + " --connect tcp://host:5760 --quiet --log {d}/out.jsonl", "out.jsonl", "",
+       "udpin://:PORT"},
+      {"FlyTlogIsTheMission", "vantage-fly", "--tlog names the mission itself", nullptr,
+       mission + " --connect udpin://:47999 --quiet --tlog " + mission, "", "room.mission.json",
+       "is also an input", 2, false},
+      {"FlyNoAutopilot", "vantage-fly", "--connect to a port where no autopilot answers", nullptr,
+       mission + " --connect udp://127.0.0.1:9 --prearm-timeout-s 1 --quiet --log {d}/out.jsonl "
+                 "--tlog {d}/out.tlog",
+       "out.jsonl", "", "no autopilot heartbeat"},
   };
   return c;
 }
