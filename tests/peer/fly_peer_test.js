@@ -1,0 +1,801 @@
+// The independent-peer test of vantage-fly itself (issue 14): this script plays PX4 for
+// `vantage-fly --connect` over loopback UDP using node-mavlink 2.3.0 / mavlink-mappings
+// 1.0.21-20250824-1 only (pinned in package-lock.json; no code of Vantage's), and plays the LiDAR
+// driver on the sensor channel with a sender written from docs/onboard.md's specification alone.
+//
+// (1) A flight: node-mavlink's MavLinkPacketSplitter and MavLinkPacketParser decode everything
+//     vantage-fly sends (valid CRCs required); the script answers as PX4 does (1 Hz HEARTBEAT,
+//     LOCAL_POSITION_NED and, once requested, ODOMETRY at 50 Hz, COMMAND_ACKs, OFFBOARD only
+//     after 1 s of setpoints, arming only in OFFBOARD), with a double-integrator vehicle that
+//     tracks the setpoints from the floor below the mission's start, and sends LiDAR scans at
+//     10 Hz. vantage-fly must hand back at its 3 s time limit (exit 1). Checked: the command
+//     sequence (SET_MESSAGE_INTERVAL ODOMETRY, DO_SET_MODE OFFBOARD after >= 1 s of setpoints,
+//     ARM, DO_SET_MODE Position at the end), every setpoint (frame, type_mask, target, finite),
+//     the setpoint rate (> 30 Hz) and heartbeat (component 191, type 18, autopilot 8, ~1 Hz),
+//     the climb, zero CRC errors, and the .tlog (8-byte big-endian stamps + whole v2 frames that
+//     node-mavlink verifies, holding what was exchanged), and the flight log (home at our start,
+//     every scan taken: none rejected, no sensor dropout). The sensor-channel sender must also
+//     reproduce the doc's example datagram.
+// (2) No LiDAR: vantage-fly must refuse to arm (exit 2, "no LiDAR scan arrived") and never send
+//     an ARM command.
+// By hand: bash scripts/install-node-deps.sh; make -j1 vantage-fly (in build/); then
+//   node tests/peer/fly_peer_test.js build/runtime/vantage-fly \
+//        samples/missions/office_floor.mission.json
+// Exit 0 pass, 1 failure, 77 skip (no node_modules; a failure when CI=true), 2 usage.
+'use strict';
+
+const { spawn } = require('node:child_process');
+const dgram = require('node:dgram');
+const fs = require('node:fs');
+const os = require('node:os');
+const path = require('node:path');
+const zlib = require('node:zlib');
+
+const NAME = 'fly_peer_test';
+const SKIP = 77;
+const PINS = { 'node-mavlink': '2.3.0', 'mavlink-mappings': '1.0.21-20250824-1' };
+
+function unavailable(why) {
+  if (process.env.CI === 'true') {
+    console.error(`${NAME}: node-mavlink is required in CI: ${why}`);
+    process.exit(1);
+  }
+  console.log(`${NAME}: SKIP: ${why}`);
+  process.exit(SKIP);
+}
+
+const [flyPath, missionPath] = process.argv.slice(2);
+if (!flyPath || !missionPath || process.argv.length !== 4) {
+  console.error('usage: node tests/peer/fly_peer_test.js <path to vantage-fly> <mission.json>');
+  process.exit(2);
+}
+for (const [name, version] of Object.entries(PINS)) {
+  const manifest = path.join(__dirname, 'node_modules', name, 'package.json');
+  if (!fs.existsSync(manifest)) {
+    unavailable(`${manifest} is missing; run scripts/install-node-deps.sh (needs node and npm)`);
+  }
+  const installed = JSON.parse(fs.readFileSync(manifest, 'utf8')).version;
+  if (installed !== version) {
+    console.error(`${NAME}: ${name} ${installed} is installed, the lockfile pins ${version}; ` +
+                  'run scripts/install-node-deps.sh');
+    process.exit(1);
+  }
+}
+
+const {
+  MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common,
+} = require('node-mavlink');
+
+// MAVLink numbers (common.xml, minimal.xml, PX4's custom modes).
+const MAV_CMD_NAV_LAND = 21;
+const MAV_CMD_DO_SET_MODE = 176;
+const MAV_CMD_COMPONENT_ARM_DISARM = 400;
+const MAV_CMD_SET_MESSAGE_INTERVAL = 511;
+const MAV_RESULT_ACCEPTED = 0;
+const MAV_RESULT_TEMPORARILY_REJECTED = 1;
+const MAV_RESULT_DENIED = 2;
+const MAV_RESULT_UNSUPPORTED = 3;
+const PX4_POSITION = 3;
+const PX4_AUTO = 4;
+const PX4_AUTO_LAND = 6;  // Sub mode of AUTO.
+const PX4_OFFBOARD = 6;
+const ODOMETRY_ID = 331;
+// Who is who: this script is the autopilot 1/1; vantage-fly is the companion 1/191.
+const PX4_SYS = 1;
+const PX4_COMP = 1;
+const FLY_SYS = 1;
+const FLY_COMP = 191;
+
+const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
+
+const failures = [];
+function check(ok, what) {
+  if (!ok) failures.push(what);
+  return ok;
+}
+
+const T0 = process.hrtime.bigint();
+/** Seconds since this script started (monotonic). */
+function nowS() {
+  return Number(process.hrtime.bigint() - T0) / 1e9;
+}
+// The autopilot booted a while before the test: its stamps do not start at zero.
+const BOOT_OFFSET_S = 12.5;
+
+// ---------------------------------------------------------------------------------------------
+// The sensor channel, from docs/onboard.md ("Layout") alone.
+
+const CRC_TABLE = (() => {
+  const table = new Uint32Array(256);
+  for (let n = 0; n < 256; ++n) {
+    let c = n;
+    for (let k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320 ^ (c >>> 1) : c >>> 1;
+    table[n] = c >>> 0;
+  }
+  return table;
+})();
+
+/** zlib's CRC-32 (reflected 0xEDB88320, initial value and final xor 0xFFFFFFFF). */
+function crc32(bytes) {
+  let c = 0xFFFFFFFF;
+  for (const b of bytes) c = CRC_TABLE[(c ^ b) & 0xFF] ^ (c >>> 8);
+  return (c ^ 0xFFFFFFFF) >>> 0;
+}
+
+/** One scan datagram (kind 1, one fragment, at most 114 points): p_W [x,y,z], q [w,x,y,z]. */
+function scanDatagram(epoch, sequence, tS, pW, qWS, pointsS) {
+  const n = pointsS.length;
+  const d = Buffer.alloc(100 + 12 * n);
+  d.write('VSCH', 0, 'latin1');
+  d.writeUInt8(1, 4);                 // version
+  d.writeUInt8(1, 5);                 // kind: scan fragment
+  d.writeUInt16LE(d.length, 6);       // datagram_bytes, CRC included
+  d.writeUInt32LE(epoch >>> 0, 8);
+  d.writeUInt32LE(sequence >>> 0, 12);
+  d.writeUInt16LE(0, 16);             // fragment_index
+  d.writeUInt16LE(1, 18);             // fragment_count
+  d.writeUInt32LE(n, 20);             // item_total
+  d.writeUInt32LE(0, 24);             // item_offset
+  d.writeUInt32LE(n, 28);             // item_count
+  d.writeDoubleLE(tS, 32);
+  [...pW, ...qWS].forEach((v, i) => d.writeDoubleLE(v, 40 + 8 * i));
+  pointsS.forEach((p, i) => p.forEach((v, k) => d.writeFloatLE(v, 96 + 12 * i + 4 * k)));
+  d.writeUInt32LE(crc32(d.subarray(0, d.length - 4)), d.length - 4);
+  return d;
+}
+
+// The encoder must reproduce the page's own example (its hex dump), and the CRC its check value.
+function checkSensorChannelEncoder() {
+  check(crc32(Buffer.from('123456789')) === 0xCBF43926, 'crc32("123456789") is not 0xCBF43926');
+  if (typeof zlib.crc32 === 'function') {
+    check(zlib.crc32(Buffer.from('123456789')) === crc32(Buffer.from('123456789')),
+          'zlib.crc32 disagrees with the CRC-32 written from the doc');
+  }
+  const docPath = path.join(__dirname, '..', '..', 'docs', 'onboard.md');
+  const doc = fs.readFileSync(docPath, 'utf8');
+  const marker = doc.indexOf('<!-- sensor_channel_test: example datagram -->');
+  if (!check(marker >= 0, `${docPath} has no example datagram`)) return;
+  const block = doc.slice(marker).split('```')[1];
+  const hex = block.split('\n').filter((l) => /^[0-9a-f]{4}  /.test(l))
+    .map((l) => l.slice(6).replace(/\s+/g, '')).join('');
+  const mine = scanDatagram(1, 42, 12.5, [1, 2, 0.5], [1, 0, 0, 0],
+                           [[1, 0, -0.5], [2.5, -1, 0.25]]);
+  check(hex.length > 0 && mine.toString('hex') === hex,
+        'the sensor-channel encoder written from docs/onboard.md does not reproduce its ' +
+        `example:\n` +
+        `  mine ${mine.toString('hex')}\n  doc  ${hex}`);
+}
+
+// ---------------------------------------------------------------------------------------------
+// PX4, played with node-mavlink.
+
+const enuToNed = ([x, y, z]) => [y, x, -z];
+const nedToEnu = ([n, e, d]) => [e, n, -d];
+const finite = (v) => (Array.isArray(v) ? v.every(finite) : Number.isFinite(v));
+
+class Px4 {
+  constructor(startNed, { lidar, sensorPort }) {
+    this.p = [...startNed];
+    this.v = [0, 0, 0];
+    this.minZ = startNed[2];
+    this.mainMode = PX4_POSITION;
+    this.subMode = 0;
+    this.armed = false;
+    this.odometry = false;
+    this.lidar = lidar;
+    this.sensorPort = sensorPort;
+    this.peer = null;
+    this.seq = 0;
+    this.protocol = new MavLinkProtocolV2(PX4_SYS, PX4_COMP);
+    // What vantage-fly sent.
+    this.received = [];          // every frame, as node-mavlink split it
+    this.heartbeats = [];        // { t, sysid, compid, type, autopilot }
+    this.setpoints = [];         // { t, data, sysid, compid }
+    this.commands = [];          // { t, command, params, targetSystem, targetComponent, result }
+    this.otherMessages = {};     // msgid -> count
+    this.crcErrors = [];
+    this.notV2 = 0;
+    this.wrongSource = 0;
+    this.firstSetpointS = -1;
+    this.lastSetpointS = -1e9;
+    this.offboardAcceptedS = -1;
+    this.lastSetpoint = null;
+    // What it sent.
+    this.sentFrames = [];
+    this.sentCounts = {};
+    this.scansSent = 0;
+  }
+
+  async start() {
+    this.socket = dgram.createSocket('udp4');
+    this.sensorSocket = dgram.createSocket('udp4');
+    this.splitter = new MavLinkPacketSplitter({}, { onCrcError: (b) => this.crcErrors.push(b) });
+    this.parser = new MavLinkPacketParser();
+    this.splitter.pipe(this.parser);
+    this.parser.on('data', (packet) => this.onPacket(packet));
+    this.socket.on('message', (msg, rinfo) => {
+      this.peer = { address: rinfo.address, port: rinfo.port };
+      this.splitter.write(msg);
+    });
+    await new Promise((resolve, reject) => {
+      this.socket.once('error', reject);
+      this.socket.bind(0, '127.0.0.1', resolve);
+    });
+    this.port = this.socket.address().port;
+    this.epoch = (Math.floor(Date.now() / 1000) ^ process.pid) >>> 0;
+    this.scanSequence = 0;
+    this.lastStepS = nowS();
+    this.nextTickS = this.lastStepS;
+    this.nextHeartbeatS = this.lastStepS;
+    this.nextScanS = this.lastStepS;
+    this.running = true;
+    this.tick();
+  }
+
+  stop() {
+    this.running = false;
+    clearTimeout(this.timer);
+    for (const s of [this.socket, this.sensorSocket]) {
+      try { s.close(); } catch (_) { /* already closed */ }
+    }
+  }
+
+  send(message) {
+    if (!this.peer) return;  // vantage-fly speaks first: until then there is no one to answer.
+    const frame = this.protocol.serialize(message, this.seq);
+    this.seq = (this.seq + 1) & 0xFF;
+    this.sentFrames.push(frame);
+    this.sentCounts[message.constructor.MSG_NAME] =
+      (this.sentCounts[message.constructor.MSG_NAME] || 0) + 1;
+    this.socket.send(frame, this.peer.port, this.peer.address);
+  }
+
+  onPacket(packet) {
+    const t = nowS();
+    this.received.push(packet.buffer);
+    const h = packet.header;
+    if (!(packet.protocol instanceof MavLinkProtocolV2)) ++this.notV2;
+    if (h.sysid !== FLY_SYS || h.compid !== FLY_COMP) ++this.wrongSource;
+    const clazz = REGISTRY[h.msgid];
+    if (!clazz) {
+      this.otherMessages[h.msgid] = (this.otherMessages[h.msgid] || 0) + 1;
+      return;
+    }
+    const m = packet.protocol.data(packet.payload, clazz);
+    switch (h.msgid) {
+      case minimal.Heartbeat.MSG_ID:
+        this.heartbeats.push({ t, sysid: h.sysid, compid: h.compid, type: m.type,
+                               autopilot: m.autopilot });
+        break;
+      case common.SetPositionTargetLocalNed.MSG_ID:
+        if (this.firstSetpointS < 0 || t - this.lastSetpointS > 0.5) this.firstSetpointS = t;
+        this.lastSetpointS = t;
+        this.lastSetpoint = m;
+        this.setpoints.push({ t, data: m, sysid: h.sysid, compid: h.compid });
+        break;
+      case common.CommandLong.MSG_ID:
+        this.onCommand(t, m);
+        break;
+      default:
+        this.otherMessages[clazz.MSG_NAME] = (this.otherMessages[clazz.MSG_NAME] || 0) + 1;
+    }
+  }
+
+  onCommand(t, m) {
+    const params = [m._param1, m._param2, m._param3, m._param4, m._param5, m._param6, m._param7];
+    const record = { t, command: m.command, params, targetSystem: m.targetSystem,
+                     targetComponent: m.targetComponent, result: MAV_RESULT_UNSUPPORTED };
+    this.commands.push(record);
+    switch (m.command) {
+      case MAV_CMD_DO_SET_MODE: {
+        const mode = Math.round(params[1]);
+        record.result = MAV_RESULT_ACCEPTED;
+        if (mode === PX4_OFFBOARD) {
+          // PX4: OFFBOARD needs a live setpoint stream of about 1 s.
+          record.streamedS = this.firstSetpointS < 0 ? 0 : t - this.firstSetpointS;
+          const live = this.firstSetpointS >= 0 && t - this.lastSetpointS < 0.5 &&
+                       record.streamedS >= 1.0;
+          if (!live) {
+            record.result = MAV_RESULT_TEMPORARILY_REJECTED;
+          } else if (this.offboardAcceptedS < 0) {
+            this.offboardAcceptedS = t;
+          }
+        }
+        if (record.result === MAV_RESULT_ACCEPTED) {
+          this.mainMode = mode;
+          this.subMode = 0;
+        }
+        break;
+      }
+      case MAV_CMD_COMPONENT_ARM_DISARM:
+        if (params[0] === 1 && this.mainMode !== PX4_OFFBOARD) {
+          record.result = MAV_RESULT_DENIED;
+        } else {
+          this.armed = params[0] === 1;
+          record.result = MAV_RESULT_ACCEPTED;
+        }
+        break;
+      case MAV_CMD_SET_MESSAGE_INTERVAL:
+        if (Math.round(params[0]) === ODOMETRY_ID) this.odometry = true;
+        record.result = MAV_RESULT_ACCEPTED;
+        break;
+      case MAV_CMD_NAV_LAND:
+        this.mainMode = PX4_AUTO;
+        this.subMode = PX4_AUTO_LAND;
+        record.result = MAV_RESULT_ACCEPTED;
+        break;
+      default:
+        break;
+    }
+    const ack = new common.CommandAck();
+    ack.command = m.command;
+    ack.result = record.result;
+    ack.targetSystem = FLY_SYS;
+    ack.targetComponent = FLY_COMP;
+    this.send(ack);
+  }
+
+  // The 50 Hz loop: vehicle, estimate; the 1 Hz heartbeat and 10 Hz scans ride on it. Scheduled
+  // on absolute times so that the rates do not drift with timer latency.
+  tick() {
+    if (!this.running) return;
+    const t = nowS();
+    const dt = Math.min(0.1, t - this.lastStepS);
+    this.lastStepS = t;
+    this.stepVehicle(dt);
+    this.sendState(t);
+    if (t >= this.nextHeartbeatS) {
+      this.sendHeartbeat();
+      this.nextHeartbeatS += 1.0;
+      if (this.nextHeartbeatS < t) this.nextHeartbeatS = t + 1.0;
+    }
+    if (this.lidar && t >= this.nextScanS) {
+      this.sendScan(t);
+      this.nextScanS += 0.1;
+      if (this.nextScanS < t) this.nextScanS = t + 0.1;
+    }
+    this.nextTickS += 0.02;
+    if (this.nextTickS < t) this.nextTickS = t + 0.02;
+    this.timer = setTimeout(() => this.tick(), Math.max(0, (this.nextTickS - nowS()) * 1000));
+  }
+
+  stepVehicle(dt) {
+    const sp = this.lastSetpoint;
+    if (this.armed && this.mainMode === PX4_OFFBOARD && sp) {
+      // PX4's position controller, roughly: track position and velocity, add the acceleration
+      // feed-forward, clip to 4 m/s^2, integrate.
+      const pSp = [sp.x, sp.y, sp.z];
+      const vSp = [sp.vx, sp.vy, sp.vz];
+      const aFf = [sp.afx, sp.afy, sp.afz];
+      for (let i = 0; i < 3; ++i) {
+        let a = aFf[i] + 4 * (pSp[i] - this.p[i]) + 3 * (vSp[i] - this.v[i]);
+        a = Math.max(-4, Math.min(4, a));
+        this.p[i] += this.v[i] * dt + 0.5 * a * dt * dt;
+        this.v[i] += a * dt;
+      }
+    } else {
+      // Disarmed it sits; in Position (or landing) it brakes and holds.
+      for (let i = 0; i < 3; ++i) {
+        this.p[i] += this.v[i] * dt;
+        this.v[i] *= this.armed ? 0.5 : 0;
+      }
+    }
+    if (this.p[2] > 0) {  // The floor (NED z = 0).
+      this.p[2] = 0;
+      this.v[2] = Math.min(0, this.v[2]);
+    }
+    this.minZ = Math.min(this.minZ, this.p[2]);
+  }
+
+  sendState(t) {
+    const bootS = t + BOOT_OFFSET_S;
+    const lp = new common.LocalPositionNed();
+    lp.timeBootMs = Math.round(bootS * 1000);
+    [lp.x, lp.y, lp.z] = this.p;
+    [lp.vx, lp.vy, lp.vz] = this.v;
+    this.send(lp);
+    if (this.odometry) {
+      const od = new common.Odometry();
+      od.timeUsec = BigInt(Math.round(bootS * 1e6));
+      [od.x, od.y, od.z] = this.p;
+      od.q = [1, 0, 0, 0];  // Facing north: the body FRD velocity equals NED.
+      [od.vx, od.vy, od.vz] = this.v;
+      od.rollspeed = 0;
+      od.pitchspeed = 0;
+      od.yawspeed = 0;
+      od.poseCovariance = new Array(21).fill(0);
+      od.velocityCovariance = new Array(21).fill(0);
+      od.frameId = 1;        // MAV_FRAME_LOCAL_NED
+      od.childFrameId = 12;  // MAV_FRAME_BODY_FRD
+      od.resetCounter = 0;
+      od.estimatorType = 0;
+      od.quality = 100;
+      this.send(od);
+    }
+  }
+
+  sendHeartbeat() {
+    const hb = new minimal.Heartbeat();
+    hb.type = 2;        // MAV_TYPE_QUADROTOR
+    hb.autopilot = 12;  // MAV_AUTOPILOT_PX4
+    hb.baseMode = 1 | (this.armed ? 128 : 0);  // CUSTOM_MODE_ENABLED, SAFETY_ARMED
+    hb.customMode = ((this.mainMode << 16) | (this.subMode << 24)) >>> 0;
+    hb.systemStatus = this.armed ? 4 : 3;  // MAV_STATE_ACTIVE : MAV_STATE_STANDBY
+    hb.mavlinkVersion = 3;
+    this.send(hb);
+  }
+
+  sendScan(t) {
+    // A ring of returns on the floor around the vehicle, in the sensor frame (the sensor at the
+    // vehicle, level): what a LiDAR sees of the floor.
+    const pW = nedToEnu(this.p);
+    const points = [];
+    for (let i = 0; i < 100; ++i) {
+      const a = (2 * Math.PI * i) / 100;
+      points.push([1.5 * Math.cos(a), 1.5 * Math.sin(a), -pW[2] + 0.02]);
+    }
+    const d = scanDatagram(this.epoch, this.scanSequence++, t, pW, [1, 0, 0, 0], points);
+    this.sensorSocket.send(d, this.sensorPort, '127.0.0.1');
+    ++this.scansSent;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running vantage-fly.
+
+const children = new Set();
+const tempDirs = new Set();
+function cleanUp() {
+  for (const child of children) {
+    try { child.kill('SIGKILL'); } catch (_) { /* gone */ }
+  }
+  for (const dir of tempDirs) fs.rmSync(dir, { recursive: true, force: true });
+}
+process.on('exit', cleanUp);
+process.on('uncaughtException', (err) => {
+  console.error(`${NAME}: ${err.stack || err}`);
+  process.exit(1);  // Runs cleanUp.
+});
+for (const signal of ['SIGINT', 'SIGTERM']) {
+  process.on(signal, () => {
+    console.error(`${NAME}: ${signal}`);
+    process.exit(1);  // Runs cleanUp.
+  });
+}
+
+/** A UDP port on loopback that was free a moment ago. */
+async function freePort() {
+  const s = dgram.createSocket('udp4');
+  await new Promise((resolve, reject) => {
+    s.once('error', reject);
+    s.bind(0, '127.0.0.1', resolve);
+  });
+  const { port } = s.address();
+  await new Promise((resolve) => s.close(resolve));
+  return port;
+}
+
+/**
+ * Runs vantage-fly against a Px4 at `startNed` (with LiDAR scans when `lidar`); resolves when it
+ * has exited (killed after `limitS`) with { code, signal, output, px4, elapsedS }.
+ */
+async function fly(extraArgs, startNed, lidar, limitS) {
+  const sensorPort = await freePort();
+  const px4 = new Px4(startNed, { lidar, sensorPort });
+  await px4.start();
+  const args = [missionPath, '--connect', `udp://127.0.0.1:${px4.port}`,
+                '--sensors', `udpin://127.0.0.1:${sensorPort}`, ...extraArgs];
+  const started = nowS();
+  const child = spawn(flyPath, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+  children.add(child);
+  let output = '';
+  child.stdout.on('data', (b) => { output += b; });
+  child.stderr.on('data', (b) => { output += b; });
+  let killed = false;
+  const killer = setTimeout(() => {
+    killed = true;
+    child.kill('SIGKILL');
+  }, limitS * 1000);
+  const { code, signal } = await new Promise((resolve) => {
+    child.once('error', (err) => resolve({ code: null, signal: null, error: err }));
+    // 'close': the process exited and its output was read to the end.
+    child.once('close', (c, s) => resolve({ code: c, signal: s }));
+  });
+  clearTimeout(killer);
+  children.delete(child);
+  const elapsedS = nowS() - started;
+  // Let the last datagrams in flight arrive and be parsed.
+  await new Promise((resolve) => setTimeout(resolve, 100));
+  px4.stop();
+  check(!killed, `vantage-fly did not finish in ${limitS} s (killed)`);
+  return { code, signal, output, px4, elapsedS, args };
+}
+
+// The .tlog: records of an 8-byte big-endian microsecond stamp and one whole MAVLink v2 frame.
+function readTlog(file) {
+  const bytes = fs.readFileSync(file);
+  const records = [];
+  let at = 0;
+  while (at < bytes.length) {
+    if (at + 8 + 12 > bytes.length || bytes[at + 8] !== 0xFD) {
+      check(false, `${file}: no MAVLink v2 frame at byte ${at + 8} of ${bytes.length}`);
+      break;
+    }
+    const stampUs = bytes.readBigUInt64BE(at);
+    const len = bytes[at + 9];
+    const signed = (bytes[at + 10] & 0x01) !== 0;
+    const size = 10 + len + 2 + (signed ? 13 : 0);
+    if (at + 8 + size > bytes.length) {
+      check(false, `${file}: the last frame is cut short at byte ${bytes.length}`);
+      break;
+    }
+    records.push({ stampUs, frame: bytes.subarray(at + 8, at + 8 + size) });
+    at += 8 + size;
+  }
+  return records;
+}
+
+/** node-mavlink's verdict on frames: resolves with { packets, splitter, crcErrors }. */
+function nodeSplit(frames) {
+  return new Promise((resolve, reject) => {
+    const crcErrors = [];
+    const splitter = new MavLinkPacketSplitter({}, { onCrcError: (b) => crcErrors.push(b) });
+    const parser = new MavLinkPacketParser();
+    const packets = [];
+    splitter.pipe(parser);
+    parser.on('data', (p) => packets.push(p));
+    parser.on('end', () => resolve({ packets, splitter, crcErrors }));
+    splitter.on('error', reject);
+    parser.on('error', reject);
+    for (const f of frames) splitter.write(f);
+    splitter.end();
+  });
+}
+
+/** Whether `needles` occur in `haystack` in order (both arrays of Buffers). */
+function isSubsequence(needles, haystack) {
+  let j = 0;
+  for (let i = 0; i < haystack.length && j < needles.length; ++i) {
+    if (haystack[i].equals(needles[j])) ++j;
+  }
+  return j === needles.length;
+}
+
+const describeCommand = (c) => {
+  const name = { 21: 'NAV_LAND', 176: 'DO_SET_MODE', 400: 'ARM_DISARM',
+                 511: 'SET_MESSAGE_INTERVAL' };
+  return `${name[c.command] || c.command}(${c.params.slice(0, 2).join(', ')})` +
+         (c.result === MAV_RESULT_ACCEPTED ? '' : `->result ${c.result}`);
+};
+
+// ---------------------------------------------------------------------------------------------
+// (1) The flight.
+
+async function flightCase(startEnu) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'vantage_fly_peer_'));
+  tempDirs.add(dir);
+  const log = path.join(dir, 'f.jsonl');
+  const tlog = path.join(dir, 'f.tlog');
+  // On the floor below the mission's start: the executor climbs to the start pose.
+  const startNed = enuToNed([startEnu[0], startEnu[1], 0]);
+  const f = await fly(['--max-time-s', '3', '--prearm-timeout-s', '20', '--quiet',
+                       '--log', log, '--tlog', tlog], startNed, true, 60);
+  const { px4 } = f;
+  const where = '(1) flight';
+  check(f.code === 1, `${where}: vantage-fly exited ${f.code} (signal ${f.signal}), expected 1 ` +
+                      `(the time limit); its output:\n${f.output}`);
+  check(!/error/i.test(f.output), `${where}: vantage-fly's output mentions an error:\n${f.output}`);
+
+  // Everything it sent was a valid MAVLink v2 frame from 1/191.
+  check(px4.crcErrors.length === 0,
+        `${where}: node-mavlink counted ${px4.crcErrors.length} CRC errors: ` +
+        px4.crcErrors.slice(0, 5).map((b) => b.toString('hex')).join(' '));
+  check(px4.splitter.invalidPackages === 0 && px4.splitter.unknownPackagesCount === 0,
+        `${where}: node-mavlink's splitter counted ${px4.splitter.invalidPackages} invalid and ` +
+        `${px4.splitter.unknownPackagesCount} unknown packets`);
+  check(px4.splitter.validPackages === px4.received.length && px4.received.length > 0,
+        `${where}: ${px4.splitter.validPackages} valid packets, ${px4.received.length} parsed`);
+  check(px4.notV2 === 0, `${where}: ${px4.notV2} frames were not MAVLink v2`);
+  check(px4.wrongSource === 0, `${where}: ${px4.wrongSource} frames were not from 1/191`);
+  check(Object.keys(px4.otherMessages).length === 0,
+        `${where}: unexpected messages ${JSON.stringify(px4.otherMessages)}`);
+
+  // The commands: SET_MESSAGE_INTERVAL(ODOMETRY), DO_SET_MODE OFFBOARD after >= 1 s of setpoints,
+  // ARM, and DO_SET_MODE Position at the time limit. Retries (a temporarily rejected command sent
+  // again) are collapsed.
+  const cmds = px4.commands;
+  for (const c of cmds) {
+    check(c.targetSystem === PX4_SYS && c.targetComponent === PX4_COMP,
+          `${where}: ${describeCommand(c)} targets ${c.targetSystem}/${c.targetComponent}`);
+    check(finite(c.params), `${where}: ${describeCommand(c)} has non-finite params`);
+  }
+  const collapsed = cmds.filter((c, i) => i === 0 || c.command !== cmds[i - 1].command ||
+                                          c.params.some((p, k) => p !== cmds[i - 1].params[k]));
+  const summary = collapsed.map(describeCommand);
+  const is = (c, command, p1, p2) => c && c.command === command && c.params[0] === p1 &&
+                                     (p2 === undefined || c.params[1] === p2);
+  check(collapsed.length === 4 &&
+        is(collapsed[0], MAV_CMD_SET_MESSAGE_INTERVAL, ODOMETRY_ID, 20000) &&
+        is(collapsed[1], MAV_CMD_DO_SET_MODE, 1, PX4_OFFBOARD) &&
+        is(collapsed[2], MAV_CMD_COMPONENT_ARM_DISARM, 1) &&
+        is(collapsed[3], MAV_CMD_DO_SET_MODE, 1, PX4_POSITION),
+        `${where}: the commands were ${summary.join(', ')}; expected SET_MESSAGE_INTERVAL(331, ` +
+        '20000), DO_SET_MODE(1, 6), ARM_DISARM(1, 0), DO_SET_MODE(1, 3)');
+  const offboard = cmds.find((c) => is(c, MAV_CMD_DO_SET_MODE, 1, PX4_OFFBOARD) &&
+                                    c.result === MAV_RESULT_ACCEPTED);
+  const rejected = cmds.filter((c) => c.result !== MAV_RESULT_ACCEPTED);
+  check(offboard && px4.offboardAcceptedS - px4.firstSetpointS >= 1.0,
+        `${where}: OFFBOARD was ${offboard ? 'accepted' : 'never accepted'} after ` +
+        `${offboard ? offboard.streamedS.toFixed(2) : '-'} s of setpoints`);
+  check(px4.offboardAcceptedS < 0 || px4.commands[0].t < px4.offboardAcceptedS,
+        `${where}: OFFBOARD before the ODOMETRY request`);
+  const arm = cmds.find((c) => c.command === MAV_CMD_COMPONENT_ARM_DISARM);
+  check(arm && offboard && arm.t >= offboard.t && arm.result === MAV_RESULT_ACCEPTED,
+        `${where}: ARM was not sent (and accepted) after OFFBOARD`);
+  check(px4.odometry, `${where}: ODOMETRY was never requested`);
+
+  // Every setpoint: MAV_FRAME_LOCAL_NED, type_mask 0x0800 (yaw rate ignored), to us, finite.
+  let bad = 0;
+  let firstBad = null;
+  for (const { data: s, sysid, compid } of px4.setpoints) {
+    const values = [s.x, s.y, s.z, s.vx, s.vy, s.vz, s.afx, s.afy, s.afz, s.yaw, s.yawRate];
+    const ok = s.coordinateFrame === 1 && s.typeMask === 0x0800 && s.targetSystem === PX4_SYS &&
+               s.targetComponent === PX4_COMP && finite(values) && sysid === FLY_SYS &&
+               compid === FLY_COMP && Math.abs(s.yaw) <= Math.PI + 1e-6;
+    if (!ok) {
+      ++bad;
+      firstBad = firstBad || s;
+    }
+  }
+  check(bad === 0, `${where}: ${bad} of ${px4.setpoints.length} setpoints are malformed, the ` +
+                   `first: ${JSON.stringify(firstBad)}`);
+  const sp = px4.setpoints;
+  const spSpanS = sp.length > 1 ? sp[sp.length - 1].t - sp[0].t : 0;
+  const spRate = spSpanS > 0 ? (sp.length - 1) / spSpanS : 0;
+  check(spRate > 30, `${where}: setpoints at ${spRate.toFixed(1)} Hz (${sp.length} in ` +
+                     `${spSpanS.toFixed(2)} s), expected > 30 Hz`);
+  // Setpoints went on after arming, right up to the hand-back.
+  const handBack = collapsed[collapsed.length - 1];
+  const flying = sp.filter((s) => arm && handBack && s.t > arm.t && s.t <= handBack.t).length;
+  check(flying > 50, `${where}: only ${flying} setpoints between ARM and the hand-back`);
+
+  // Its heartbeat: the onboard computer, 1 Hz.
+  const hbs = px4.heartbeats;
+  check(hbs.every((h) => h.sysid === FLY_SYS && h.compid === FLY_COMP && h.type === 18 &&
+                         h.autopilot === 8),
+        `${where}: heartbeats not all from 1/191 with type 18 (onboard controller) and ` +
+        `autopilot 8 (invalid): ${JSON.stringify(hbs.slice(0, 3))}`);
+  const hbSpanS = hbs.length > 1 ? hbs[hbs.length - 1].t - hbs[0].t : 0;
+  const hbPeriod = hbs.length > 1 ? hbSpanS / (hbs.length - 1) : Infinity;
+  check(hbs.length >= 3 && hbPeriod > 0.8 && hbPeriod < 1.25,
+        `${where}: ${hbs.length} heartbeats, every ${hbPeriod.toFixed(2)} s, expected ~1 Hz`);
+
+  // The vehicle climbed towards the start pose.
+  check(px4.minZ < -0.3,
+        `${where}: the vehicle never climbed: lowest NED z ${px4.minZ.toFixed(2)} m`);
+  check(px4.scansSent > 10, `${where}: only ${px4.scansSent} scans sent`);
+
+  // The logs: written whole, no .tmp left behind; the .tlog holds what was exchanged.
+  const leftovers = fs.readdirSync(dir).filter((n) => n.endsWith('.tmp'));
+  check(leftovers.length === 0, `${where}: left behind ${leftovers.join(', ')}`);
+  // The flight log: the executor took the doc-written scans all along (none rejected, no
+  // dropout), and its home is our start, NED turned back to ENU (yaw: q = identity faces north,
+  // pi/2 in ENU).
+  let logSummary = 'no flight log';
+  if (check(fs.existsSync(log), `${where}: no flight log ${log}`)) {
+    const lines = fs.readFileSync(log, 'utf8').split('\n').filter((l) => l.length > 0)
+      .map((l) => JSON.parse(l));
+    const header = lines.find((l) => l.type === 'header');
+    const home = lines.find((l) => l.type === 'home');
+    const s = lines.find((l) => l.type === 'summary');
+    check(header && header.vehicle === 'mavlink', `${where}: the flight log's header is not ` +
+                                                  `vehicle "mavlink": ${JSON.stringify(header)}`);
+    const startFloor = [startEnu[0], startEnu[1], 0];
+    check(home && home.p.every((v, i) => Math.abs(v - startFloor[i]) < 0.01) &&
+          Math.abs(home.yaw - Math.PI / 2) < 0.01,
+          `${where}: the flight log's home is ${JSON.stringify(home)}, expected p ` +
+          `${JSON.stringify(startFloor)}, yaw pi/2`);
+    if (check(s, `${where}: the flight log has no summary`)) {
+      check(s.scans >= 15 && s.scans_rejected === 0 && s.sensor_dropouts === 0,
+            `${where}: the executor took ${s.scans} scans, rejected ${s.scans_rejected}, ` +
+            `${s.sensor_dropouts} sensor dropouts (${px4.scansSent} scans sent)`);
+      logSummary = `flight log: ${s.scans} scans taken, ${s.scans_rejected} rejected, ` +
+                   `${s.sensor_dropouts} dropouts`;
+    }
+  }
+  let tlogSummary = 'no .tlog';
+  if (check(fs.existsSync(tlog), `${where}: no ${tlog}`)) {
+    const records = readTlog(tlog);
+    const frames = records.map((r) => r.frame);
+    const { packets, splitter, crcErrors } = await nodeSplit(frames);
+    check(crcErrors.length === 0 && splitter.invalidPackages === 0 &&
+          splitter.unknownPackagesCount === 0 && packets.length === records.length,
+          `${where}: node-mavlink took ${packets.length} of the .tlog's ${records.length} frames ` +
+          `(${crcErrors.length} CRC errors, ${splitter.invalidPackages} invalid, ` +
+          `${splitter.unknownPackagesCount} unknown)`);
+    const sentByFly = frames.filter((b) => b[5] === FLY_SYS && b[6] === FLY_COMP);
+    const fromUs = frames.filter((b) => b[5] === PX4_SYS && b[6] === PX4_COMP);
+    check(records.length >= px4.received.length,
+          `${where}: the .tlog has ${records.length} frames, fewer than the ` +
+          `${px4.received.length} received from vantage-fly`);
+    check(isSubsequence(px4.received, sentByFly),
+          `${where}: the frames received from vantage-fly are not, in order, among the ` +
+          `${sentByFly.length} it logged as sent`);
+    check(fromUs.length > 0 && isSubsequence(fromUs, px4.sentFrames),
+          `${where}: the .tlog's ${fromUs.length} frames from the autopilot are not, in order, ` +
+          'among those it sent');
+    let backwards = 0;
+    for (let i = 1; i < records.length; ++i) {
+      if (records[i].stampUs < records[i - 1].stampUs) ++backwards;
+    }
+    check(backwards === 0, `${where}: the .tlog's stamps go backwards ${backwards} times`);
+    const spanS = records.length > 1
+      ? Number(records[records.length - 1].stampUs - records[0].stampUs) / 1e6 : 0;
+    tlogSummary = `.tlog ${records.length} frames (${sentByFly.length} sent, ` +
+                  `${fromUs.length} received by vantage-fly) over ${spanS.toFixed(2)} s`;
+  }
+
+  const endEnu = nedToEnu(px4.p);
+  console.log(`${NAME}: (1) vantage-fly exited ${f.code} after ${f.elapsedS.toFixed(1)} s; ` +
+              `commands ${cmds.map(describeCommand).join(', ')}` +
+              (rejected.length ? ` (${rejected.length} not accepted)` : ''));
+  console.log(`${NAME}:     OFFBOARD after ${offboard ? offboard.streamedS.toFixed(2) : '-'} s ` +
+              `of setpoints; ${sp.length} setpoints at ${spRate.toFixed(1)} Hz ` +
+              `(${flying} while armed); ${hbs.length} heartbeats every ${hbPeriod.toFixed(2)} s`);
+  console.log(`${NAME}:     vehicle from NED z 0 to ${px4.p[2].toFixed(2)} m (lowest ` +
+              `${px4.minZ.toFixed(2)} m), ENU (${endEnu.map((v) => v.toFixed(2)).join(', ')}); ` +
+              `${px4.scansSent} scans sent; ${logSummary}`);
+  console.log(`${NAME}:     frames: ${px4.received.length} received from vantage-fly ` +
+              `(${px4.crcErrors.length} CRC errors), ${px4.sentFrames.length} sent ` +
+              `(${Object.entries(px4.sentCounts).map(([k, v]) => `${v} ${k}`).join(', ')}); ` +
+              tlogSummary);
+}
+
+// ---------------------------------------------------------------------------------------------
+// (2) No LiDAR: refuses to arm.
+
+async function noLidarCase(startEnu) {
+  const startNed = enuToNed([startEnu[0], startEnu[1], 0]);
+  const f = await fly(['--prearm-timeout-s', '2', '--quiet'], startNed, false, 30);
+  const { px4 } = f;
+  const where = '(2) no LiDAR';
+  check(f.code === 2, `${where}: vantage-fly exited ${f.code} (signal ${f.signal}), expected 2; ` +
+                      `its output:\n${f.output}`);
+  check(f.output.includes('vantage-fly: error: ') && f.output.includes('no LiDAR scan arrived'),
+        `${where}: expected "vantage-fly: error: ... no LiDAR scan arrived", got:\n${f.output}`);
+  const arms = px4.commands.filter((c) => c.command === MAV_CMD_COMPONENT_ARM_DISARM);
+  check(arms.length === 0, `${where}: ${arms.length} ARM commands were sent`);
+  check(!px4.armed, `${where}: the vehicle was armed`);
+  check(px4.crcErrors.length === 0, `${where}: ${px4.crcErrors.length} CRC errors`);
+  check(px4.heartbeats.length > 0, `${where}: vantage-fly sent no heartbeat`);
+  console.log(`${NAME}: (2) without LiDAR vantage-fly exited ${f.code} after ` +
+              `${f.elapsedS.toFixed(1)} s: "${f.output.trim()}"; commands ` +
+              `${px4.commands.map(describeCommand).join(', ') || 'none'}; ` +
+              `${px4.setpoints.length} hold setpoints, ${px4.received.length} frames`);
+}
+
+(async () => {
+  if (!fs.existsSync(flyPath)) {
+    console.error(`${NAME}: ${flyPath} does not exist (make -j1 vantage-fly)`);
+    process.exit(1);
+  }
+  checkSensorChannelEncoder();
+  const mission = JSON.parse(fs.readFileSync(missionPath, 'utf8'));
+  const startEnu = mission.start && mission.start.position;
+  if (!check(Array.isArray(startEnu) && startEnu.length === 3 && finite(startEnu),
+             `${missionPath}: no start.position [x, y, z]`)) {
+    throw new Error('no start position');
+  }
+  await flightCase(startEnu);
+  await noLidarCase(startEnu);
+})().catch((err) => {
+  failures.push(`${err.stack || err}`);
+}).finally(() => {
+  if (failures.length > 0) {
+    console.error(`${NAME}: ${failures.length} failures:`);
+    for (const f of failures) console.error(`  ${f}`);
+    process.exit(1);
+  }
+  console.log(`${NAME}: vantage-fly flew against node-mavlink's PX4 and refused without LiDAR`);
+  process.exit(0);
+});
