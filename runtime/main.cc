@@ -211,6 +211,7 @@ int Fly(const FlyArgs& args) {
   }
   double t = 0.0;
   int64_t tick = 0;
+  std::string engage_failure;
   if (mavlink) {
     // Before arming: stream a hold setpoint where the vehicle is until its estimate and the
     // LiDAR arrive, check the start, then hand-shake into OFFBOARD and arm.
@@ -274,21 +275,21 @@ int Fly(const FlyArgs& args) {
       link_status = hold_tick();
     }
     if (InterruptRequested() || !mavlink->engaged()) {
-      const std::string why = InterruptRequested() ? std::string("interrupted")
-                              : !link_status.ok()  ? link_status.message()
-                                                   : std::string("timed out");
+      // Nothing flew; the logs are kept (the .tlog shows what the autopilot answered).
+      engage_failure = InterruptRequested() ? std::string("interrupted")
+                       : !link_status.ok()  ? link_status.message()
+                                            : std::string("timed out");
       mavlink->HandBack(1.0);
-      std::fprintf(stderr, "vantage-fly: could not engage OFFBOARD: %s\n", why.c_str());
-      return InterruptRequested() ? 128 + InterruptSignal() : 1;
+    } else if (!args.quiet) {
+      std::printf("  t = %7.1f s  armed in OFFBOARD\n", t);
     }
-    if (!args.quiet) std::printf("  t = %7.1f s  armed in OFFBOARD\n", t);
   }
   const double flight_start = t;
   int reported = 0;
   ExecutorPhase last_phase = ExecutorPhase::kIdle;
   Status link;
   bool interrupted = false;
-  while (!executor.done() && t - flight_start <= max_time) {
+  while (engage_failure.empty() && !executor.done() && t - flight_start <= max_time) {
     if (InterruptRequested()) {
       // The dry-run vehicle just stops; a real vehicle is handed back to the autopilot (it
       // holds in Position mode) after the loop.
@@ -321,7 +322,9 @@ int Fly(const FlyArgs& args) {
     link = vehicle->WaitForTick(t);
     if (!link.ok()) break;
   }
-  if (mavlink) {
+  if (!engage_failure.empty()) {
+    // Handed back above; fall through to keep the logs.
+  } else if (mavlink) {
     if (interrupted) {
       const Status handed = mavlink->HandBack(2.0);
       std::fprintf(stderr, "vantage-fly: interrupted (signal %d) at t = %.1f s: %s\n",
@@ -355,6 +358,10 @@ int Fly(const FlyArgs& args) {
       throw InputError(args.tlog_file, "writing the telemetry log failed (disk full?)");
     }
     tlog_tmp_guard.Keep();
+  }
+  if (!engage_failure.empty()) {
+    std::fprintf(stderr, "vantage-fly: could not engage OFFBOARD: %s\n", engage_failure.c_str());
+    return InterruptRequested() ? 128 + InterruptSignal() : 1;
   }
   if (interrupted) return 128 + InterruptSignal();
   const bool finished = executor.done();

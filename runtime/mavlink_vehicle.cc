@@ -408,7 +408,10 @@ void MavlinkVehicle::Advance(double now) {
              std::string("the autopilot refused ") + what + ": " + ResultName(m.ack_result));
         return -1;
       }
-      m.command_sent_s = -1e9;  // Temporarily rejected: send again now.
+      // Temporarily rejected: ask again after ack_timeout_s. PX4 says this while the stream is
+      // still too short, which does not change within a tick.
+      m.command_sent_s = now;
+      m.ack_pending = false;
     }
     if (now - m.command_sent_s >= options_.ack_timeout_s) {
       if (m.command_attempts > options_.command_retries) {

@@ -88,6 +88,8 @@ class FakePx4 {
   int heartbeats_from_companion = 0;
   int land_commands = 0;
   std::vector<uint16_t> commands;  ///< Every COMMAND_LONG's command, in order.
+  /// Called for every COMMAND_LONG received, with the model's time.
+  std::function<void(uint16_t command, double now_s)> on_command;
   double offboard_since_s = -1.0;
   double first_setpoint_s = -1.0;
   double offboard_request_s = -1.0;
@@ -191,6 +193,7 @@ class FakePx4 {
           if (hb->type == mavlink::kMavTypeOnboardController) ++heartbeats_from_companion;
         } else if (const auto cmd = mavlink::DecodeAs<mavlink::CommandLong>(frame)) {
           commands.push_back(cmd->command);
+          if (on_command) on_command(cmd->command, now_s);
           if (drop_commands > 0) {
             --drop_commands;
             continue;

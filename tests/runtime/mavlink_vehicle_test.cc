@@ -171,6 +171,20 @@ TEST(MavlinkVehicleTest, RetriesAnUnacknowledgedCommand) {
   EXPECT_EQ(mode_requests, 3);
 }
 
+TEST(MavlinkVehicleTest, AsksAgainAfterATemporaryRejection) {
+  MavlinkVehicleOptions options;
+  options.stream_before_offboard_s = 1.0;  // The model sees 0.98 s of stream: too short.
+  Rig rig(options);
+  std::vector<double> asked_s;
+  rig.px4.on_command = [&](uint16_t command, double now_s) {
+    if (command == mavlink::kMavCmdDoSetMode) asked_s.push_back(now_s);
+  };
+  ASSERT_TRUE(rig.Engage().ok()) << rig.vehicle->failure();
+  ASSERT_EQ(asked_s.size(), 2u);                   // Rejected once, accepted the second time.
+  EXPECT_GE(asked_s[1] - asked_s[0], 1.0 - 1e-9);  // After ack_timeout_s, not the next tick.
+  EXPECT_TRUE(rig.px4.armed);
+}
+
 TEST(MavlinkVehicleTest, GivesUpAfterBoundedRetries) {
   Rig rig;
   rig.px4.drop_commands = 100;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -84,6 +85,7 @@ class FlyMavlinkTest : public ::testing::Test {
     const int sensor_port = FreePort(px4_port + 1000);
     px4_ = std::make_unique<testing::FakePx4>(std::move(px4_link));
     px4_->p_ned = EnuToNed(p_W);
+    if (configure_) configure_(px4_.get());
     std::unique_ptr<ByteLink> lidar_link =
         OpenLink(ParseLinkUrl("udp://127.0.0.1:" + std::to_string(sensor_port), "test"), "test");
     const fs::path out = dir_ / "output.txt";
@@ -142,6 +144,7 @@ class FlyMavlinkTest : public ::testing::Test {
   std::string mission_file_;
   Eigen::Vector3d start_W_;
   std::unique_ptr<testing::FakePx4> px4_;
+  std::function<void(testing::FakePx4*)> configure_;
 };
 
 TEST_F(FlyMavlinkTest, EngagesFliesAndHandsBackAtTheTimeLimit) {
@@ -179,6 +182,24 @@ TEST_F(FlyMavlinkTest, EngagesFliesAndHandsBackAtTheTimeLimit) {
   for (const auto& e : fs::directory_iterator(dir_)) {
     EXPECT_NE(e.path().extension(), ".tmp") << "left behind: " << e.path();
   }
+}
+
+TEST_F(FlyMavlinkTest, KeepsItsLogsWhenArmingIsDenied) {
+  configure_ = [](testing::FakePx4* px4) { px4->deny_arm = true; };
+  const std::string tlog = (dir_ / "denied.tlog").string();
+  const std::string log = (dir_ / "denied.jsonl").string();
+  const Eigen::Vector3d ground_W(start_W_.x(), start_W_.y(), 0.0);
+  const Flight f = Fly("--tlog " + tlog + " --log " + log, ground_W, true, 60.0);
+  EXPECT_EQ(f.exit_code, 1) << f.output;
+  EXPECT_NE(f.output.find("could not engage OFFBOARD: the autopilot refused arming: denied"),
+            std::string::npos)
+      << f.output;
+  EXPECT_FALSE(f.px4->armed);
+  EXPECT_EQ(f.px4->commands.back(), mavlink::kMavCmdDoSetMode);  // Handed back.
+  // The record of what the autopilot answered is what one needs to find out why.
+  EXPECT_GT(fs::file_size(tlog), 1000u);
+  EXPECT_TRUE(fs::exists(log));
+  EXPECT_FALSE(fs::exists(tlog + ".tmp"));
 }
 
 TEST_F(FlyMavlinkTest, RefusesToArmWithoutLidar) {
