@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/common/errors.h"
+#include "core/geometry/camera_view.h"
 #include "formats/mavlink.h"
 #include "formats/sensor_channel.h"
 #include "runtime/link.h"
@@ -21,12 +22,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 double WallNowS() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double WrapAngle(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a <= 0.0) a += 2.0 * kPi;
-  return a - kPi;
 }
 
 // ENU <-> NED, as in runtime/mavlink_vehicle.cc: the simulator's side of the same edge.

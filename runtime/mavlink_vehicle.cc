@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/geometry/camera_view.h"
 #include "formats/mavlink.h"
 #include "formats/tlog.h"
 
@@ -19,12 +20,6 @@ namespace mav = mavlink;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-double Wrap(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a <= 0.0) a += 2.0 * kPi;
-  return a - kPi;  // (-pi, pi]
-}
 
 std::string Fmt(const char* format, double value) {
   char text[160];
@@ -141,8 +136,8 @@ const char* OffboardStateName(OffboardState state) {
 
 Eigen::Vector3d EnuToNed(const Eigen::Vector3d& v) { return {v.y(), v.x(), -v.z()}; }
 Eigen::Vector3d NedToEnu(const Eigen::Vector3d& v) { return {v.y(), v.x(), -v.z()}; }
-double YawEnuToNed(double yaw_enu_rad) { return Wrap(kPi / 2.0 - yaw_enu_rad); }
-double YawNedToEnu(double yaw_ned_rad) { return Wrap(kPi / 2.0 - yaw_ned_rad); }
+double YawEnuToNed(double yaw_enu_rad) { return WrapAngle(kPi / 2.0 - yaw_enu_rad); }
+double YawNedToEnu(double yaw_ned_rad) { return WrapAngle(kPi / 2.0 - yaw_ned_rad); }
 
 struct MavlinkVehicle::Impl {
   mav::FrameParser parser;
