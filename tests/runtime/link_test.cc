@@ -1,5 +1,8 @@
 #include "runtime/link.h"
 
+#include <pty.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <string>
 #include <thread>
@@ -80,6 +83,52 @@ TEST(LinkTest, TalksOverLoopbackUdpBothWays) {
   ASSERT_EQ(ReceiveWithin(sender.get(), buffer, sizeof(buffer)), 2u);
   EXPECT_EQ(buffer[0], 9);
   EXPECT_NE(listener->Describe().find("peer 127.0.0.1:"), std::string::npos);
+}
+
+TEST(LinkTest, TalksOverASerialPort) {
+  // A pseudo-terminal stands in for the autopilot's serial line.
+  int master = -1;
+  int slave = -1;
+  char name[128] = {0};
+  ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
+  std::unique_ptr<ByteLink> link =
+      OpenLink(ParseLinkUrl(std::string("serial://") + name + ":921600", "--connect"), "--connect");
+  const uint8_t frame[4] = {0xFD, 0x01, 0x00, 0x7E};
+  ASSERT_TRUE(link->Send(frame, 4).ok());
+  uint8_t got[16] = {0};
+  ssize_t n = 0;
+  for (int i = 0; i < 200 && n <= 0; ++i) {
+    n = ::read(master, got, sizeof(got));
+    if (n <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(n, 4);  // Raw mode: no byte translated (0x7E, 0x00 pass through).
+  EXPECT_EQ(got[3], 0x7E);
+  const uint8_t reply[3] = {0x0A, 0x0D, 0x03};  // Bytes a cooked tty would turn or eat.
+  ASSERT_EQ(::write(master, reply, 3), 3);
+  uint8_t buffer[16] = {0};
+  size_t total = 0;
+  for (int i = 0; i < 200 && total < 3; ++i) {
+    total += link->Receive(buffer + total, sizeof(buffer) - total);
+    if (total < 3) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(total, 3u);
+  EXPECT_EQ(buffer[0], 0x0A);
+  EXPECT_EQ(buffer[1], 0x0D);
+  EXPECT_EQ(buffer[2], 0x03);
+  EXPECT_EQ(link->Receive(buffer, sizeof(buffer)), 0u);  // Non-blocking when empty.
+  link.reset();
+  ::close(slave);
+  ::close(master);
+}
+
+TEST(LinkTest, SaysWhenASerialPortIsMissing) {
+  try {
+    OpenLink(ParseLinkUrl("serial:///dev/ttyVANTAGE_NONE:57600", "--connect"), "--connect");
+    ADD_FAILURE() << "a missing device was opened";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "/dev/ttyVANTAGE_NONE");
+    EXPECT_NE(std::string(e.what()).find("cannot open the serial port"), std::string::npos);
+  }
 }
 
 TEST(LinkTest, SaysWhenAPortIsTaken) {

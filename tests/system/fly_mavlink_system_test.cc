@@ -89,7 +89,7 @@ class FlyMavlinkTest : public ::testing::Test {
     std::unique_ptr<ByteLink> lidar_link =
         OpenLink(ParseLinkUrl("udp://127.0.0.1:" + std::to_string(sensor_port), "test"), "test");
     const fs::path out = dir_ / "output.txt";
-    const std::string cmd = kFly + " " + mission_file_ +
+    const std::string cmd = "exec " + kFly + " " + mission_file_ +
                             " --connect udp://127.0.0.1:" + std::to_string(px4_port) +
                             " --sensors udpin://127.0.0.1:" + std::to_string(sensor_port) + " " +
                             args + " > " + out.string() + " 2>&1";
@@ -126,6 +126,13 @@ class FlyMavlinkTest : public ::testing::Test {
         }
         last_scan_s = now_s;
       }
+      if (signal_after_engaged_ != 0 && px4_->armed && signal_at_s_ < 0.0) {
+        signal_at_s_ = now_s + 1.0;  // One second into the flight.
+      }
+      if (signal_at_s_ >= 0.0 && now_s >= signal_at_s_ && !signalled_) {
+        ::kill(pid, signal_after_engaged_);  // The shell exec'd vantage-fly: pid is it.
+        signalled_ = true;
+      }
       if (::waitpid(pid, &status, WNOHANG) == pid) break;
       if (now_s > limit_s) {
         ::kill(pid, SIGKILL);
@@ -145,6 +152,9 @@ class FlyMavlinkTest : public ::testing::Test {
   Eigen::Vector3d start_W_;
   std::unique_ptr<testing::FakePx4> px4_;
   std::function<void(testing::FakePx4*)> configure_;
+  int signal_after_engaged_ = 0;  ///< Sent to vantage-fly 1 s after arming, if not 0.
+  double signal_at_s_ = -1.0;
+  bool signalled_ = false;
 };
 
 TEST_F(FlyMavlinkTest, EngagesFliesAndHandsBackAtTheTimeLimit) {
@@ -200,6 +210,22 @@ TEST_F(FlyMavlinkTest, KeepsItsLogsWhenArmingIsDenied) {
   EXPECT_GT(fs::file_size(tlog), 1000u);
   EXPECT_TRUE(fs::exists(log));
   EXPECT_FALSE(fs::exists(tlog + ".tmp"));
+}
+
+TEST_F(FlyMavlinkTest, CtrlCHandsControlBackAndKeepsTheLogs) {
+  signal_after_engaged_ = SIGINT;
+  const std::string tlog = (dir_ / "int.tlog").string();
+  const std::string log = (dir_ / "int.jsonl").string();
+  const Eigen::Vector3d ground_W(start_W_.x(), start_W_.y(), 0.0);
+  const Flight f = Fly("--tlog " + tlog + " --log " + log, ground_W, true, 60.0);
+  EXPECT_TRUE(signalled_);
+  EXPECT_EQ(f.exit_code, 130) << f.output;
+  EXPECT_NE(f.output.find("control handed back to the autopilot (Position mode)"),
+            std::string::npos)
+      << f.output;
+  EXPECT_EQ(f.px4->main_mode, mavlink::kPx4MainModePosition);  // PX4 holds; the pilot has it.
+  EXPECT_GT(fs::file_size(tlog), 1000u);                       // A real flight's record stays.
+  EXPECT_NE(system_test::ReadText(log).find("\"type\":\"summary\""), std::string::npos);
 }
 
 TEST_F(FlyMavlinkTest, RefusesToArmWithoutLidar) {
