@@ -51,7 +51,11 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
 class Reader {
  public:
   Reader(const std::vector<uint8_t>& payload, size_t size) : bytes_(size, 0) {
-    std::memcpy(bytes_.data(), payload.data(), std::min(size, payload.size()));
+    // An empty payload (LEN 0, which node-mavlink sends for all-zero messages) has no data()
+    // to copy from.
+    if (!payload.empty()) {
+      std::memcpy(bytes_.data(), payload.data(), std::min(size, payload.size()));
+    }
   }
   template <class T>
   T Get() {

@@ -356,8 +356,11 @@ SensorChannelPush SensorChannelDecoder::Parse(const uint8_t* data, size_t size,
       h->kind == SensorChannelKind::kScan ? options.max_points_per_scan : options.max_tracks;
   if (h->item_total > limit) return SensorChannelPush::kOverLimit;
   if (h->item_total == 0) {
-    // An empty message is one empty datagram.
-    if (h->fragment_count != 1 || h->item_offset != 0) return SensorChannelPush::kMalformed;
+    // An empty message is one empty datagram: items in it would be written past an empty
+    // buffer (found by the fuzz harness at 1.4e5 executions, flagged by UBSan).
+    if (h->fragment_count != 1 || h->item_offset != 0 || h->item_count != 0) {
+      return SensorChannelPush::kMalformed;
+    }
   } else if (h->item_count == 0 || h->fragment_count > h->item_total ||
              uint64_t{h->item_offset} + h->item_count > h->item_total) {
     // Every fragment carries items, so a message has at most as many fragments as items:

@@ -96,6 +96,23 @@ TEST(MavlinkEncodeTest, KeepsOneByteOfAnAllZeroPayload) {
   EXPECT_TRUE(frames[0].verified);
 }
 
+TEST(MavlinkParseTest, DecodesAnEmptyPayloadAsZeros) {
+  // LEN 0: what node-mavlink sends for an all-zero HEARTBEAT (found by the fuzz harness, whose
+  // UBSan build flagged the copy from an empty payload).
+  std::vector<uint8_t> frame = {0xFD, 0, 0, 0, 9, 1, 191, 0, 0, 0};
+  uint16_t crc = Crc16(frame.data() + 1, kHeaderBytes - 1);
+  crc = CrcAccumulate(50, crc);
+  frame.push_back(static_cast<uint8_t>(crc & 0xFF));
+  frame.push_back(static_cast<uint8_t>(crc >> 8));
+  const std::vector<Frame> frames = ParseAll(frame);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_TRUE(frames[0].payload.empty());
+  const auto hb = DecodeAs<Heartbeat>(frames[0]);
+  ASSERT_TRUE(hb.has_value());
+  EXPECT_EQ(hb->type, 0);
+  EXPECT_EQ(hb->mavlink_version, 0);
+}
+
 TEST(MavlinkEncodeTest, RefusesAMessageWithoutKnownCrcExtra) {
   EXPECT_THROW(EncodeFrame(30, std::vector<uint8_t>(28, 1), 0, 1, 1), std::invalid_argument);
 }

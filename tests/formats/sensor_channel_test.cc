@@ -503,6 +503,15 @@ TEST(SensorChannelTest, LyingCountsAreDroppedWithoutAllocating) {
   Reseal(&two);
   SensorChannelDecoder decoder;
   EXPECT_EQ(decoder.Push(two), Push::kMalformed);
+  // A scan that says it is empty but carries points (they would be written into nothing).
+  Datagram lying_empty = good;
+  PutU32(&lying_empty, kOffItemTotal, 0);
+  PutU16(&lying_empty, kOffFragmentCount, 1);
+  PutU16(&lying_empty, kOffFragmentIndex, 0);
+  PutU32(&lying_empty, kOffItemOffset, 0);
+  Reseal(&lying_empty);
+  EXPECT_EQ(decoder.Push(lying_empty), Push::kMalformed);
+  EXPECT_FALSE(decoder.PopScan().has_value());
 
   // A count that is large but within the limits is held, bounded, and never completes.
   EXPECT_EQ(edited([](Datagram* d) {
