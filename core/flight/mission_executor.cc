@@ -1,6 +1,7 @@
 #include "core/flight/mission_executor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -197,6 +198,15 @@ Status MissionExecutorOptions::Validate() const {
   if (!positive(state_timeout_s)) return Status::InvalidArgument("state_timeout_s must be > 0");
   if (!positive(scan_timeout_s)) return Status::InvalidArgument("scan_timeout_s must be > 0");
   if (!positive(state_jump_m)) return Status::InvalidArgument("state_jump_m must be > 0");
+  if (!(positive(scan_explained_m) && scan_explained_m <= 2.0)) {
+    return Status::InvalidArgument("scan_explained_m must be in (0, 2] m");
+  }
+  if (!(non_negative(scan_consistency_ratio) && scan_consistency_ratio < 1.0)) {
+    return Status::InvalidArgument("scan_consistency_ratio must be in [0, 1) (0 disables)");
+  }
+  if (!(positive(scan_max_refusal_s) && scan_max_refusal_s <= 60.0)) {
+    return Status::InvalidArgument("scan_max_refusal_s must be in (0, 60] s");
+  }
   if (!(non_negative(state_jump_settle_s) && state_jump_settle_s <= 60.0)) {
     return Status::InvalidArgument("state_jump_settle_s must be in [0, 60] s");
   }
@@ -1373,6 +1383,10 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
                 jump_m));
       jump_settle_until_s_ = t_s + options_.state_jump_settle_s;
       replan_after_jump_ = true;
+      // The map and the estimate now disagree by the jump: what the scans look like against
+      // the map from here is the new normal, not a wrong scan pose.
+      scan_explained_history_.clear();
+      scan_sector_history_.clear();
       mpc_->Reset();
     }
   }
@@ -1464,7 +1478,8 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   // sensor's blind zone: a LiDAR reporting NaN or zero ranges) is refused whole, as if it had
   // not come; a run of them is a LiDAR dropout below.
   bool scan_usable = inputs.cloud != nullptr && inputs.cloud->T_WS.matrix().allFinite();
-  if (scan_usable && !inputs.cloud->points_S.empty()) {
+  const bool scan_checked = scan_usable && !inputs.cloud->points_S.empty();
+  if (scan_checked) {
     const double min_sq = map_->options().min_range_m * map_->options().min_range_m;
     size_t unusable = 0;
     for (const Eigen::Vector3d& q : inputs.cloud->points_S) {
@@ -1480,10 +1495,123 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
                   std::to_string(total) + " returns non-finite or in the blind zone");
       }
     }
-    scan_rejected_ = !scan_usable;
   }
+  std::vector<DynamicObstacleTrack> scan_tracks;
+  if (scan_usable) scan_tracks = TracksAt(t_s);
+  if (scan_usable && options_.scan_consistency_ratio > 0.0 && !inputs.cloud->points_S.empty()) {
+    // Scan-to-map consistency: how many returns land where the map (or a track) has
+    // something. Every k-th return, at most about 400, within the sensor's range.
+    const std::vector<Eigen::Vector3d>& points = inputs.cloud->points_S;
+    const size_t step = std::max<size_t>(1, points.size() / 400);
+    const double max_sq = map_->options().max_range_m * map_->options().max_range_m;
+    const double min_sq = map_->options().min_range_m * map_->options().min_range_m;
+    // Per azimuth sector of the sensor: a new obstacle blocks a few sectors, a wrong pose
+    // moves the returns of all of them.
+    constexpr int kSectors = 12;
+    std::array<int, kSectors> sector_considered{};
+    std::array<int, kSectors> sector_explained{};
+    size_t considered = 0;
+    size_t explained = 0;
+    for (size_t i = 0; i < points.size(); i += step) {
+      const Eigen::Vector3d& q = points[i];
+      if (!q.allFinite() || q.squaredNorm() < min_sq || q.squaredNorm() > max_sq) continue;
+      const Eigen::Vector3d p_W = inputs.cloud->T_WS * q;
+      // Floor and ceiling returns stay on their planes when the pose is off sideways or in
+      // yaw, so they prove nothing: only returns between the geofence's floor and top, 0.25 m
+      // inside, count.
+      if (p_W.z() < mission_.bounds_min_W.z() + 0.25 ||
+          p_W.z() > mission_.bounds_max_W.z() - 0.25) {
+        continue;
+      }
+      ++considered;
+      bool near = map_->Distance(p_W, nullptr) <= options_.scan_explained_m;
+      for (size_t k = 0; !near && k < scan_tracks.size(); ++k) {
+        const DynamicObstacleTrack& tr = scan_tracks[k];
+        near = ((p_W - tr.center_W).cwiseAbs() - tr.half_size_m).maxCoeff() <=
+               options_.scan_explained_m;
+      }
+      const double azimuth = std::atan2(q.y(), q.x()) + M_PI;  // [0, 2 pi]
+      const int sector =
+          std::min(kSectors - 1, static_cast<int>(azimuth / (2.0 * M_PI) * kSectors));
+      ++sector_considered[sector];
+      if (near) {
+        ++explained;
+        ++sector_explained[sector];
+      }
+    }
+    int sectors_seen = 0;
+    int sectors_ok = 0;
+    for (int k = 0; k < kSectors; ++k) {
+      if (sector_considered[k] < 5) continue;
+      ++sectors_seen;
+      if (2 * sector_explained[k] >= sector_considered[k]) ++sectors_ok;
+    }
+    if (sectors_seen >= 4 && considered >= 30) {
+      // Two scores: the fraction of returns explained, and the fraction of sectors whose
+      // returns are mostly explained. A new obstacle lowers the first but few sectors; a wrong
+      // pose lowers both. The scan is refused when both fall below scan_consistency_ratio
+      // times their medians over the last accepted scans.
+      const double point_score = static_cast<double>(explained) / static_cast<double>(considered);
+      const double sector_score =
+          static_cast<double>(sectors_ok) / static_cast<double>(sectors_seen);
+      bool consistent = true;
+      double point_median = 0.0;
+      double sector_median = 0.0;
+      const auto median_of = [](std::vector<double> v) {
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+      };
+      if (scan_explained_history_.size() >= 5) {
+        point_median = median_of(scan_explained_history_);
+        sector_median = median_of(scan_sector_history_);
+        consistent = point_score >= options_.scan_consistency_ratio * point_median ||
+                     sector_score >= options_.scan_consistency_ratio * sector_median;
+      }
+      if (!consistent && scan_inconsistent_ &&
+          t_s - scan_inconsistent_since_s_ >= options_.scan_max_refusal_s) {
+        // Never blind for long: a disagreement that lasts is the world or the estimate, not
+        // one bad scan. Take the scans again, from a new baseline.
+        Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+              Fmt("lidar scans have disagreed with the map for %.1f s: taking them again "
+                  "(the estimate or the map may be off)",
+                  t_s - scan_inconsistent_since_s_));
+        scan_explained_history_.clear();
+        scan_sector_history_.clear();
+        consistent = true;
+        scan_inconsistent_ = false;
+      }
+      if (!consistent && !scan_inconsistent_) scan_inconsistent_since_s_ = t_s;
+      if (consistent && scan_inconsistent_) {
+        Event(t_s, FlightEventType::kSensorRecovered, goal_.viewpoint,
+              Fmt("lidar scans consistent with the map again (%.0f%% of returns, ",
+                  100.0 * point_score) +
+                  Fmt("%.0f%% of directions)", 100.0 * sector_score));
+      }
+      scan_inconsistent_ = !consistent;
+      if (consistent) {
+        scan_explained_history_.push_back(point_score);
+        scan_sector_history_.push_back(sector_score);
+        if (scan_explained_history_.size() > 20) {
+          scan_explained_history_.erase(scan_explained_history_.begin());
+          scan_sector_history_.erase(scan_sector_history_.begin());
+        }
+      } else {
+        scan_usable = false;
+        ++summary_.scans_rejected;
+        ++summary_.scans_inconsistent;
+        if (!scan_rejected_) {  // Once per run of refused scans.
+          Event(t_s, FlightEventType::kFallback, goal_.viewpoint,
+                Fmt("lidar scan refused: %.0f%% of its returns ", 100.0 * point_score) +
+                    Fmt("and %.0f%% of its directions match the map ", 100.0 * sector_score) +
+                    Fmt("(typically %.0f%% ", 100.0 * point_median) +
+                    Fmt("and %.0f%%): its pose looks wrong", 100.0 * sector_median));
+        }
+      }
+    }
+  }
+  if (scan_checked) scan_rejected_ = !scan_usable;
   if (scan_usable) {
-    const std::vector<DynamicObstacleTrack> tracks = TracksAt(t_s);
+    const std::vector<DynamicObstacleTrack>& tracks = scan_tracks;
     const double t0 = NowMs();
     map_->InsertScan(inputs.cloud->points_S, inputs.cloud->T_WS, tracks);
     const double ms = NowMs() - t0;
@@ -1782,6 +1910,7 @@ void MissionExecutor::WriteSummaryToLog(double t_s) const {
                      {"state_jumps", W::Integer(s.state_jumps)},
                      {"watchdog_landings", W::Integer(s.watchdog_landings)},
                      {"scans_rejected", W::Integer(s.scans_rejected)},
+                     {"scans_inconsistent", W::Integer(s.scans_inconsistent)},
                      {"scans", W::Integer(s.scans_inserted)},
                      {"camera_frames", W::Integer(s.camera_frames)},
                      {"min_clearance_m", W::Number(s.min_clearance_m, 4)},

@@ -75,6 +75,22 @@ struct MissionExecutorOptions {
   /// `state_jump_settle_s`, then re-plans its leg from the new estimate. Defaults 0.25 m, 1 s.
   double state_jump_m = 0.25;
   double state_jump_settle_s = 1.0;
+  /// Scan-to-map consistency (docs/flight-executor.md): a return between the geofence's floor
+  /// and top is explained when it lands within scan_explained_m of an occupied voxel of the
+  /// onboard map (the reference and what was seen since) or of a tracked person's box. Two
+  /// scores per scan: the fraction of returns explained, and the fraction of the sensor's 12
+  /// azimuth sectors whose returns are mostly explained. When both fall below
+  /// scan_consistency_ratio times their medians over the last 20 accepted scans, the scan is
+  /// registered at a wrong pose (a bad extrinsic or time stamp, a pose in another frame) and
+  /// is refused whole, like a scan of unusable returns; a run of them is a LiDAR dropout. A
+  /// new obstacle lowers the first score but few sectors, so it is mapped. The medians need
+  /// 5 accepted scans first. Defaults 0.3 m and 0.7; ratio 0 disables the check.
+  double scan_explained_m = 0.3;
+  double scan_consistency_ratio = 0.7;
+  /// Refusing scans blinds the map, so a disagreement that lasts this long is taken as the
+  /// world's or the estimate's (scans are taken again, from a new baseline), and a detected
+  /// jump of the estimate starts a new baseline at once. Seconds; default 3.
+  double scan_max_refusal_s = 3.0;
   /// Watchdog: no progress for this long (no viewpoint captured or skipped, no phase change,
   /// and the goal never 0.5 m nearer than the nearest it has been) lands the vehicle where it
   /// is, with an event that says so. Every wait of the executor is bounded by itself; this
@@ -190,8 +206,9 @@ struct MissionExecutorSummary {
   double passive_safety_violation_s = 0.0;
   int mpc_fallbacks = 0;  ///< MPC solves that kept the previous plan or braked.
   int sensor_dropouts = 0;
-  int scans_rejected = 0;     ///< LiDAR scans refused as mostly unusable returns.
-  int watchdog_landings = 0;  ///< Landings ordered by the watchdog (watchdog_s).
+  int scans_rejected = 0;      ///< LiDAR scans refused (unusable returns, or inconsistent).
+  int scans_inconsistent = 0;  ///< Of those, refused by the scan-to-map consistency check.
+  int watchdog_landings = 0;   ///< Landings ordered by the watchdog (watchdog_s).
   int state_jumps = 0;  ///< Jumps of the position estimate (MissionExecutorOptions::state_jump_m).
   int scans_inserted = 0;
   int camera_frames = 0;
@@ -380,6 +397,11 @@ class MissionExecutor {
   double last_scan_time_s_ = -1.0;
   bool scan_dropout_ = false;
   bool scan_rejected_ = false;
+  // Explained fractions of the last accepted scans (scan_consistency_ratio), oldest first.
+  std::vector<double> scan_explained_history_;
+  std::vector<double> scan_sector_history_;
+  bool scan_inconsistent_ = false;  // The last scan failed the consistency check.
+  double scan_inconsistent_since_s_ = 0.0;
   // Reported and coasting tracks of people; the time of the last report.
   TrackMemory tracks_;
   double tracks_time_s_ = 0.0;

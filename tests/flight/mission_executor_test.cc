@@ -133,6 +133,9 @@ struct World {
   // scans are registered with it.
   double state_offset_from_s = std::numeric_limits<double>::infinity();
   Eigen::Vector3d state_offset_W = Eigen::Vector3d::Zero();
+  // Scans in [pose_error_begin_s, pose_error_end_s) are registered at a wrong pose: 0.6 m
+  // across the corridor and 30 deg of yaw off (a bad extrinsic, a pose from another frame).
+  double pose_error_begin_s = -1.0, pose_error_end_s = -1.0;
   // At this time the next `mpc_failures` MPC solves and `planner_failures` plans fail.
   double inject_failures_at_s = std::numeric_limits<double>::infinity();
   int mpc_failures = 0, planner_failures = 0;
@@ -247,6 +250,10 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
     if (tick % 5 == 0 && !scan_dropout) {  // 10 Hz LiDAR.
       cloud = world.Scan(vehicle.state.p_W, t);
       if (offset) cloud.T_WS = Eigen::Translation3d(world.state_offset_W) * cloud.T_WS;
+      if (t >= world.pose_error_begin_s && t < world.pose_error_end_s) {
+        cloud.T_WS = Eigen::Translation3d(0.0, 0.6, 0.0) * cloud.T_WS *
+                     Eigen::AngleAxisd(kPi / 6.0, Eigen::Vector3d::UnitZ());
+      }
       inputs.cloud = &cloud;
     }
     DynamicObstacleInput obstacles;
@@ -685,6 +692,58 @@ TEST(MissionExecutorTest, RidesOutStateAndLidarDropouts) {
   EXPECT_NE(r.log.find("\"event\":\"sensor_recovered\""), std::string::npos);
 }
 
+// Fault injection (issue 15): scans registered at a wrong pose disagree with the map in most
+// directions; they are refused (a LiDAR dropout: brake and hover) instead of drawing phantom
+// walls, and the flight goes on when they agree again.
+TEST(MissionExecutorTest, RefusesScansRegisteredAtAWrongPose) {
+  World world;
+  world.reference = CorridorWalls();
+  world.pose_error_begin_s = 6.0;
+  world.pose_error_end_s = 9.0;
+  const Mission mission = CorridorMission({{4.0, 0.0, 1.2}, {8.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.viewpoints_visited, 2);
+  // 3 s of scans at 10 Hz: all 30 refused, none inserted.
+  EXPECT_EQ(r.summary.scans_inconsistent, 30);
+  EXPECT_EQ(r.summary.scans_rejected, 30);
+  EXPECT_EQ(r.summary.sensor_dropouts, 1);
+  EXPECT_NE(r.log.find("its pose looks wrong"), std::string::npos);
+  EXPECT_NE(r.log.find("lidar scans consistent with the map again"), std::string::npos);
+}
+
+// A disagreement that lasts is not refused for ever: after scan_max_refusal_s the scans are
+// taken again (blind is worse than a map with phantom walls).
+TEST(MissionExecutorTest, TakesScansAgainWhenTheyDisagreeForLong) {
+  World world;
+  world.reference = CorridorWalls();
+  world.pose_error_begin_s = 6.0;
+  world.pose_error_end_s = 1e9;
+  const Mission mission = CorridorMission({{4.0, 0.0, 1.2}, {8.0, 0.0, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 90.0);
+  EXPECT_TRUE(r.finite);
+  EXPECT_GT(r.min_true_distance_m, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.scans_inconsistent, 30);  // 6.0 to 8.9 s, then taken again.
+  EXPECT_NE(r.log.find("have disagreed with the map for 3.0 s: taking them again"),
+            std::string::npos);
+  EXPECT_GT(r.summary.scans_inserted, 60);  // About 60 before 6 s; more after 9 s.
+}
+
+// And the check does not mistake a new obstacle for a wrong pose: a box in front of a wall
+// and a pillar in the corridor are mapped, not refused.
+TEST(MissionExecutorTest, MapsUnforeseenObstaclesWithoutCallingTheirScansInconsistent) {
+  World world;
+  world.reference = CorridorWalls();
+  world.unforeseen = {{{5.3, -1.5, 0.0}, {6.7, -0.9, 2.6}}, {{8.7, 0.4, 0.0}, {9.3, 1.0, 3.0}}};
+  const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {6.0, 0.4, 1.2}}, {kPi / 2, -kPi / 2});
+  const RunResult r = Fly(world, mission, TestOptions(), 120.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  EXPECT_EQ(r.summary.scans_inconsistent, 0);
+  EXPECT_EQ(r.summary.sensor_dropouts, 0);
+}
+
 // Fault injection (issue 15): a jump of the position estimate is detected, braked for and
 // flown on from; the MPC and the static planner failing in a row take their fallbacks.
 TEST(MissionExecutorTest, BrakesAndReplansAfterAJumpOfThePositionEstimate) {
@@ -896,10 +955,12 @@ TEST(VantageFlyTest, RejectsAReferenceMapWithTheWrongHash) {
   EXPECT_NE(err.find("SHA-256"), std::string::npos) << err;
 }
 
-TEST(VantageFlyTest, WithoutDryRunSaysThatNoAdapterExists) {
-  const std::string dir = WriteTinyMission("no_adapter", false);
+TEST(VantageFlyTest, WithoutAVehicleSaysWhichToGive) {
+  const std::string dir = WriteTinyMission("no_vehicle", false);
   EXPECT_EQ(RunFly("'" + dir + "/mission.json'", dir), 2);
-  EXPECT_NE(ReadFileToString(dir + "/stderr.txt").find("--dry-run"), std::string::npos);
+  const std::string err = ReadFileToString(dir + "/stderr.txt");
+  EXPECT_NE(err.find("--dry-run"), std::string::npos) << err;
+  EXPECT_NE(err.find("--connect URL"), std::string::npos) << err;
 }
 #endif
 
