@@ -2,6 +2,7 @@
 // with the mission executor against a vehicle adapter: the built-in --dry-run model (an ideal
 // double integrator in simulated time) or a PX4 autopilot over MAVLink v2 (--connect URL), with
 // LiDAR scans and tracks from the sensor channel (docs/onboard.md). Links neither PCL nor CGAL.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -384,6 +385,13 @@ int Fly(const FlyArgs& args) {
       if (r.outcome == ViewpointOutcome::kSkipped) {
         std::printf("  viewpoint %d skipped: %s\n", r.id.value(), r.reason.c_str());
       }
+    }
+    if (mavlink && !mavlink->scan_to_setpoint_ms().empty()) {
+      std::vector<double> ms = mavlink->scan_to_setpoint_ms();
+      std::sort(ms.begin(), ms.end());
+      std::printf("  scan to setpoint (ms, wall): median %.2f, p99 %.2f, max %.2f over %zu scans\n",
+                  ms[ms.size() / 2], ms[std::min(ms.size() - 1, ms.size() * 99 / 100)], ms.back(),
+                  ms.size());
     }
     if (!args.log_file.empty()) std::printf("  flight log: %s\n", args.log_file.c_str());
   }

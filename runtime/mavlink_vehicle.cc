@@ -334,6 +334,7 @@ bool MavlinkVehicle::PollPointCloud(PointCloudInput* cloud) {
   if (sensors_ == nullptr) return false;
   if (!sensors_->PollPointCloud(NowS(), cloud)) return false;
   last_lidar_s_ = NowS();
+  pending_scan_wall_s_ = sensors_->last_scan_completed_wall_s();
   return true;
 }
 
@@ -376,6 +377,12 @@ void MavlinkVehicle::SendSetpoint(const FlightSetpoint& setpoint) {
   SendFrame(mav::EncodeMessage(sp, impl_->sequence++, static_cast<uint8_t>(options_.system_id),
                                static_cast<uint8_t>(options_.component_id)));
   ++counters_.setpoints_sent;
+  if (pending_scan_wall_s_ >= 0.0) {
+    const double wall_now =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    scan_to_setpoint_ms_.push_back(1e3 * (wall_now - pending_scan_wall_s_));
+    pending_scan_wall_s_ = -1.0;
+  }
   impl_->last_commanded_yaw_enu_rad = setpoint.yaw_rad;
   // The stream counts as continuous while setpoints come faster than 2 Hz (PX4's rule).
   if (impl_->streaming_since_s < 0.0 || now - impl_->last_setpoint_s > 0.5) {

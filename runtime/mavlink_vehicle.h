@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -44,6 +45,9 @@ class SensorSource {
   virtual ~SensorSource() = default;
   virtual bool PollPointCloud(double now_s, PointCloudInput* cloud) = 0;
   virtual bool PollObstacles(double now_s, DynamicObstacleInput* obstacles) = 0;
+  /// Wall time (steady clock, seconds) at which the scan last handed out arrived whole; < 0
+  /// when unknown. For the scan-to-setpoint latency only.
+  virtual double last_scan_completed_wall_s() const { return -1.0; }
 };
 
 struct MavlinkVehicleOptions {
@@ -151,6 +155,9 @@ class MavlinkVehicle : public VehicleInterface {
     int64_t nan_setpoints_refused = 0;
   };
   const Counters& counters() const { return counters_; }
+  /// Wall time from the datagram that completed a scan to the first setpoint sent after the
+  /// executor took that scan, milliseconds, one entry per scan (needs a SensorChannelSource).
+  const std::vector<double>& scan_to_setpoint_ms() const { return scan_to_setpoint_ms_; }
 
  private:
   struct Impl;
@@ -174,6 +181,8 @@ class MavlinkVehicle : public VehicleInterface {
   double state_received_s_ = -1.0;
   double last_lidar_s_ = -1.0;
   bool engage_requested_ = false;
+  double pending_scan_wall_s_ = -1.0;
+  std::vector<double> scan_to_setpoint_ms_;
   // The autopilot clock: loop time = stamp + stamp_offset_s_, frozen between stamps for at
   // most clock_fallback_s of wall time.
   void OnStamp(double stamp_s);

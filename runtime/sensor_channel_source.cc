@@ -1,5 +1,6 @@
 #include "runtime/sensor_channel_source.h"
 
+#include <chrono>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -20,7 +21,13 @@ void SensorChannelSource::Drain() {
     const size_t n = link_->Receive(buffer.data(), buffer.size());
     if (n == 0) break;
     ++datagrams_;
-    if (IsDropped(decoder_->Push(buffer.data(), n))) ++dropped_;
+    const SensorChannelPush result = decoder_->Push(buffer.data(), n);
+    if (IsDropped(result)) ++dropped_;
+    if (result == SensorChannelPush::kCompleted) {
+      newest_completed_wall_s_ =
+          std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+              .count();
+    }
   }
 }
 
@@ -29,6 +36,8 @@ bool SensorChannelSource::PollPointCloud(double now_s, PointCloudInput* cloud) {
   std::optional<SensorScan> newest;
   while (std::optional<SensorScan> scan = decoder_->PopScan()) newest = std::move(scan);
   if (!newest.has_value()) return false;
+  // Scans and tracks share the stamp: close enough for a latency figure.
+  handed_completed_wall_s_ = newest_completed_wall_s_;
   cloud->t_s = now_s;
   cloud->T_WS = newest->T_WS;
   cloud->points_S.clear();

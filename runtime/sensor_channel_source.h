@@ -25,6 +25,9 @@ class SensorChannelSource : public SensorSource {
   /// Datagrams read and dropped so far (for the flight log's summary).
   int64_t datagrams() const { return datagrams_; }
   int64_t dropped() const { return dropped_; }
+  /// Wall time (steady clock, seconds) at which the datagram completing the scan last handed
+  /// out by PollPointCloud was read; < 0 before the first.
+  double last_scan_completed_wall_s() const override { return handed_completed_wall_s_; }
 
  private:
   void Drain();
@@ -32,6 +35,8 @@ class SensorChannelSource : public SensorSource {
   std::unique_ptr<SensorChannelDecoder> decoder_;
   int64_t datagrams_ = 0;
   int64_t dropped_ = 0;
+  double newest_completed_wall_s_ = -1.0;
+  double handed_completed_wall_s_ = -1.0;
 };
 
 }  // namespace vantage
