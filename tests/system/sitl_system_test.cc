@@ -66,7 +66,7 @@ TEST_P(SitlSystemTest, ThePairFliesTheMissionAsTheInProcessSimulationDoes) {
   ASSERT_EQ(inproc.exit_code, 0) << inproc.output;
 
   // The pair. A port from the pid, so that parallel test runs do not meet.
-  const int port = 46000 + static_cast<int>(::getpid() % 900);
+  const int port = 44000 + static_cast<int>(::getpid() % 900);  // Sensors at +1000.
   const pid_t sim =
       Start(kVantage + " sim " + mission + " --scenario " + scenario + " --seed 1 -q -o " +
                 (dir / "sitl").string() + " --sitl 127.0.0.1:" + std::to_string(port),
@@ -107,6 +107,37 @@ TEST_P(SitlSystemTest, ThePairFliesTheMissionAsTheInProcessSimulationDoes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, SitlSystemTest, ::testing::Values("column_hall"));
+
+// --realtime paces the simulator to the wall clock instead of lockstep; the pair still flies
+// (a few seconds; no timing is asserted, only that the flight ran and stopped at its limits).
+TEST(SitlRealtimeTest, ThePairFliesPacedToTheWallClock) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_sitl_realtime_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string mission = kSource + "/samples/missions/column_hall.mission.json";
+  const std::string scenario = kSource + "/samples/scenarios/column_hall_people.json";
+  const int port = 44950 + static_cast<int>(::getpid() % 40);
+  const pid_t sim = Start(kVantage + " sim " + mission + " --scenario " + scenario +
+                              " -q --max-time 6 --realtime -o " + (dir / "out").string() +
+                              " --sitl 127.0.0.1:" + std::to_string(port),
+                          dir / "sim.txt");
+  const pid_t fly =
+      Start(kFly + " " + mission + " --connect udp://127.0.0.1:" + std::to_string(port) +
+                " --max-time-s 4 --quiet",
+            dir / "fly.txt");
+  const int fly_exit = Wait(fly);
+  const int sim_exit = Wait(sim);
+  const std::string sim_out = ReadText(dir / "sim.txt");
+  EXPECT_EQ(fly_exit, 1) << ReadText(dir / "fly.txt");  // Its 4 s time limit.
+  ASSERT_EQ(sim_exit, 0) << sim_out;
+  EXPECT_NE(sim_out.find("real time"), std::string::npos) << sim_out;
+  EXPECT_NE(sim_out.find("  SITL: "), std::string::npos) << sim_out;
+  const nlohmann::json r = Report(dir / "out");
+  EXPECT_EQ(r["collisions"].get<int>(), 0);
+  EXPECT_GT(r["path_length_m"].get<double>(), 0.3);  // It flew: took off and went.
+  fs::remove_all(dir);
+}
 
 TEST(SitlRefusalTest, RealtimeWithoutSitlIsRefused) {
   const fs::path dir =
