@@ -122,8 +122,9 @@ int RunSim(const SimArgs& args) {
   }
   CheckOutputDir(out_dir);
   if (args.realtime && args.sitl.empty()) {
-    throw InputError("", "--realtime paces a --sitl run; without --sitl the simulation has no "
-                         "partner to pace for");
+    throw InputError("",
+                     "--realtime paces a --sitl run; without --sitl the simulation has no "
+                     "partner to pace for");
   }
   std::optional<SitlOptions> sitl_options;
   if (!args.sitl.empty()) {
@@ -406,10 +407,11 @@ CommandRunner AddSimCommand(CLI::App& app) {
   cmd->add_option("--repeat", args->repeat,
                   "Fly the mission N times back to back, each with a new onboard stack from where "
                   "the last landed (a soak test; default 1)");
-  cmd->add_option("--sitl", args->sitl,
-                  "Play the autopilot, vehicle and sensors for vantage-fly over loopback instead of "
-                  "flying the executor in-process: HOST:PORT, then run vantage-fly MISSION "
-                  "--connect udp://HOST:PORT (docs/onboard.md)")
+  cmd->add_option(
+         "--sitl", args->sitl,
+         "Play the autopilot, vehicle and sensors for vantage-fly over loopback instead of "
+         "flying the executor in-process: HOST:PORT, then run vantage-fly MISSION "
+         "--connect udp://HOST:PORT (docs/onboard.md)")
       ->type_name("HOST:PORT");
   cmd->add_flag("--realtime", args->realtime,
                 "With --sitl: pace the simulation to the wall clock instead of lockstep");

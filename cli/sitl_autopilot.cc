@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "core/common/errors.h"
-#include "core/geometry/camera_view.h"
 #include "formats/mavlink.h"
 #include "formats/sensor_channel.h"
 #include "runtime/link.h"
+#include "runtime/mavlink_vehicle.h"  // EnuToNed and the like: the same edge, other side.
 
 namespace vantage {
 
@@ -18,14 +18,9 @@ namespace mav = mavlink;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 double WallNowS() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-
-// ENU <-> NED, as in runtime/mavlink_vehicle.cc: the simulator's side of the same edge.
-Eigen::Vector3d Swap(const Eigen::Vector3d& v) { return {v.y(), v.x(), -v.z()}; }
 
 }  // namespace
 
@@ -119,12 +114,12 @@ Status SitlAutopilot::Exchange(double t_s, const ExecutorInputs& inputs, FlightS
     if (!state_ok) return;  // An invalid estimate is not sent: vantage-fly sees it stop.
     mav::Odometry od;
     od.time_usec = static_cast<uint64_t>(std::llround(t_s * 1e6));
-    const Eigen::Vector3d p = Swap(state->p_W);
-    const Eigen::Vector3d v = Swap(state->v_W);
+    const Eigen::Vector3d p = EnuToNed(state->p_W);
+    const Eigen::Vector3d v = EnuToNed(state->v_W);
     od.x = static_cast<float>(p.x());
     od.y = static_cast<float>(p.y());
     od.z = static_cast<float>(p.z());
-    const double yaw_ned = WrapAngle(kPi / 2.0 - state->yaw_rad);
+    const double yaw_ned = YawEnuToNed(state->yaw_rad);
     od.q = {static_cast<float>(std::cos(yaw_ned / 2.0)), 0.0f, 0.0f,
             static_cast<float>(std::sin(yaw_ned / 2.0))};
     od.vx = static_cast<float>(v.x());
@@ -304,10 +299,10 @@ Status SitlAutopilot::Exchange(double t_s, const ExecutorInputs& inputs, FlightS
   setpoint->t_s = t_s;
   if (flying) {
     const mav::SetPositionTargetLocalNed& sp = m.setpoint;
-    setpoint->p_W = Swap(Eigen::Vector3d(sp.x, sp.y, sp.z));
-    setpoint->v_W = Swap(Eigen::Vector3d(sp.vx, sp.vy, sp.vz));
-    setpoint->a_W = Swap(Eigen::Vector3d(sp.afx, sp.afy, sp.afz));
-    setpoint->yaw_rad = WrapAngle(kPi / 2.0 - sp.yaw);
+    setpoint->p_W = NedToEnu(Eigen::Vector3d(sp.x, sp.y, sp.z));
+    setpoint->v_W = NedToEnu(Eigen::Vector3d(sp.vx, sp.vy, sp.vz));
+    setpoint->a_W = NedToEnu(Eigen::Vector3d(sp.afx, sp.afy, sp.afz));
+    setpoint->yaw_rad = YawNedToEnu(sp.yaw);
     if (!setpoint->p_W.allFinite() || !setpoint->v_W.allFinite() || !setpoint->a_W.allFinite() ||
         !std::isfinite(setpoint->yaw_rad)) {
       // PX4 rejects a non-finite setpoint; so does its model.

@@ -278,13 +278,30 @@ void DecodePayload(const std::vector<uint8_t>& payload, CommandAck* m) {
   m->target_component = r.Get<uint8_t>();
 }
 
+// SET_POSITION_TARGET_LOCAL_NED and POSITION_TARGET_LOCAL_NED share their first twelve
+// fields in wire order: time, position, velocity, acceleration, yaw, yaw rate, type mask.
+template <class Target>
+void PutTargetFields(const Target& m, Writer* w) {
+  w->Put(m.time_boot_ms);
+  for (float f : {m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate}) {
+    w->Put(f);
+  }
+  w->Put(m.type_mask);
+}
+
+template <class Target>
+void GetTargetFields(Reader* r, Target* m) {
+  m->time_boot_ms = r->Get<uint32_t>();
+  for (float* f : {&m->x, &m->y, &m->z, &m->vx, &m->vy, &m->vz, &m->afx, &m->afy, &m->afz, &m->yaw,
+                   &m->yaw_rate}) {
+    *f = r->Get<float>();
+  }
+  m->type_mask = r->Get<uint16_t>();
+}
+
 std::vector<uint8_t> EncodePayload(const SetPositionTargetLocalNed& m) {
   Writer w(FullLength(SetPositionTargetLocalNed::kId));
-  w.Put(m.time_boot_ms);
-  for (float f : {m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate}) {
-    w.Put(f);
-  }
-  w.Put(m.type_mask);
+  PutTargetFields(m, &w);
   w.Put(m.target_system);
   w.Put(m.target_component);
   w.Put(m.coordinate_frame);
@@ -293,12 +310,7 @@ std::vector<uint8_t> EncodePayload(const SetPositionTargetLocalNed& m) {
 
 void DecodePayload(const std::vector<uint8_t>& payload, SetPositionTargetLocalNed* m) {
   Reader r(payload, FullLength(SetPositionTargetLocalNed::kId));
-  m->time_boot_ms = r.Get<uint32_t>();
-  for (float* f : {&m->x, &m->y, &m->z, &m->vx, &m->vy, &m->vz, &m->afx, &m->afy, &m->afz, &m->yaw,
-                   &m->yaw_rate}) {
-    *f = r.Get<float>();
-  }
-  m->type_mask = r.Get<uint16_t>();
+  GetTargetFields(&r, m);
   m->target_system = r.Get<uint8_t>();
   m->target_component = r.Get<uint8_t>();
   m->coordinate_frame = r.Get<uint8_t>();
@@ -306,23 +318,14 @@ void DecodePayload(const std::vector<uint8_t>& payload, SetPositionTargetLocalNe
 
 std::vector<uint8_t> EncodePayload(const PositionTargetLocalNed& m) {
   Writer w(FullLength(PositionTargetLocalNed::kId));
-  w.Put(m.time_boot_ms);
-  for (float f : {m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate}) {
-    w.Put(f);
-  }
-  w.Put(m.type_mask);
+  PutTargetFields(m, &w);
   w.Put(m.coordinate_frame);
   return w.Take();
 }
 
 void DecodePayload(const std::vector<uint8_t>& payload, PositionTargetLocalNed* m) {
   Reader r(payload, FullLength(PositionTargetLocalNed::kId));
-  m->time_boot_ms = r.Get<uint32_t>();
-  for (float* f : {&m->x, &m->y, &m->z, &m->vx, &m->vy, &m->vz, &m->afx, &m->afy, &m->afz, &m->yaw,
-                   &m->yaw_rate}) {
-    *f = r.Get<float>();
-  }
-  m->type_mask = r.Get<uint16_t>();
+  GetTargetFields(&r, m);
   m->coordinate_frame = r.Get<uint8_t>();
 }
 

@@ -66,11 +66,22 @@ class TempFileGuard {
   TempFileGuard(const TempFileGuard&) = delete;
   TempFileGuard& operator=(const TempFileGuard&) = delete;
   void Keep() { kept_ = true; }
+  const std::string& path() const { return path_; }
 
  private:
   std::string path_;
   bool kept_ = false;
 };
+
+// Closes a log written to its guard's temporary file and renames it into place.
+void CommitLog(std::ofstream* stream, TempFileGuard* tmp, const std::string& file,
+               const char* what) {
+  stream->close();
+  if (!*stream || std::rename(tmp->path().c_str(), file.c_str()) != 0) {
+    throw InputError(file, std::string("writing the ") + what + " failed (disk full?)");
+  }
+  tmp->Keep();  // Renamed: nothing left to remove.
+}
 
 std::string FileNameOf(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -345,21 +356,9 @@ int Fly(const FlyArgs& args) {
   }
   executor.WriteSummaryToLog(t);
   const MissionExecutorSummary s = executor.Summary();
-  if (log) {
-    log_stream.close();
-    if (!log_stream || std::rename(log_tmp.c_str(), args.log_file.c_str()) != 0) {
-      throw InputError(args.log_file, "writing the flight log failed (disk full?)");
-    }
-    log_tmp_guard.Keep();  // Renamed: nothing left to remove.
-  }
-  if (tlog) {
-    // A real flight's record is kept even when it was interrupted: it is complete up to there.
-    tlog_stream.close();
-    if (!tlog_stream || std::rename(tlog_tmp.c_str(), args.tlog_file.c_str()) != 0) {
-      throw InputError(args.tlog_file, "writing the telemetry log failed (disk full?)");
-    }
-    tlog_tmp_guard.Keep();
-  }
+  if (log) CommitLog(&log_stream, &log_tmp_guard, args.log_file, "flight log");
+  // A real flight's record is kept even when it was interrupted: it is complete up to there.
+  if (tlog) CommitLog(&tlog_stream, &tlog_tmp_guard, args.tlog_file, "telemetry log");
   if (!engage_failure.empty()) {
     std::fprintf(stderr, "vantage-fly: could not engage OFFBOARD: %s\n", engage_failure.c_str());
     return InterruptRequested() ? 128 + InterruptSignal() : 1;

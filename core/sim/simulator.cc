@@ -224,8 +224,8 @@ Status SimulatorOptions::Validate() const {
     FaultSpec parsed;
     if (Status s = ParseFaultSpec(FaultSpecToString(faults[i]), &parsed); !s.ok())
       return Status::InvalidArgument("faults[" + std::to_string(i) + "]: " + s.message());
-    if (external != nullptr &&
-        (faults[i].kind == FaultKind::kMpcFailure || faults[i].kind == FaultKind::kPlannerFailure)) {
+    if (external != nullptr && (faults[i].kind == FaultKind::kMpcFailure ||
+                                faults[i].kind == FaultKind::kPlannerFailure)) {
       return Status::InvalidArgument("faults[" + std::to_string(i) +
                                      "]: acts inside the executor, which runs elsewhere "
                                      "with an external flight stack");
