@@ -94,6 +94,9 @@ struct OccupancyMap::Impl {
   octomap::OcTreeKey edt_max_key;
   std::array<int, 3> edt_size{{0, 0, 0}};
   Eigen::Vector3d edt_origin_W = Eigen::Vector3d::Zero();  // Centre of the min-key voxel.
+  // Outer faces of the volume's voxels, world frame.
+  Eigen::Vector3d volume_lo_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d volume_hi_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d ref_min_W = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
   Eigen::Vector3d ref_max_W = Eigen::Vector3d::Constant(std::numeric_limits<double>::lowest());
 
@@ -352,6 +355,9 @@ Status OccupancyMap::Finish(const OccupancyMapOptions& options, std::unique_ptr<
   }
   impl->edt_origin_W = ToEigen(tree.keyToCoord(impl->edt_min_key));
   impl->resolution = tree.getResolution();
+  impl->volume_lo_W = impl->edt_origin_W - Eigen::Vector3d::Constant(0.5 * impl->resolution);
+  impl->volume_hi_W = ToEigen(tree.keyToCoord(impl->edt_max_key)) +
+                      Eigen::Vector3d::Constant(0.5 * impl->resolution);
   impl->sticky_flags = options.keep_reference_in_field ? Impl::kReference : 0;
   impl->InitVolumeCache();
   for (const octomap::OcTreeKey& key : impl->reference_keys) {
@@ -438,18 +444,11 @@ ScanInsertSummary OccupancyMap::InsertScan(
       free_inside.push_back(i);
     }
   };
-  // Clears the voxels from the one holding `from` up to, not including, the one holding `to`.
+  // Clears the voxels from the one holding `from` up to, not including, the one holding `to`,
+  // both inside the volume, along the ray from the origin towards `to_W`.
   auto trace = [&](const octomap::OcTreeKey& from_key, const octomap::OcTreeKey& to_key,
                    const Eigen::Vector3d& to_W) {
     const int64_t i0 = im.VolumeIndex(from_key);
-    const int64_t i1 = im.VolumeIndex(to_key);
-    if (i0 < 0 || i1 < 0) {
-      // Leaves the cached volume: OctoMap's own traversal, deduplicated per voxel.
-      if (tree.computeRayKeys(origin, ToOcto(to_W), im.key_ray)) {
-        for (const octomap::OcTreeKey& key : im.key_ray) add_free(key);
-      }
-      return;
-    }
     // Amanatides-Woo in volume-index space; every step moves to a face neighbour, and the
     // number of steps is the Manhattan distance between the two voxels.
     const double res = im.resolution;
@@ -494,6 +493,49 @@ ScanInsertSummary OccupancyMap::InsertScan(
     summary.new_occupied_voxels = NewOccupiedCount();
     return summary;
   }
+  // Clears the voxels of the ray from the origin to `to_key` (holding `to_W`), and `to_key`
+  // itself when `include_end`. Inside the volume a ray is walked by trace(), up to the voxel
+  // where it leaves the volume; the part outside is OctoMap's own walk, and only with
+  // map_outside_volume (so the voxels cleared inside are the same with the option or without).
+  const bool map_outside = options_.map_outside_volume;
+  const bool origin_inside = im.VolumeIndex(origin_key) >= 0;
+  auto clear_ray = [&](const octomap::OcTreeKey& to_key, const Eigen::Vector3d& to_W,
+                       bool include_end) {
+    const bool end_inside = im.VolumeIndex(to_key) >= 0;
+    if (origin_inside && end_inside) {
+      trace(origin_key, to_key, to_W);
+      if (include_end) add_free(to_key);
+      return;
+    }
+    if (origin_inside) {
+      // The voxel where the ray crosses the volume's faces, the last one inside.
+      const Eigen::Vector3d d = to_W - origin_W;
+      double t_exit = 1.0;
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] > 0.0) t_exit = std::min(t_exit, (im.volume_hi_W[a] - origin_W[a]) / d[a]);
+        if (d[a] < 0.0) t_exit = std::min(t_exit, (im.volume_lo_W[a] - origin_W[a]) / d[a]);
+      }
+      const Eigen::Vector3d exit_W = origin_W + std::max(0.0, t_exit) * d;
+      octomap::OcTreeKey exit_key;
+      for (int a = 0; a < 3; ++a) {
+        const int k = static_cast<int>(std::floor((exit_W[a] - im.volume_lo_W[a]) / im.resolution));
+        exit_key[a] = static_cast<octomap::key_type>(im.edt_min_key[a] +
+                                                     std::clamp(k, 0, im.edt_size[a] - 1));
+      }
+      trace(origin_key, exit_key, exit_W);
+      add_free(exit_key);
+      if (!map_outside) return;
+    }
+    // From outside the volume (a drone off its geofence) all of OctoMap's walk is used;
+    // from inside, its part outside the volume.
+    if (tree.computeRayKeys(origin, ToOcto(to_W), im.key_ray)) {
+      for (const octomap::OcTreeKey& key : im.key_ray) {
+        const int64_t i = im.VolumeIndex(key);
+        if (i < 0 ? map_outside : !origin_inside) add_free(key);
+      }
+    }
+    if (include_end && (end_inside || map_outside)) add_free(to_key);
+  };
   octomap::OcTreeKey end_key;
   octomap::OcTreeKey free_end_key;
   for (const Eigen::Vector3d& p_S : points_S) {
@@ -533,7 +575,7 @@ ScanInsertSummary OccupancyMap::InsertScan(
         if (options_.shadow_depth_m > 0.0 && (im.flags[end_index] & Impl::kReference) == 0) {
           shadow_rays.push_back({end_index, p_W});
         }
-      } else {
+      } else if (map_outside) {
         hit_outside.insert(end_key);
       }
       // Stop clearing free_space_margin_m short of the return, so that rays grazing a
@@ -545,11 +587,10 @@ ScanInsertSummary OccupancyMap::InsertScan(
                                     (std::max(0.0, range - options_.free_space_margin_m) / range);
       }
       if (!tree.coordToKeyChecked(ToOcto(free_end_W), free_end_key)) continue;
-      trace(origin_key, free_end_key, free_end_W);
+      clear_ray(free_end_key, free_end_W, false);
     } else {
       // A clipped or dynamic ray also clears its end voxel.
-      trace(origin_key, end_key, p_W);
-      add_free(end_key);
+      clear_ray(end_key, p_W, true);
     }
   }
 

@@ -45,7 +45,7 @@ struct OccupancyMapOptions {
   /// Volume covered by the distance field, world frame (usually the mission geofence). When
   /// bounds_min_W is not strictly below bounds_max_W on every axis (the default, both zero),
   /// the box of the reference's occupied voxels grown by `bounds_margin_m` is used.
-  /// Obstacles outside the volume are in the octree but not in the distance field.
+  /// Scans update the octree outside the volume only with map_outside_volume.
   Eigen::Vector3d bounds_min_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d bounds_max_W = Eigen::Vector3d::Zero();
   /// Growth of the reference box when the bounds are derived from it, metres. Default 1 m.
@@ -53,6 +53,13 @@ struct OccupancyMapOptions {
   /// Tracked dynamic obstacle boxes are grown by this on every side before returns inside
   /// them are dropped, metres. Default 0.2 m (two voxels).
   double dynamic_obstacle_margin_m = 0.2;
+  /// Scans also update the octree outside the distance-field volume. Nothing in the flight
+  /// stack looks there: Distance() counts it solid, and a ray between two points of the
+  /// volume (a box) stays inside it. Mapping it cost as much as the volume itself in an
+  /// open-ended tunnel (a LiDAR sees out of the geofence), so by default each ray keeps only
+  /// the voxels it crosses inside the volume, the same ones as with this option on.
+  /// Default false.
+  bool map_outside_volume = false;
   /// Trace one ray per hit voxel (the first return in it), like OctoMap's discrete update.
   /// Faster; differs from per-return tracing only at voxel scale. Default true.
   bool discretize_scan = true;

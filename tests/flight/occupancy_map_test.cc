@@ -29,9 +29,11 @@ OccupancyMapOptions SmallRoomOptions() {
   return options;
 }
 
-std::unique_ptr<OccupancyMap> MapWithReference(const std::vector<Eigen::Vector3d>& reference) {
+std::unique_ptr<OccupancyMap> MapWithReference(
+    const std::vector<Eigen::Vector3d>& reference,
+    const OccupancyMapOptions& options = SmallRoomOptions()) {
   std::unique_ptr<OccupancyMap> map;
-  const Status status = OccupancyMap::CreateFromPoints(SmallRoomOptions(), reference, &map);
+  const Status status = OccupancyMap::CreateFromPoints(options, reference, &map);
   EXPECT_TRUE(status.ok()) << status.ToString();
   return map;
 }
@@ -106,17 +108,81 @@ TEST(OccupancyMapTest, OversizedDistanceFieldIsRejected) {
   EXPECT_NE(status.message().find("max_distance_field_voxels"), std::string::npos);
 }
 
-TEST(OccupancyMapTest, ScanBeyondDistanceFieldVolumeStillUpdatesTheOctree) {
-  // The volume ends at x = 6; a wall at x = 8 is outside it.
-  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+TEST(OccupancyMapTest, ScanBeyondTheVolumeUpdatesTheOctreeThereOnlyWhenAsked) {
+  // The volume ends at x = 6.1 (its last voxel holds x = 6); a wall at x = 8 is outside it.
+  OccupancyMapOptions outside_too = SmallRoomOptions();
+  outside_too.map_outside_volume = true;
+  auto clipped = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  auto full = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)}, outside_too);
   const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
-  for (int i = 0; i < 2; ++i) map->InsertScan(ToSensor(WallPoints(8.0), T_WS), T_WS, {});
-  EXPECT_EQ(map->State(Eigen::Vector3d(8.0, 0.0, 1.0)), VoxelState::kOccupied);
-  EXPECT_EQ(map->State(Eigen::Vector3d(7.0, 0.0, 1.0)), VoxelState::kFree);
-  EXPECT_EQ(map->State(Eigen::Vector3d(4.0, 0.0, 1.0)), VoxelState::kFree);
-  EXPECT_GT(map->NewOccupiedCount(), 1000);
-  // Outside the volume the distance field counts everything as solid.
-  EXPECT_LT(map->Distance(Eigen::Vector3d(7.8, 0.0, 1.0), nullptr), 0.0);
+  for (int i = 0; i < 2; ++i) {
+    clipped->InsertScan(ToSensor(WallPoints(8.0), T_WS), T_WS, {});
+    full->InsertScan(ToSensor(WallPoints(8.0), T_WS), T_WS, {});
+  }
+  EXPECT_EQ(full->State(Eigen::Vector3d(8.0, 0.0, 1.0)), VoxelState::kOccupied);
+  EXPECT_EQ(full->State(Eigen::Vector3d(7.0, 0.0, 1.0)), VoxelState::kFree);
+  EXPECT_GT(full->NewOccupiedCount(), 1000);
+  // By default nothing beyond the volume's faces is mapped, and the rays clear the volume up
+  // to and including its last voxel.
+  EXPECT_EQ(clipped->State(Eigen::Vector3d(8.0, 0.0, 1.0)), VoxelState::kUnknown);
+  EXPECT_EQ(clipped->State(Eigen::Vector3d(6.15, 0.0, 1.0)), VoxelState::kUnknown);
+  EXPECT_EQ(clipped->State(Eigen::Vector3d(6.05, 0.0, 1.0)), VoxelState::kFree);
+  EXPECT_EQ(clipped->NewOccupiedCount(), 0);
+  for (const auto* map : {clipped.get(), full.get()}) {
+    EXPECT_EQ(map->State(Eigen::Vector3d(4.0, 0.0, 1.0)), VoxelState::kFree);
+    // Outside the volume the distance field counts everything as solid.
+    EXPECT_LT(map->Distance(Eigen::Vector3d(7.8, 0.0, 1.0), nullptr), 0.0);
+  }
+}
+
+TEST(OccupancyMapTest, InsideTheVolumeMappingOutsideChangesNoAnswer) {
+  // Random scans from poses inside and outside the volume, many of their rays leaving it or
+  // entering it: with and without map_outside_volume every voxel of the volume has the same
+  // state and distance, and the summaries differ only by the voxels outside.
+  OccupancyMapOptions outside_too = SmallRoomOptions();
+  outside_too.map_outside_volume = true;
+  const std::vector<Eigen::Vector3d> reference = WallPoints(3.0);
+  auto clipped = MapWithReference(reference);
+  auto full = MapWithReference(reference, outside_too);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> range(0.5, 14.0);
+  for (int scan = 0; scan < 12; ++scan) {
+    // Every fourth pose lies beyond the volume's +x face (x = 6.05).
+    const Eigen::Vector3d origin_W(scan % 4 == 3 ? 7.0 : 1.5 + 3.0 * unit(rng), 2.5 * unit(rng),
+                                   1.25 + unit(rng));
+    const Eigen::Isometry3d T_WS = Pose(origin_W, 3.0 * unit(rng));
+    std::vector<Eigen::Vector3d> points_S;
+    for (int k = 0; k < 3000; ++k) {
+      const Eigen::Vector3d dir = Eigen::Vector3d(unit(rng), unit(rng), 0.4 * unit(rng));
+      points_S.push_back(range(rng) * dir.normalized());
+    }
+    const ScanInsertSummary a = clipped->InsertScan(points_S, T_WS, {});
+    const ScanInsertSummary b = full->InsertScan(points_S, T_WS, {});
+    EXPECT_LE(a.free_updates, b.free_updates);
+    EXPECT_LT(a.free_updates, b.free_updates) << "no ray left the volume in scan " << scan;
+    EXPECT_EQ(a.points_beyond_range, b.points_beyond_range);
+  }
+  const Eigen::Vector3d lo = clipped->distance_bounds_min_W();
+  const Eigen::Vector3d hi = clipped->distance_bounds_max_W();
+  int compared = 0;
+  int free_voxels = 0;
+  for (double x = lo.x(); x <= hi.x() + 1e-9; x += 0.1) {
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += 0.1) {
+      for (double z = lo.z(); z <= hi.z() + 1e-9; z += 0.1) {
+        const Eigen::Vector3d p(x, y, z);
+        const VoxelState state = clipped->State(p);
+        ASSERT_EQ(state, full->State(p)) << p.transpose();
+        ASSERT_EQ(clipped->Distance(p, nullptr), full->Distance(p, nullptr)) << p.transpose();
+        free_voxels += state == VoxelState::kFree;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 100000);
+  EXPECT_GT(free_voxels, 10000);
+  EXPECT_EQ(clipped->State(Eigen::Vector3d(7.0, 0.0, 1.25)), VoxelState::kUnknown);
+  EXPECT_NE(full->State(Eigen::Vector3d(7.0, 0.0, 1.25)), VoxelState::kUnknown);
 }
 
 TEST(OccupancyMapTest, RescanOfClampedSpaceCountsUpdatesButChangesNothing) {
@@ -124,7 +190,9 @@ TEST(OccupancyMapTest, RescanOfClampedSpaceCountsUpdatesButChangesNothing) {
   // first), so both the cached volume and the octree-only path are exercised. After enough
   // scans every traced voxel sits at a clamping bound; a further scan must still count its
   // updates but change no state, no distance and no new-voxel count.
-  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)});
+  OccupancyMapOptions options = SmallRoomOptions();
+  options.map_outside_volume = true;
+  auto map = MapWithReference({Eigen::Vector3d(-2.5, -2.5, 0.0)}, options);
   const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
   std::vector<Eigen::Vector3d> targets;
   for (const Eigen::Vector3d& p : WallPoints(3.0)) {
