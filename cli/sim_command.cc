@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -242,6 +243,28 @@ int RunSim(const SimArgs& args) {
        {"dynamic_avoidance", options.dynamic_avoidance ? "true" : "false"},
        {"viewpoints", FlightLogWriter::Integer(static_cast<int64_t>(mission.viewpoints.size()))}});
 
+  CoverageOptions coverage_options;
+  coverage_options.body_radius_m = mission.limits.drone_radius_m;
+  // Only the surface type the mission was planned for counts (issue 5: "on the surfaces the
+  // mission targets"); the options echo says which.
+  if (!mission.planner_options_json.empty()) {
+    PlannerOptions planned;
+    ApplyPlannerOptionsJson(mission.planner_options_json, args.mission_path, &planned);
+    if (planned.targets == TargetSurfaces::kVertical) {
+      coverage_options.max_abs_normal_z = std::sin(planned.vertical_tolerance_rad);
+    }
+  }
+  // Which samples are targets depends only on the reference world, the start and the camera,
+  // not on the flight: it is found on another thread while the flight runs (the future's
+  // destructor waits for it if the flight throws).
+  auto targets_future = std::async(std::launch::async, [&] {
+    std::vector<CoverageSample> found_samples =
+        SampleReferenceSurface(world, coverage_options.sample_spacing_m);
+    CoverageTargets found = FindCoverageTargets(world, found_samples, scenario.start_W,
+                                                mission.camera, coverage_options);
+    return std::make_pair(std::move(found_samples), std::move(found));
+  });
+
   SimRecord record;
   const SimulationSummary sim = RunSimulation(
       world, mission, scenario.start_W, std::move(onboard_map), options, &log, &progress, &record);
@@ -260,22 +283,8 @@ int RunSim(const SimArgs& args) {
                   ") before the mission finished; raise --max-time to fly all of it");
   }
 
-  CoverageOptions coverage_options;
-  coverage_options.body_radius_m = mission.limits.drone_radius_m;
-  // Only the surface type the mission was planned for counts (issue 5: "on the surfaces the
-  // mission targets"); the options echo says which.
-  if (!mission.planner_options_json.empty()) {
-    PlannerOptions planned;
-    ApplyPlannerOptionsJson(mission.planner_options_json, args.mission_path, &planned);
-    if (planned.targets == TargetSurfaces::kVertical) {
-      coverage_options.max_abs_normal_z = std::sin(planned.vertical_tolerance_rad);
-    }
-  }
   progress.BeginStage("coverage", 0);
-  const std::vector<CoverageSample> samples =
-      SampleReferenceSurface(world, coverage_options.sample_spacing_m);
-  const CoverageTargets targets =
-      FindCoverageTargets(world, samples, scenario.start_W, mission.camera, coverage_options);
+  auto [samples, targets] = targets_future.get();
   const CoverageResult coverage =
       EvaluateCoverage(world, samples, targets, record.frames, mission.camera, coverage_options);
   progress.EndStage(Fmt("%.4f", coverage.coverage) + " of " +

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <thread>
 #include <unordered_map>
 
 #include "core/geometry/camera_view.h"
@@ -168,6 +169,7 @@ Status CoverageOptions::Validate() const {
   if (!(flush_tolerance_m >= 0.0) || !std::isfinite(flush_tolerance_m)) {
     return Status::InvalidArgument("flush_tolerance_m must be finite and >= 0");
   }
+  if (threads < 1 || threads > 64) return Status::InvalidArgument("threads must be in 1 .. 64");
   if (zbuffer_width_px < 1) return Status::InvalidArgument("zbuffer_width_px must be >= 1");
   if (zbuffer_height_px < 1) return Status::InvalidArgument("zbuffer_height_px must be >= 1");
   if (!(zbuffer_tolerance_m >= 0.0) || !std::isfinite(zbuffer_tolerance_m)) {
@@ -294,46 +296,79 @@ CoverageResult EvaluateCoverage(const World& world, const std::vector<CoverageSa
   const double tan_h = std::tan(0.5 * camera.horizontal_fov_rad);
   const double tan_v = std::tan(0.5 * camera.vertical_fov_rad);
   const int w = options.zbuffer_width_px, h = options.zbuffer_height_px;
-  std::vector<float> zbuf(static_cast<size_t>(w) * h);
+  // Which samples some frame covers, and which win some frame's z-buffer: unions over the
+  // frames, so the frames are split between threads (blocks dealt round-robin) and each
+  // thread's flags are OR-ed; the result does not depend on the thread count.
+  const auto evaluate = [&](int thread, int threads, std::vector<uint8_t>* covered,
+                            std::vector<uint8_t>* zseen) {
+    std::vector<float> zbuf(static_cast<size_t>(w) * h);
+    constexpr size_t kBlock = 32;
+    for (size_t block = static_cast<size_t>(thread) * kBlock; block < frames.size();
+         block += static_cast<size_t>(threads) * kBlock) {
+      for (size_t k = block; k < std::min(frames.size(), block + kBlock); ++k) {
+        const CameraFrame& f = frames[k];
+        open.ForEachNear(f.p_W, camera.max_range_m, [&](int i) {
+          if ((*covered)[i]) return;
+          if (!SeesPoint(camera, f.p_W, f.yaw_rad, samples[i].p_W, targets.side_n_W[i])) return;
+          if (!world.SegmentIsFree(f.p_W, samples[i].p_W, f.t_s, kLayerAll, 1e-3)) return;
+          (*covered)[i] = 1;
+        });
+        // FC-Planner-style z-buffer over all samples.
+        const double cy = std::cos(f.yaw_rad), sy = std::sin(f.yaw_rad);
+        const double cp = std::cos(camera.pitch_rad), sp = std::sin(camera.pitch_rad);
+        const Eigen::Vector3d fwd(cp * cy, cp * sy, sp), left(-sy, cy, 0.0),
+            up(-sp * cy, -sp * sy, cp);
+        std::fill(zbuf.begin(), zbuf.end(), std::numeric_limits<float>::infinity());
+        auto project = [&](int i, int* px, double* depth) {
+          const Eigen::Vector3d d = samples[i].p_W - f.p_W;
+          const double range = d.norm();
+          if (range < camera.min_range_m || range > camera.max_range_m) return false;
+          const double x = d.dot(fwd);
+          if (x <= 0.0) return false;
+          const double u = -d.dot(left) / (x * tan_h), v = -d.dot(up) / (x * tan_v);
+          if (std::abs(u) > 1.0 || std::abs(v) > 1.0) return false;
+          const int col = std::min(w - 1, static_cast<int>((u + 1.0) * 0.5 * w));
+          const int row = std::min(h - 1, static_cast<int>((v + 1.0) * 0.5 * h));
+          *px = row * w + col;
+          *depth = x;
+          return true;
+        };
+        all.ForEachNear(f.p_W, camera.max_range_m, [&](int i) {
+          int px;
+          double depth;
+          if (project(i, &px, &depth)) zbuf[px] = std::min(zbuf[px], static_cast<float>(depth));
+        });
+        all.ForEachNear(f.p_W, camera.max_range_m, [&](int i) {
+          if ((*zseen)[i] || result.state[i] < SampleState::kUncovered) return;
+          int px;
+          double depth;
+          if (project(i, &px, &depth) && depth <= zbuf[px] + options.zbuffer_tolerance_m) {
+            (*zseen)[i] = 1;
+          }
+        });
+      }
+    }
+  };
+  const int threads = std::max(1, options.threads);
+  std::vector<std::vector<uint8_t>> covered(threads, std::vector<uint8_t>(samples.size(), 0));
+  std::vector<std::vector<uint8_t>> seen(threads, std::vector<uint8_t>(samples.size(), 0));
+  {
+    std::vector<std::thread> workers;
+    for (int t = 1; t < threads; ++t) {
+      workers.emplace_back(evaluate, t, threads, &covered[t], &seen[t]);
+    }
+    evaluate(0, threads, &covered[0], &seen[0]);
+    for (std::thread& worker : workers) worker.join();
+  }
   std::vector<uint8_t> zseen(samples.size(), 0);
-  for (const CameraFrame& f : frames) {
-    open.ForEachNear(f.p_W, camera.max_range_m, [&](int i) {
-      if (result.state[i] != SampleState::kUncovered) return;
-      if (!SeesPoint(camera, f.p_W, f.yaw_rad, samples[i].p_W, targets.side_n_W[i])) return;
-      if (!world.SegmentIsFree(f.p_W, samples[i].p_W, f.t_s, kLayerAll, 1e-3)) return;
-      result.state[i] = SampleState::kCovered;
-      ++result.covered_samples;
-    });
-    // FC-Planner-style z-buffer over all samples.
-    const double cy = std::cos(f.yaw_rad), sy = std::sin(f.yaw_rad);
-    const double cp = std::cos(camera.pitch_rad), sp = std::sin(camera.pitch_rad);
-    const Eigen::Vector3d fwd(cp * cy, cp * sy, sp), left(-sy, cy, 0.0), up(-sp * cy, -sp * sy, cp);
-    std::fill(zbuf.begin(), zbuf.end(), std::numeric_limits<float>::infinity());
-    auto project = [&](int i, int* px, double* depth) {
-      const Eigen::Vector3d d = samples[i].p_W - f.p_W;
-      const double range = d.norm();
-      if (range < camera.min_range_m || range > camera.max_range_m) return false;
-      const double x = d.dot(fwd);
-      if (x <= 0.0) return false;
-      const double u = -d.dot(left) / (x * tan_h), v = -d.dot(up) / (x * tan_v);
-      if (std::abs(u) > 1.0 || std::abs(v) > 1.0) return false;
-      const int col = std::min(w - 1, static_cast<int>((u + 1.0) * 0.5 * w));
-      const int row = std::min(h - 1, static_cast<int>((v + 1.0) * 0.5 * h));
-      *px = row * w + col;
-      *depth = x;
-      return true;
-    };
-    all.ForEachNear(f.p_W, camera.max_range_m, [&](int i) {
-      int px;
-      double depth;
-      if (project(i, &px, &depth)) zbuf[px] = std::min(zbuf[px], static_cast<float>(depth));
-    });
-    all.ForEachNear(f.p_W, camera.max_range_m, [&](int i) {
-      if (zseen[i] || result.state[i] < SampleState::kUncovered) return;
-      int px;
-      double depth;
-      if (project(i, &px, &depth) && depth <= zbuf[px] + options.zbuffer_tolerance_m) zseen[i] = 1;
-    });
+  for (size_t i = 0; i < samples.size(); ++i) {
+    for (int t = 0; t < threads; ++t) {
+      zseen[i] |= seen[t][i];
+      if (covered[t][i] && result.state[i] == SampleState::kUncovered) {
+        result.state[i] = SampleState::kCovered;
+        ++result.covered_samples;
+      }
+    }
   }
   for (size_t i = 0; i < samples.size(); ++i) result.zbuffer_covered_samples += zseen[i];
   const int denom = result.target_samples - result.excluded_samples;

@@ -55,6 +55,9 @@ struct CoverageOptions {
   int zbuffer_width_px = 320;
   int zbuffer_height_px = 240;
   double zbuffer_tolerance_m = 0.1;
+  /// Threads of EvaluateCoverage (the frames are split between them); the result does not
+  /// depend on it. Default 2.
+  int threads = 2;
 
   Status Validate() const;
 };

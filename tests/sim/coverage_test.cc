@@ -125,6 +125,44 @@ TEST(CoverageTest, MovingObstacleOccludesOnlyAtItsFrameTime) {
   EXPECT_GT(open.covered_samples, 300);
 }
 
+TEST(CoverageTest, ResultDoesNotDependOnTheThreadCount) {
+  // A walker passing in front of the wall while the camera sweeps along it: the frames split
+  // between threads see different parts, and the union is the same at any thread count.
+  WorldDescription d = Wall();
+  MovingBox person;
+  person.size_m = {0.5, 0.6, 1.8};
+  person.speed_mps = 0.8;
+  person.waypoints_W = {{1.8, -4.0, 0.0}, {1.8, 4.0, 0.0}};
+  d.moving_boxes.push_back(person);
+  World world;
+  ASSERT_TRUE(World::Build(d, &world).ok());
+  const auto samples = SampleReferenceSurface(world, 0.1);
+  const CoverageTargets targets = AllTargets(samples);
+  std::vector<CameraFrame> frames;
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.2 * k;
+    frames.push_back(
+        {t, {0.5, -4.0 + 0.03 * k, 0.8 + 0.3 * std::sin(0.1 * k)}, 0.4 * std::sin(0.07 * k)});
+  }
+  CameraModel camera;
+  CoverageOptions options;
+  options.threads = 1;
+  const CoverageResult one = EvaluateCoverage(world, samples, targets, frames, camera, options);
+  EXPECT_GT(one.covered_samples, 100);
+  EXPECT_LT(one.covered_samples, static_cast<int>(samples.size()));
+  EXPECT_GT(one.zbuffer_covered_samples, 100);
+  for (int threads : {2, 3, 7}) {
+    options.threads = threads;
+    const CoverageResult r = EvaluateCoverage(world, samples, targets, frames, camera, options);
+    EXPECT_EQ(r.state, one.state) << threads << " threads";
+    EXPECT_EQ(r.covered_samples, one.covered_samples) << threads << " threads";
+    EXPECT_EQ(r.zbuffer_covered_samples, one.zbuffer_covered_samples) << threads << " threads";
+    EXPECT_EQ(r.coverage, one.coverage) << threads << " threads";
+  }
+  options.threads = 0;
+  EXPECT_NE(options.Validate().message().find("threads"), std::string::npos);
+}
+
 TEST(CoverageTest, SamplesFlushBehindABoxAreExcluded) {
   WorldDescription d = Wall();
   OrientedBox cabinet;  // Touches the wall: y in [-1, 1], x in [2.2, 3.0].
