@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <thread>
 #include <utility>
 
 #include <dynamicEDT3D/dynamicEDT3D.h>
@@ -22,6 +23,10 @@ octomap::point3d ToOcto(const Eigen::Vector3d& p) {
 }
 
 Eigen::Vector3d ToEigen(const octomap::point3d& p) { return Eigen::Vector3d(p.x(), p.y(), p.z()); }
+
+// A scan is split between two walkers only when each gets at least this many rays (a thread
+// start costs tens of microseconds, a ray about a tenth of one).
+constexpr int kMinRaysPerWalker = 1000;
 
 bool KeyLess(const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
   if (a[0] != b[0]) return a[0] < b[0];
@@ -79,6 +84,7 @@ Status OccupancyMapOptions::Validate() const {
   if (!(dynamic_obstacle_margin_m >= 0.0)) return Bad("dynamic_obstacle_margin_m", "must be >= 0");
   if (!(free_space_margin_m >= 0.0)) return Bad("free_space_margin_m", "must be >= 0");
   if (!(max_distance_field_voxels >= 8.0)) return Bad("max_distance_field_voxels", "must be >= 8");
+  if (threads < 1) return Bad("threads", "must be >= 1");
   if (!(shadow_depth_m >= 0.0 && shadow_depth_m <= 100.0))
     return Bad("shadow_depth_m", "must be in [0, 100]");
   return Status::Ok();
@@ -109,6 +115,9 @@ struct OccupancyMap::Impl {
   std::vector<float> log_odds;
   VoxelBits traced;
   VoxelBits hit;
+  // The second walker's bookkeeping (see OccupancyMapOptions::threads).
+  VoxelBits second_traced;
+  std::vector<int64_t> second_list;
   // Per-voxel flags over the volume: a shadow (unknown, assumed occupied), occupied in the
   // distance field (occupied or a shadow), in the reference.
   static constexpr uint8_t kShadow = 1;
@@ -151,6 +160,7 @@ struct OccupancyMap::Impl {
     log_odds.assign(n, 0.0f);
     traced.Resize(n);
     hit.Resize(n);
+    second_traced.Resize(n);
     flags.assign(n, 0);
     const unsigned max_depth = tree->getTreeDepth();
     const octomap::point3d lo = tree->keyToCoord(edt_min_key);
@@ -446,8 +456,9 @@ ScanInsertSummary OccupancyMap::InsertScan(
   };
   // Clears the voxels from the one holding `from` up to, not including, the one holding `to`,
   // both inside the volume, along the ray from the origin towards `to_W`.
+  // The voxels go to `list` unless already in `bits` (one walker's bookkeeping).
   auto trace = [&](const octomap::OcTreeKey& from_key, const octomap::OcTreeKey& to_key,
-                   const Eigen::Vector3d& to_W) {
+                   const Eigen::Vector3d& to_W, VoxelBits& bits, std::vector<int64_t>& list) {
     const int64_t i0 = im.VolumeIndex(from_key);
     // Amanatides-Woo in volume-index space; every step moves to a face neighbour, and the
     // number of steps is the Manhattan distance between the two voxels.
@@ -476,7 +487,7 @@ ScanInsertSummary OccupancyMap::InsertScan(
     }
     int64_t i = i0;
     for (int k = 0; k < steps; ++k) {
-      if (!im.traced.TestAndSet(i)) free_inside.push_back(i);
+      if (!bits.TestAndSet(i)) list.push_back(i);
       int a = -1;
       for (int b = 0; b < 3; ++b) {
         if (remaining[b] > 0 && (a < 0 || t_max[b] < t_max[a])) a = b;
@@ -499,43 +510,58 @@ ScanInsertSummary OccupancyMap::InsertScan(
   // map_outside_volume (so the voxels cleared inside are the same with the option or without).
   const bool map_outside = options_.map_outside_volume;
   const bool origin_inside = im.VolumeIndex(origin_key) >= 0;
-  auto clear_ray = [&](const octomap::OcTreeKey& to_key, const Eigen::Vector3d& to_W,
-                       bool include_end) {
-    const bool end_inside = im.VolumeIndex(to_key) >= 0;
-    if (origin_inside && end_inside) {
-      trace(origin_key, to_key, to_W);
-      if (include_end) add_free(to_key);
+  struct Ray {
+    octomap::OcTreeKey to_key;
+    Eigen::Vector3d to_W;
+    bool include_end;
+  };
+  // The part of a ray inside the volume, for a sensor inside it.
+  auto walk_inside = [&](const Ray& ray, VoxelBits& bits, std::vector<int64_t>& list) {
+    const int64_t end = im.VolumeIndex(ray.to_key);
+    if (end >= 0) {
+      trace(origin_key, ray.to_key, ray.to_W, bits, list);
+      if (ray.include_end && !bits.TestAndSet(end)) list.push_back(end);
       return;
     }
+    // The voxel where the ray crosses the volume's faces, the last one inside.
+    const Eigen::Vector3d d = ray.to_W - origin_W;
+    double t_exit = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] > 0.0) t_exit = std::min(t_exit, (im.volume_hi_W[a] - origin_W[a]) / d[a]);
+      if (d[a] < 0.0) t_exit = std::min(t_exit, (im.volume_lo_W[a] - origin_W[a]) / d[a]);
+    }
+    const Eigen::Vector3d exit_W = origin_W + std::max(0.0, t_exit) * d;
+    octomap::OcTreeKey exit_key;
+    for (int a = 0; a < 3; ++a) {
+      const int k = static_cast<int>(std::floor((exit_W[a] - im.volume_lo_W[a]) / im.resolution));
+      exit_key[a] =
+          static_cast<octomap::key_type>(im.edt_min_key[a] + std::clamp(k, 0, im.edt_size[a] - 1));
+    }
+    trace(origin_key, exit_key, exit_W, bits, list);
+    const int64_t exit_index = im.VolumeIndex(exit_key);
+    if (!bits.TestAndSet(exit_index)) list.push_back(exit_index);
+  };
+  auto clear_ray = [&](const Ray& ray) {
     if (origin_inside) {
-      // The voxel where the ray crosses the volume's faces, the last one inside.
-      const Eigen::Vector3d d = to_W - origin_W;
-      double t_exit = 1.0;
-      for (int a = 0; a < 3; ++a) {
-        if (d[a] > 0.0) t_exit = std::min(t_exit, (im.volume_hi_W[a] - origin_W[a]) / d[a]);
-        if (d[a] < 0.0) t_exit = std::min(t_exit, (im.volume_lo_W[a] - origin_W[a]) / d[a]);
-      }
-      const Eigen::Vector3d exit_W = origin_W + std::max(0.0, t_exit) * d;
-      octomap::OcTreeKey exit_key;
-      for (int a = 0; a < 3; ++a) {
-        const int k = static_cast<int>(std::floor((exit_W[a] - im.volume_lo_W[a]) / im.resolution));
-        exit_key[a] = static_cast<octomap::key_type>(im.edt_min_key[a] +
-                                                     std::clamp(k, 0, im.edt_size[a] - 1));
-      }
-      trace(origin_key, exit_key, exit_W);
-      add_free(exit_key);
-      if (!map_outside) return;
+      walk_inside(ray, im.traced, free_inside);
+      if (!map_outside || im.VolumeIndex(ray.to_key) >= 0) return;
     }
     // From outside the volume (a drone off its geofence) all of OctoMap's walk is used;
     // from inside, its part outside the volume.
-    if (tree.computeRayKeys(origin, ToOcto(to_W), im.key_ray)) {
+    if (tree.computeRayKeys(origin, ToOcto(ray.to_W), im.key_ray)) {
       for (const octomap::OcTreeKey& key : im.key_ray) {
         const int64_t i = im.VolumeIndex(key);
         if (i < 0 ? map_outside : !origin_inside) add_free(key);
       }
     }
-    if (include_end && (end_inside || map_outside)) add_free(to_key);
+    const bool end_inside = im.VolumeIndex(ray.to_key) >= 0;
+    if (ray.include_end && !(origin_inside && end_inside) && (end_inside || map_outside)) {
+      add_free(ray.to_key);
+    }
   };
+  // The rays to clear, in the order of the returns; walked after every return is classified.
+  std::vector<Ray> rays;
+  rays.reserve(points_S.size());
   octomap::OcTreeKey end_key;
   octomap::OcTreeKey free_end_key;
   for (const Eigen::Vector3d& p_S : points_S) {
@@ -587,10 +613,34 @@ ScanInsertSummary OccupancyMap::InsertScan(
                                     (std::max(0.0, range - options_.free_space_margin_m) / range);
       }
       if (!tree.coordToKeyChecked(ToOcto(free_end_W), free_end_key)) continue;
-      clear_ray(free_end_key, free_end_W, false);
+      rays.push_back({free_end_key, free_end_W, false});
     } else {
       // A clipped or dynamic ray also clears its end voxel.
-      clear_ray(end_key, p_W, true);
+      rays.push_back({end_key, p_W, true});
+    }
+  }
+  // With a sensor inside the volume and nothing mapped outside, the rays are split between
+  // `threads` walkers, the first half to this thread. Each walker keeps its own bookkeeping,
+  // and the lists are joined in ray order, each dropping the voxels an earlier walker met:
+  // the free voxels come out in the very order one walker gives.
+  const int walkers =
+      origin_inside && !map_outside && static_cast<int>(rays.size()) >= kMinRaysPerWalker * 2
+          ? std::min(options_.threads, 2)
+          : 1;
+  if (walkers == 1) {
+    for (const Ray& ray : rays) clear_ray(ray);
+  } else {
+    const size_t half = rays.size() / 2;
+    std::vector<int64_t>& second = im.second_list;
+    second.clear();
+    std::thread helper([&] {
+      for (size_t k = half; k < rays.size(); ++k) walk_inside(rays[k], im.second_traced, second);
+    });
+    for (size_t k = 0; k < half; ++k) walk_inside(rays[k], im.traced, free_inside);
+    helper.join();
+    for (const int64_t i : second) {
+      im.second_traced.Reset(i);
+      if (!im.traced.TestAndSet(i)) free_inside.push_back(i);
     }
   }
 

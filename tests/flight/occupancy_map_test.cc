@@ -185,6 +185,62 @@ TEST(OccupancyMapTest, InsideTheVolumeMappingOutsideChangesNoAnswer) {
   EXPECT_NE(full->State(Eigen::Vector3d(7.0, 0.0, 1.25)), VoxelState::kUnknown);
 }
 
+TEST(OccupancyMapTest, WalkingTheRaysOnTwoThreadsChangesNothing) {
+  // The same random scans (some rays leaving the volume, a box standing in the room) into a
+  // map walked by one thread and one walked by two: equal summaries, equal new voxels in the
+  // same order of discovery, and every voxel of the volume with the same state and distance.
+  OccupancyMapOptions one_thread = SmallRoomOptions();
+  one_thread.threads = 1;
+  OccupancyMapOptions two_threads = SmallRoomOptions();
+  two_threads.threads = 2;
+  const std::vector<Eigen::Vector3d> reference = WallPoints(3.0);
+  auto serial = MapWithReference(reference, one_thread);
+  auto parallel = MapWithReference(reference, two_threads);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> range(0.5, 9.0);
+  for (int scan = 0; scan < 10; ++scan) {
+    const Eigen::Isometry3d T_WS = Pose(
+        Eigen::Vector3d(1.0 + unit(rng), 2.0 * unit(rng), 1.2 + 0.5 * unit(rng)), 3.0 * unit(rng));
+    std::vector<Eigen::Vector3d> points_S;
+    for (int k = 0; k < 5000; ++k) {
+      const Eigen::Vector3d dir = Eigen::Vector3d(unit(rng), unit(rng), 0.4 * unit(rng));
+      points_S.push_back(range(rng) * dir.normalized());
+    }
+    // The face of a box standing in the room, seen by every scan.
+    for (double y = -1.6; y <= -0.4; y += 0.05) {
+      for (double z = 0.4; z <= 1.6; z += 0.05) {
+        points_S.push_back(T_WS.inverse() * Eigen::Vector3d(2.2, y, z));
+      }
+    }
+    const ScanInsertSummary a = serial->InsertScan(points_S, T_WS, {});
+    const ScanInsertSummary b = parallel->InsertScan(points_S, T_WS, {});
+    EXPECT_EQ(a.free_updates, b.free_updates) << scan;
+    EXPECT_EQ(a.occupied_updates, b.occupied_updates) << scan;
+    EXPECT_EQ(a.state_changes, b.state_changes) << scan;
+    EXPECT_EQ(a.new_occupied_voxels, b.new_occupied_voxels) << scan;
+    EXPECT_EQ(a.shadow_voxels, b.shadow_voxels) << scan;
+    EXPECT_GT(a.free_updates, 10000) << scan;
+  }
+  EXPECT_GT(serial->NewOccupiedCount(), 20);
+  EXPECT_EQ(serial->NewOccupiedVoxels(), parallel->NewOccupiedVoxels());
+  const Eigen::Vector3d lo = serial->distance_bounds_min_W();
+  const Eigen::Vector3d hi = serial->distance_bounds_max_W();
+  for (double x = lo.x(); x <= hi.x() + 1e-9; x += 0.1) {
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += 0.1) {
+      for (double z = lo.z(); z <= hi.z() + 1e-9; z += 0.1) {
+        const Eigen::Vector3d p(x, y, z);
+        ASSERT_EQ(serial->State(p), parallel->State(p)) << p.transpose();
+        Eigen::Vector3d g1, g2;
+        ASSERT_EQ(serial->Distance(p, &g1), parallel->Distance(p, &g2)) << p.transpose();
+        ASSERT_EQ(g1, g2) << p.transpose();
+      }
+    }
+  }
+  one_thread.threads = 0;
+  EXPECT_NE(one_thread.Validate().message().find("threads"), std::string::npos);
+}
+
 TEST(OccupancyMapTest, RescanOfClampedSpaceCountsUpdatesButChangesNothing) {
   // One wall inside the volume (x = 3) and one beyond it (x = 8, seen through a gap in the
   // first), so both the cached volume and the octree-only path are exercised. After enough
