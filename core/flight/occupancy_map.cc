@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <system_error>
 #include <thread>
 #include <utility>
 
@@ -633,11 +634,21 @@ ScanInsertSummary OccupancyMap::InsertScan(
     const size_t half = rays.size() / 2;
     std::vector<int64_t>& second = im.second_list;
     second.clear();
-    std::thread helper([&] {
+    auto walk_second_half = [&] {
       for (size_t k = half; k < rays.size(); ++k) walk_inside(rays[k], im.second_traced, second);
-    });
+    };
+    // The flight loop must not throw: without a thread, this one walks both halves.
+    std::thread helper;
+    try {
+      helper = std::thread(walk_second_half);
+    } catch (const std::system_error&) {
+    }
     for (size_t k = 0; k < half; ++k) walk_inside(rays[k], im.traced, free_inside);
-    helper.join();
+    if (helper.joinable()) {
+      helper.join();
+    } else {
+      walk_second_half();
+    }
     for (const int64_t i : second) {
       im.second_traced.Reset(i);
       if (!im.traced.TestAndSet(i)) free_inside.push_back(i);

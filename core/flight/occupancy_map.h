@@ -61,7 +61,8 @@ struct OccupancyMapOptions {
   /// Default false.
   bool map_outside_volume = false;
   /// Threads that walk a scan's rays (1 or 2; more count as 2). The map does not depend on it:
-  /// the voxels are integrated in the same order whatever the count. Default 2.
+  /// the voxels are integrated in the same order whatever the count (and a thread that cannot
+  /// be started is not an error: the caller's thread walks all rays). Default 2.
   int threads = 2;
   /// Trace one ray per hit voxel (the first return in it), like OctoMap's discrete update.
   /// Faster; differs from per-return tracing only at voxel scale. Default true.
