@@ -868,11 +868,16 @@ void MissionExecutor::StartLanding(double t_s, const VehicleState& state) {
   // way there.
   const VehicleLimits& lim = mission_.limits;
   const double low_z = land_z + lim.clearance_m();
+  // The map's distances are between voxel centres: a surface inside an occupied voxel can be
+  // up to half the voxel's diagonal nearer than the distance reads. The mission's clearance
+  // covers that; the bare radius near the ground does not, so it gets the half diagonal.
+  const double low_need_m =
+      lim.drone_radius_m + 0.5 * std::sqrt(3.0) * map_->options().resolution_m;
   auto column_clear = [&](const Eigen::Vector2d& xy) {
     const double top = std::max(state.p_W.z(), land_z);
     for (double z = top; z >= land_z - 1e-9; z -= 0.1) {
       const Eigen::Vector3d p(xy.x(), xy.y(), z);
-      const double need = z >= low_z ? lim.clearance_m() : lim.drone_radius_m;
+      const double need = z >= low_z ? lim.clearance_m() : low_need_m;
       if (!InFence(p, 0.0) || map_->Distance(p, nullptr) < need) return false;
     }
     return true;

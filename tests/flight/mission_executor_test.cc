@@ -836,6 +836,39 @@ TEST(MissionExecutorTest, LandsBesideAnUnforeseenBoxUnderTheLastViewpoint) {
   EXPECT_GE(world.TrueDistance(r.final_p_W, 0.0), mission.limits.drone_radius_m);
 }
 
+// The same with the box's faces inside voxels (not on their borders), so that the map reads
+// the box up to half a voxel diagonal farther than it is: the landing column near the ground
+// must keep the radius from the true box, not from the voxel centres. Six of the 168 layouts
+// of a sweep (start height, box height, last viewpoint) where the drone landed 0.001-0.047 m
+// into the box when the column kept only the radius (21 of the 168 did; none since). The
+// grid's tunnel bend with people landed 0.041 m into a box this way, t = 1630 s.
+TEST(MissionExecutorTest, LandsBesideABoxWhoseFacesLieInsideVoxels) {
+  struct Layout {
+    double start_z, box_top, x, y;
+  };
+  for (const Layout& l : {Layout{0.35, 0.39, 5.89, 0.0}, Layout{0.35, 0.39, 5.95, 0.0},
+                          Layout{0.35, 0.39, 5.98, 0.0}, Layout{0.35, 0.39, 6.16, 0.25},
+                          Layout{0.35, 0.39, 5.92, 0.4}, Layout{1.0, 1.19, 5.89, 0.0}}) {
+    World world;
+    world.reference = CorridorWalls();
+    world.vehicle_start_z = l.start_z;
+    world.unforeseen = {{{5.61, -0.49, 0.0}, {6.39, 0.49, l.box_top}}};
+    const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {l.x, l.y, 1.8}}, {kPi / 2, kPi / 2});
+    MissionExecutorOptions options = TestOptions();
+    options.land_at_end = true;
+    const RunResult r = Fly(world, mission, options, 120.0);
+    SCOPED_TRACE(testing::Message() << "start z " << l.start_z << ", box top " << l.box_top
+                                    << ", last viewpoint (" << l.x << ", " << l.y << ")");
+    ExpectSafe(r, mission.limits.drone_radius_m);
+    EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+    EXPECT_NE(r.log.find("the column below the drone is not clear"), std::string::npos)
+        << EventLines(r.log);
+    EXPECT_GE(world.TrueDistance(r.final_p_W, 0.0), mission.limits.drone_radius_m)
+        << r.final_p_W.transpose() << "\n"
+        << EventLines(r.log);
+  }
+}
+
 std::string WithoutTimings(const std::string& log) {
   std::istringstream in(log);
   std::string line, out;
