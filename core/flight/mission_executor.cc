@@ -1535,9 +1535,9 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
         near = ((p_W - tr.center_W).cwiseAbs() - tr.half_size_m).maxCoeff() <=
                options_.scan_explained_m;
       }
-      const double azimuth = std::atan2(q.y(), q.x()) + M_PI;  // [0, 2 pi]
+      const double azimuth = std::atan2(q.y(), q.x()) + kPi;  // [0, 2 pi]
       const int sector =
-          std::min(kSectors - 1, static_cast<int>(azimuth / (2.0 * M_PI) * kSectors));
+          std::min(kSectors - 1, static_cast<int>(azimuth / (2.0 * kPi) * kSectors));
       ++sector_considered[sector];
       if (near) {
         ++explained;
@@ -1616,9 +1616,8 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
   }
   if (scan_checked) scan_rejected_ = !scan_usable;
   if (scan_usable) {
-    const std::vector<DynamicObstacleTrack>& tracks = scan_tracks;
     const double t0 = NowMs();
-    map_->InsertScan(inputs.cloud->points_S, inputs.cloud->T_WS, tracks);
+    map_->InsertScan(inputs.cloud->points_S, inputs.cloud->T_WS, scan_tracks);
     const double ms = NowMs() - t0;
     map_insert_ms_.push_back(ms);
     if (log_ != nullptr) log_->WriteTiming(t_s, "map_insert", ms);
