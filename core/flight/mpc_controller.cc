@@ -12,6 +12,8 @@
 
 #include <ceres/ceres.h>
 
+#include "core/flight/boxed_least_squares.h"
+
 namespace vantage {
 namespace {
 
@@ -132,6 +134,7 @@ double WrapAngle(double a) {
 struct MpcLinearPart {
   Eigen::MatrixXd jacobian;  // J, (12N - 3) x 3N.
   Eigen::MatrixXd upper;     // U, 3N x 3N upper triangular.
+  Eigen::MatrixXd normal;    // U^T U, the Gauss-Newton matrix of the linear rows.
 };
 
 namespace {
@@ -170,6 +173,7 @@ MpcLinearPart BuildMpcLinearPart(const MpcControllerOptions& options) {
   Eigen::MatrixXd normal = jac.transpose() * jac;
   normal.diagonal().array() += 1e-12;
   out.upper = normal.llt().matrixU();
+  out.normal = out.upper.transpose() * out.upper;
   return out;
 }
 
@@ -253,7 +257,65 @@ class MpcProblem {
       jac.setZero();
       jac.topRows(cols) = linear_.upper.triangularView<Eigen::Upper>();
     }
+    const bool ok = ForEachHinge(u, [&](int row, int k, double value, const Eigen::Vector3d& g,
+                                        bool velocity) {
+      r(row) = value;
+      if (!jacobian) return;
+      for (int j = 0; j < k; ++j) jac.block<1, 3>(row, 3 * j) += Coefficient(k, j, velocity) * g;
+    });
+    return ok && r.allFinite() && (!jacobian || jac.allFinite());
+  }
 
+  // The hinge rows that are non-zero at u, with their Jacobian rows (rows x 3N); the rows the
+  // structured solver sees beside the constant linear part.
+  bool ActiveRows(const double* u, Eigen::VectorXd* values, Eigen::MatrixXd* jacobian) const {
+    struct Row {
+      int k;
+      double value;
+      Eigen::Vector3d g;
+      bool velocity;
+    };
+    std::vector<Row> active;
+    const bool ok = ForEachHinge(
+        u, [&](int /*row*/, int k, double value, const Eigen::Vector3d& g, bool velocity) {
+          active.push_back({k, value, g, velocity});
+        });
+    if (!ok) return false;
+    const int m = static_cast<int>(active.size());
+    values->resize(m);
+    jacobian->setZero(m, 3 * n_);
+    for (int i = 0; i < m; ++i) {
+      const Row& row = active[i];
+      (*values)(i) = row.value;
+      for (int j = 0; j < row.k; ++j) {
+        jacobian->block<1, 3>(i, 3 * j) = (Coefficient(row.k, j, row.velocity) * row.g).transpose();
+      }
+    }
+    return values->allFinite();
+  }
+
+  const Eigen::VectorXd& offset() const { return offset_; }
+
+ private:
+  struct Obstacle {
+    Eigen::Vector3d half;
+    Eigen::Vector3d axes;
+    Eigen::Vector3d inv_axes;
+    double min_axis = 0.0;
+    std::vector<Eigen::Vector3d> centers;
+  };
+
+  // d p_k / d a_j (or d v_k / d a_j with `velocity`) per axis, j < k.
+  double Coefficient(int k, int j, bool velocity) const {
+    return velocity ? dt_ : dt_ * dt_ * (k - j - 0.5);
+  }
+
+  // Calls emit(row, k, value, g, velocity) for every hinge row that is non-zero at u: `row` its
+  // index in the residual vector, k its step, g the gradient of its value with respect to v_k
+  // (`velocity`) or p_k. False when the distance field gives a non-finite value.
+  template <class Emit>
+  bool ForEachHinge(const double* u, Emit&& emit) const {
+    const int n = n_;
     std::vector<Eigen::Vector3d> p(n + 1), v(n + 1);
     p[0] = p0_;
     v[0] = v0_;
@@ -262,21 +324,13 @@ class MpcProblem {
       p[k + 1] = p[k] + v[k] * dt_ + 0.5 * dt_ * dt_ * a;
       v[k + 1] = v[k] + dt_ * a;
     }
-    // Adds g^T dp_k/du (or dv_k/du) to row `row`.
-    auto add_position_row = [&](int row, int k, const Eigen::Vector3d& g) {
-      for (int j = 0; j < k; ++j) jac.block<1, 3>(row, 3 * j) += dt_ * dt_ * (k - j - 0.5) * g;
-    };
-    auto add_velocity_row = [&](int row, int k, const Eigen::Vector3d& g) {
-      for (int j = 0; j < k; ++j) jac.block<1, 3>(row, 3 * j) += dt_ * g;
-    };
-
-    int row = cols;
+    int row = 3 * n;
     const double ss = std::sqrt(options_.weight_speed_limit);
     for (int k = 1; k <= n; ++k, ++row) {
       const double speed = v[k].norm();
       if (speed <= options_.max_speed_mps) continue;
-      r(row) = ss * (speed - options_.max_speed_mps);
-      if (jacobian) add_velocity_row(row, k, ss * v[k] / speed);
+      emit(row, k, ss * (speed - options_.max_speed_mps), Eigen::Vector3d(ss * v[k] / speed),
+           true);
     }
     if (field_) {
       const double sst = std::sqrt(options_.weight_static);
@@ -286,8 +340,7 @@ class MpcProblem {
         const double d = field_->Distance(p[k], &grad);
         if (!std::isfinite(d) || !grad.allFinite()) return false;
         if (d >= safety) continue;
-        r(row) = sst * (safety - d);
-        if (jacobian) add_position_row(row, k, -sst * grad);
+        emit(row, k, sst * (safety - d), Eigen::Vector3d(-sst * grad), false);
       }
     }
     if (!obstacles_.empty()) {
@@ -319,21 +372,11 @@ class MpcProblem {
         }
         if (sum_sq <= 0.0) continue;
         const double norm = std::sqrt(sum_sq);
-        r(row) = norm;
-        if (jacobian) add_position_row(row, k, weighted_grad / norm);
+        emit(row, k, norm, Eigen::Vector3d(weighted_grad / norm), false);
       }
     }
-    return r.allFinite() && (!jacobian || jac.allFinite());
+    return true;
   }
-
- private:
-  struct Obstacle {
-    Eigen::Vector3d half;
-    Eigen::Vector3d axes;
-    Eigen::Vector3d inv_axes;
-    double min_axis = 0.0;
-    std::vector<Eigen::Vector3d> centers;
-  };
 
   const MpcControllerOptions& options_;
   const MpcLinearPart& linear_;
@@ -458,6 +501,16 @@ const char* DynamicObstacleShapeName(DynamicObstacleShape shape) {
   return "unknown";
 }
 
+const char* MpcSolverName(MpcSolver solver) {
+  switch (solver) {
+    case MpcSolver::kStructured:
+      return "structured";
+    case MpcSolver::kCeres:
+      return "ceres";
+  }
+  return "unknown";
+}
+
 Status MpcControllerOptions::Validate() const {
   if (horizon_steps < 2 || horizon_steps > 200) {
     return Status::InvalidArgument("horizon_steps must be in [2, 200]");
@@ -483,6 +536,9 @@ Status MpcControllerOptions::Validate() const {
   if (dynamic_shape != DynamicObstacleShape::kBox &&
       dynamic_shape != DynamicObstacleShape::kEllipsoid) {
     return Status::InvalidArgument("dynamic_shape must be kBox or kEllipsoid");
+  }
+  if (solver != MpcSolver::kStructured && solver != MpcSolver::kCeres) {
+    return Status::InvalidArgument("solver must be kStructured or kCeres");
   }
   if (!(dynamic_safety_distance_m >= 0.0)) {
     return Status::InvalidArgument("dynamic_safety_distance_m must be >= 0");
@@ -689,48 +745,78 @@ MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
 
   if (linear_ == nullptr) linear_ = std::make_shared<MpcLinearPart>(BuildMpcLinearPart(options_));
   const MpcProblem problem(options_, *linear_, state, reference, field, obstacles);
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem ceres_problem(problem_options);
-  ceres_problem.AddResidualBlock(new MpcCostFunction(problem), nullptr, x.data());
-  for (int i = 0; i < 3 * n; ++i) {
-    ceres_problem.SetParameterLowerBound(x.data(), i, -bound);
-    ceres_problem.SetParameterUpperBound(x.data(), i, bound);
-  }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  solver_options.max_num_iterations = options_.max_iterations;
-  solver_options.max_solver_time_in_seconds = options_.max_solver_time_s;
-  solver_options.num_threads = 1;
-  solver_options.logging_type = ceres::SILENT;
-  solver_options.minimizer_progress_to_stdout = false;
-  solver_options.function_tolerance = 1e-5;
-  solver_options.gradient_tolerance = 1e-8;
-  solver_options.parameter_tolerance = 1e-6;
-  ceres::Solver::Summary ceres_summary;
   const auto t0 = std::chrono::steady_clock::now();
-  ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
-  summary.solve_time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  summary.iterations = ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps;
-  // Ceres reports half the squared norm of the condensed residuals.
-  summary.initial_cost = 2.0 * ceres_summary.initial_cost + problem.constant();
-  summary.final_cost = 2.0 * ceres_summary.final_cost + problem.constant();
-
-  if (ceres_summary.termination_type == ceres::FAILURE ||
-      ceres_summary.termination_type == ceres::USER_FAILURE) {
-    return fall_back(Status(StatusCode::kInternal, "Ceres failed: " + ceres_summary.message),
-                     "solver failure", true);
+  auto elapsed_ms = [&t0]() {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+        .count();
+  };
+  bool timed_out = false;
+  if (options_.solver == MpcSolver::kStructured) {
+    BoxedLeastSquaresOptions lm;
+    lm.max_iterations = options_.max_iterations;
+    lm.function_tolerance = 1e-5;
+    lm.gradient_tolerance = 1e-8;
+    lm.parameter_tolerance = 1e-6;
+    const NonlinearRows rows = [&problem](const Eigen::VectorXd& u, Eigen::VectorXd* values,
+                                          Eigen::MatrixXd* jacobian) {
+      return problem.ActiveRows(u.data(), values, jacobian);
+    };
+    const BoxedLeastSquaresSummary lm_summary = SolveBoxedLeastSquares(
+        linear_->upper, linear_->normal, problem.offset(), bound, rows, lm, &x);
+    summary.solve_time_ms = elapsed_ms();
+    summary.iterations = lm_summary.iterations;
+    summary.initial_cost = lm_summary.initial_cost + problem.constant();
+    summary.final_cost = lm_summary.final_cost + problem.constant();
+    if (lm_summary.termination == BoxedLeastSquaresTermination::kFailure) {
+      return fall_back(Status(StatusCode::kInternal, "MPC solver failed: " + lm_summary.message),
+                       "solver failure", true);
+    }
+  } else {
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem ceres_problem(problem_options);
+    ceres_problem.AddResidualBlock(new MpcCostFunction(problem), nullptr, x.data());
+    for (int i = 0; i < 3 * n; ++i) {
+      ceres_problem.SetParameterLowerBound(x.data(), i, -bound);
+      ceres_problem.SetParameterUpperBound(x.data(), i, bound);
+    }
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    solver_options.max_num_iterations = options_.max_iterations;
+    solver_options.max_solver_time_in_seconds = options_.max_solver_time_s;
+    solver_options.num_threads = 1;
+    solver_options.logging_type = ceres::SILENT;
+    solver_options.minimizer_progress_to_stdout = false;
+    solver_options.function_tolerance = 1e-5;
+    solver_options.gradient_tolerance = 1e-8;
+    solver_options.parameter_tolerance = 1e-6;
+    ceres::Solver::Summary ceres_summary;
+    ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
+    summary.solve_time_ms = elapsed_ms();
+    summary.iterations = ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps;
+    // Ceres reports half the squared norm of the condensed residuals.
+    summary.initial_cost = 2.0 * ceres_summary.initial_cost + problem.constant();
+    summary.final_cost = 2.0 * ceres_summary.final_cost + problem.constant();
+    if (ceres_summary.termination_type == ceres::FAILURE ||
+        ceres_summary.termination_type == ceres::USER_FAILURE) {
+      return fall_back(Status(StatusCode::kInternal, "Ceres failed: " + ceres_summary.message),
+                       "solver failure", true);
+    }
+    timed_out = ceres_summary.termination_type == ceres::NO_CONVERGENCE &&
+                ceres_summary.message.find("time") != std::string::npos;
   }
-  const bool timed_out = ceres_summary.termination_type == ceres::NO_CONVERGENCE &&
-                         ceres_summary.message.find("time") != std::string::npos;
+  // The wall-time cap: Ceres stops at it; the structured solver, which has no clock inside, is
+  // judged when it returns. A deterministic run sets the cap out of reach.
+  if (options_.solver == MpcSolver::kStructured) {
+    timed_out = summary.solve_time_ms > 1e3 * options_.max_solver_time_s;
+  }
   if (timed_out) {
-    return fall_back(
-        Status(StatusCode::kTimeout, "Ceres hit max_solver_time_s = " +
-                                         std::to_string(options_.max_solver_time_s) + " s"),
-        "solver timeout", true);
+    return fall_back(Status(StatusCode::kTimeout, "the MPC solve hit max_solver_time_s = " +
+                                                      std::to_string(options_.max_solver_time_s) +
+                                                      " s"),
+                     "solver timeout", true);
   }
-  if (!x.allFinite() || !std::isfinite(ceres_summary.final_cost)) {
+  if (!x.allFinite() || !std::isfinite(summary.final_cost)) {
     return fall_back(Status(StatusCode::kInternal, "the solution is not finite"),
                      "non-finite solution", true);
   }

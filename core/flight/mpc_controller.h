@@ -26,6 +26,18 @@ enum class DynamicObstacleShape {
 
 const char* DynamicObstacleShapeName(DynamicObstacleShape shape);
 
+/// Which solver minimises the MPC's cost (docs/flight-control.md, "The MPC's solver").
+enum class MpcSolver {
+  /// SolveBoxedLeastSquares (core/flight/boxed_least_squares.h): Ceres's projected
+  /// Levenberg-Marquardt method, written for this problem's structure (a constant triangular
+  /// linear part and a few active hinge rows). Several times faster; no clock inside.
+  kStructured,
+  /// ceres::Solve with DENSE_NORMAL_CHOLESKY over the whole dense Jacobian: the reference.
+  kCeres,
+};
+
+const char* MpcSolverName(MpcSolver solver);
+
 /// Settings of the tracking MPC (paper Eq. 3). State x = [p, v], control u = a, double
 /// integrator p+ = p + v dt + a dt^2 / 2, v+ = v + a dt. Only the controls are optimized; the
 /// states come from a forward rollout inside one dense cost function with analytic Jacobian.
@@ -82,9 +94,15 @@ struct MpcControllerOptions {
   /// dynamic box, or the ellipsoid inflated only by this), metres. Default 0.3 m (the drone
   /// radius).
   double collision_distance_m = 0.3;
-  /// Ceres iteration cap. Default 15.
+  /// The solver. Default kStructured.
+  MpcSolver solver = MpcSolver::kStructured;
+  /// Iteration cap (accepted plus rejected steps) of either solver: what ends a solve that has
+  /// not converged. Default 15.
   int max_iterations = 15;
-  /// Ceres wall-time cap per solve, seconds. Default 0.015 s.
+  /// Wall-time cap per solve, seconds: a solve that takes longer is not used (kTimeout; Ceres
+  /// stops at it, the structured solver is judged when it returns). A safety net for a loaded
+  /// companion computer, not what decides solutions: deterministic runs set it out of reach.
+  /// Default 0.015 s.
   double max_solver_time_s = 0.015;
 
   Status Validate() const;

@@ -176,9 +176,10 @@ BsplinePlannerOptions BenchSplineOptions() {
   return options;
 }
 
-MpcBench RunMpcBench() {
+MpcBench RunMpcBench(MpcSolver solver) {
   const BenchField field = CorridorScene();
-  const MpcControllerOptions options = BenchMpcOptions();
+  MpcControllerOptions options = BenchMpcOptions();
+  options.solver = solver;
   // Reference: the static planner's spline through the corridor.
   BsplinePlanner planner(BenchSplineOptions());
   KinematicState start, goal;
@@ -280,8 +281,9 @@ double PeakRssMb() {
 // returns their JSON members (no braces, no peak RSS).
 std::string FlightControlBenchJsonFields() {
   const SplineBench spline = RunSplineBench();
-  const MpcBench mpc = RunMpcBench();
-  char buffer[2048];
+  const MpcBench mpc = RunMpcBench(MpcSolver::kStructured);
+  const MpcBench ceres = RunMpcBench(MpcSolver::kCeres);
+  char buffer[3072];
   std::snprintf(buffer, sizeof(buffer),
                 "\"mpc_solve_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
                 "\"mpc_solve_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
@@ -292,12 +294,16 @@ std::string FlightControlBenchJsonFields() {
                 "\"bspline_replan_cpu_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
                 "\"bspline_plans\": %d, \"bspline_ok\": %d, \"bspline_control_points\": %d, "
                 "\"bspline_mean_iterations\": %.2f, \"bspline_min_clearance_m\": %.3f, "
-                "\"mpc_checksum\": %.6f, \"bspline_checksum\": %.6f",
+                "\"mpc_checksum\": %.6f, \"bspline_checksum\": %.6f, "
+                "\"mpc_ceres_solve_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                "\"mpc_ceres_solved\": %d, \"mpc_ceres_kept_previous\": %d, "
+                "\"mpc_ceres_braking\": %d, \"mpc_ceres_mean_iterations\": %.2f",
                 mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count,
                 mpc.solved, mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations,
                 spline.stats.median, spline.stats.p99, spline.cpu.median, spline.cpu.p99,
                 spline.stats.count, spline.ok, spline.control_points, spline.mean_iterations,
-                spline.min_clearance_m, mpc.checksum, spline.checksum);
+                spline.min_clearance_m, mpc.checksum, spline.checksum, ceres.stats.median,
+                ceres.stats.p99, ceres.solved, ceres.kept, ceres.braking, ceres.mean_iterations);
   return buffer;
 }
 
@@ -315,7 +321,8 @@ int main(int argc, char** argv) {
     }
   }
   const vantage::SplineBench spline = vantage::RunSplineBench();
-  const vantage::MpcBench mpc = vantage::RunMpcBench();
+  const vantage::MpcBench mpc = vantage::RunMpcBench(vantage::MpcSolver::kStructured);
+  const vantage::MpcBench ceres = vantage::RunMpcBench(vantage::MpcSolver::kCeres);
   const double rss = vantage::PeakRssMb();
   if (json) {
     std::printf(
@@ -340,6 +347,11 @@ int main(int argc, char** argv) {
       "braking %d, with violation %d, mean iterations %.2f)\n",
       mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count, mpc.solved,
       mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations);
+  std::printf(
+      "  the same with the Ceres solver (the reference): median %.3f ms, p99 %.3f ms wall "
+      "(solved %d, kept %d, braking %d, mean iterations %.2f)\n",
+      ceres.stats.median, ceres.stats.p99, ceres.solved, ceres.kept, ceres.braking,
+      ceres.mean_iterations);
   std::printf(
       "B-spline replan (10 m past pillars, %d control points): median %.3f ms, p99 %.3f "
       "ms wall (CPU %.3f / %.3f ms) over %d plans (ok %d, mean iterations %.2f, min "

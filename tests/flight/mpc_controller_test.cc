@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -617,6 +620,135 @@ TEST(MpcControllerTest, WarmStartFromTheShiftedSolutionNeedsNoMoreIterations) {
   // And it ends at least as low (here the cold start, from the reference's feed-forward through
   // the pillar, stops in a worse local minimum).
   EXPECT_LE(warm_summary.final_cost, cold_summary.final_cost * (1.0 + 1e-9));
+}
+
+// The structured solver against Ceres, its reference, on random problems of the flight's kind:
+// the drone outside the static safety distance, moving roughly along a reference in a random
+// direction; a cold start (the reference's feed-forward) or a warm start (a previous solve
+// shifted). Both minimise the same cost with the same stopping tests.
+struct SolverComparison {
+  int solved_both = 0;
+  int within_1_percent = 0;
+  int much_worse = 0;   // Structured more than 10 % above Ceres.
+  int much_better = 0;  // Structured more than 10 % below Ceres.
+  double geometric_mean_ratio = 1.0;
+  double structured_iterations = 0.0;  // Means over the problems solved by both.
+  double ceres_iterations = 0.0;
+};
+
+SolverComparison CompareSolvers(bool with_walls, bool with_people, int problems) {
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  AnalyticField field;  // A corridor with pillars, boxes and a wall.
+  for (int i = 0; i < 6; ++i) {
+    field.AddSphere(Eigen::Vector3d(1.5 * i, 0.8 * unit(rng), 1.0), 0.25);
+    field.AddBox(Eigen::Vector3d(1.5 * i + 0.7, 1.6, 1.0), Eigen::Vector3d(0.3, 0.2, 1.0));
+  }
+  field.AddBox(Eigen::Vector3d(4.0, -2.2, 1.0), Eigen::Vector3d(6.0, 0.2, 2.0));
+  SolverComparison out;
+  double log_ratio_sum = 0.0;
+  for (int i = 0; i < problems; ++i) {
+    MpcControllerOptions structured_options = TestOptions();
+    MpcControllerOptions ceres_options = TestOptions();
+    ceres_options.solver = MpcSolver::kCeres;
+    MpcController structured(structured_options);
+    MpcController ceres(ceres_options);
+    Eigen::Vector3d origin;
+    do {
+      origin = Eigen::Vector3d(7.0 * (unit(rng) + 1.0) / 2.0, 0.9 * unit(rng),
+                               1.0 + 0.4 * unit(rng));
+    } while (field.Distance(origin, nullptr) < structured_options.static_safety_distance_m);
+    const double heading = 3.14159265358979 * unit(rng);
+    const double speed = 0.2 + 0.4 * (unit(rng) + 1.0);
+    const Eigen::Vector3d dir(std::cos(heading), std::sin(heading), 0.0);
+    KinematicState state;
+    state.p_W = origin;
+    state.v_W = speed * dir + 0.2 * Eigen::Vector3d(unit(rng), unit(rng), 0.2 * unit(rng));
+    auto reference = [&](double t0) {
+      std::vector<MpcReferencePoint> ref(structured_options.horizon_steps + 1);
+      for (int k = 0; k < static_cast<int>(ref.size()); ++k) {
+        const double t = t0 + k * structured_options.step_s;
+        ref[k].p_W = origin + speed * t * dir;
+        ref[k].v_W = speed * dir;
+      }
+      return ref;
+    };
+    std::vector<DynamicObstacleTrack> people;
+    const int count = with_people ? static_cast<int>(rng() % 5) : 0;
+    for (int j = 0; j < count; ++j) {
+      DynamicObstacleTrack person;
+      person.track_id = j;
+      const double bearing = 3.14159265358979 * unit(rng);
+      const double range = 2.75 + 1.25 * unit(rng);  // 1.5 to 4 m away.
+      person.center_W = origin + range * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
+      person.center_W.z() = 0.9;
+      person.velocity_W = Eigen::Vector3d(unit(rng), unit(rng), 0.0);
+      person.half_size_m = Eigen::Vector3d(0.25, 0.25, 0.9);
+      people.push_back(person);
+    }
+    const DistanceField* f = with_walls ? &field : nullptr;
+    double t = 0.0;
+    if (i % 2 == 1) {
+      structured.Solve(0.0, state, reference(0.0), f, people);
+      ceres.Solve(0.0, state, reference(0.0), f, people);
+      t = 0.1;
+    }
+    const MpcSummary a = structured.Solve(t, state, reference(t), f, people);
+    const MpcSummary b = ceres.Solve(t, state, reference(t), f, people);
+    EXPECT_TRUE(std::isfinite(a.final_cost));
+    EXPECT_LE(a.final_cost, a.initial_cost * (1.0 + 1e-12));  // A descent method.
+    if (a.outcome != MpcOutcome::kSolved || b.outcome != MpcOutcome::kSolved) continue;
+    ++out.solved_both;
+    out.structured_iterations += a.iterations;
+    out.ceres_iterations += b.iterations;
+    const double ratio = a.final_cost / b.final_cost;
+    log_ratio_sum += std::log(ratio);
+    if (std::abs(ratio - 1.0) <= 0.01) ++out.within_1_percent;
+    if (ratio > 1.1) ++out.much_worse;
+    if (ratio < 1.0 / 1.1) ++out.much_better;
+  }
+  const int solved = std::max(1, out.solved_both);
+  out.geometric_mean_ratio = std::exp(log_ratio_sum / solved);
+  out.structured_iterations /= solved;
+  out.ceres_iterations /= solved;
+  std::printf(
+      "walls %d, people %d: %d of %d solved by both; %d within 1 %%, %d more than 10 %% above "
+      "Ceres, %d more than 10 %% below, geometric mean cost ratio %.4f; mean iterations %.2f "
+      "(Ceres %.2f)\n",
+      with_walls, with_people, out.solved_both, problems, out.within_1_percent, out.much_worse,
+      out.much_better, out.geometric_mean_ratio, out.structured_iterations, out.ceres_iterations);
+  return out;
+}
+
+// Tracking, speed limit and acceleration bounds only: a convex problem, one minimum, which
+// both solvers must find.
+TEST(MpcControllerTest, StructuredSolverFindsCeresMinimumOfTheConvexProblem) {
+  const SolverComparison c = CompareSolvers(false, false, 300);
+  EXPECT_EQ(c.solved_both, 300);
+  EXPECT_GE(c.within_1_percent, 297);
+  EXPECT_EQ(c.much_worse, 0);
+  EXPECT_NEAR(c.geometric_mean_ratio, 1.0, 1e-3);
+  EXPECT_LE(c.structured_iterations, c.ceres_iterations + 0.5);
+}
+
+// People add hinges and with them local minima: nearly always the same minimum, rarely a much
+// worse one (7 of 300 when this was written, and 2 much better).
+TEST(MpcControllerTest, StructuredSolverMatchesCeresAroundPeople) {
+  const SolverComparison c = CompareSolvers(false, true, 300);
+  EXPECT_GE(c.solved_both, 290);
+  EXPECT_GE(c.within_1_percent, c.solved_both * 9 / 10);
+  EXPECT_LE(c.much_worse, c.solved_both / 20);
+  EXPECT_LT(c.geometric_mean_ratio, 1.01);
+}
+
+// Walls and pillars: the static hinge (weight 1e4) on a distance field with kinks makes the
+// problem stiff; most solves end at the iteration cap, where the two solvers stand at different
+// points of a long descent. Neither is better on the whole: the test bounds the mean ratio.
+TEST(MpcControllerTest, StructuredSolverIsNoWorseThanCeresNearWalls) {
+  const SolverComparison c = CompareSolvers(true, true, 300);
+  EXPECT_GE(c.solved_both, 270);
+  EXPECT_LT(c.geometric_mean_ratio, 1.02);
+  EXPECT_LE(c.much_worse, c.much_better + c.solved_both / 10);
 }
 
 TEST(MpcControllerTest, InvalidOptionsBrakeWithTheDefaults) {
