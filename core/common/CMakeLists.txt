@@ -3,6 +3,8 @@ add_library(vantage_common STATIC
   camera.cc
   interrupt.cc
   status.cc
+  worker_thread.cc
 )
-target_link_libraries(vantage_common PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(vantage_common PUBLIC Eigen3::Eigen Threads::Threads)
 vantage_target_defaults(vantage_common)

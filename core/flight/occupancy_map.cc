@@ -8,12 +8,12 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
-#include <system_error>
-#include <thread>
 #include <utility>
 
 #include <dynamicEDT3D/dynamicEDT3D.h>
 #include <octomap/OcTree.h>
+
+#include "core/common/worker_thread.h"
 
 namespace vantage {
 namespace {
@@ -119,6 +119,7 @@ struct OccupancyMap::Impl {
   // The second walker's bookkeeping (see OccupancyMapOptions::threads).
   VoxelBits second_traced;
   std::vector<int64_t> second_list;
+  WorkerThread walker;  // Walks the second half; created at the first split scan.
   // Per-voxel flags over the volume: a shadow (unknown, assumed occupied), occupied in the
   // distance field (occupied or a shadow), in the reference.
   static constexpr uint8_t kShadow = 1;
@@ -637,15 +638,11 @@ ScanInsertSummary OccupancyMap::InsertScan(
     auto walk_second_half = [&] {
       for (size_t k = half; k < rays.size(); ++k) walk_inside(rays[k], im.second_traced, second);
     };
-    // The flight loop must not throw: without a thread, this one walks both halves.
-    std::thread helper;
-    try {
-      helper = std::thread(walk_second_half);
-    } catch (const std::system_error&) {
-    }
+    // The flight loop must not throw: without a helper thread, this one walks both halves.
+    const bool started = im.walker.Start(walk_second_half);
     for (size_t k = 0; k < half; ++k) walk_inside(rays[k], im.traced, free_inside);
-    if (helper.joinable()) {
-      helper.join();
+    if (started) {
+      im.walker.Wait();
     } else {
       walk_second_half();
     }

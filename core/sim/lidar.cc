@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <system_error>
-#include <thread>
 
 namespace vantage {
 
@@ -84,18 +82,23 @@ LidarScan LidarModel::Scan(const World& world, const Eigen::Vector3d& p_W, doubl
   if (threads == 1) {
     cast(0);
   } else {
-    std::vector<std::thread> workers;
-    workers.reserve(threads - 1);
+    // Helper threads are kept from scan to scan; a part whose helper cannot be started is cast
+    // here.
+    while (static_cast<int>(workers_.size()) < threads - 1) {
+      workers_.push_back(std::make_unique<WorkerThread>());
+    }
     std::vector<int> own_parts = {0};
+    std::vector<WorkerThread*> started;
     for (int part = 1; part < threads; ++part) {
-      try {
-        workers.emplace_back(cast, part);
-      } catch (const std::system_error&) {
-        own_parts.push_back(part);  // No thread available: cast this part here.
+      WorkerThread* worker = workers_[part - 1].get();
+      if (worker->Start([&cast, part] { cast(part); })) {
+        started.push_back(worker);
+      } else {
+        own_parts.push_back(part);
       }
     }
     for (int part : own_parts) cast(part);
-    for (std::thread& w : workers) w.join();
+    for (WorkerThread* worker : started) worker->Wait();
   }
   scan.points_S.reserve(n);
   for (int i = 0; i < n; ++i) {

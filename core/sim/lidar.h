@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <random>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "core/common/status.h"
+#include "core/common/worker_thread.h"
 #include "core/sim/world.h"
 
 namespace vantage {
@@ -78,6 +80,8 @@ class LidarModel {
   std::vector<Eigen::Vector3d> directions_W_;
   std::vector<double> noise_m_;
   std::vector<std::optional<WorldRayHit>> hits_;
+  // Helper threads of the ray casting (LidarOptions::threads - 1), created at the first scan.
+  std::vector<std::unique_ptr<WorkerThread>> workers_;
 };
 
 }  // namespace vantage
