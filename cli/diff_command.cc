@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli/review_commands.h"
+#include "core/common/angles.h"
 #include "core/common/errors.h"
 #include "formats/atomic_file.h"
 #include "formats/mission_diff.h"
@@ -15,8 +16,6 @@
 
 namespace vantage {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct DiffArgs {
   std::vector<std::string> files;

@@ -9,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "cli/terminal_progress.h"
+#include "core/common/angles.h"
 #include "core/common/errors.h"
 #include "core/planning/global_planner.h"
 #include "formats/atomic_file.h"
@@ -25,7 +26,7 @@
 namespace vantage {
 namespace {
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kDegToRad = kPi / 180.0;
 
 struct PlanArgs {
   std::string map_path;

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/common/angles.h"
 #include "formats/internal/json_util.h"
 
 namespace vantage {
@@ -15,14 +16,6 @@ using internal::Json;
 using internal::Round;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double WrapAngle(double a) {
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
-}
 
 std::string Fmt(const char* f, double v) {
   char buf[64];

@@ -3,12 +3,11 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/common/angles.h"
 #include "formats/mission_diff.h"
 
 namespace vantage {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string F(const char* format, double v) {
   char buf[64];

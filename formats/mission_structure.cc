@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "core/common/angles.h"
 #include "formats/internal/json_util.h"
 #include "formats/mission_json.h"
 #include "formats/mission_problem.h"
@@ -15,7 +16,6 @@ namespace {
 
 using internal::Json;
 
-constexpr double kPi = 3.14159265358979323846;
 // Every coordinate and length must lie within +-1000 km: catches overflowed numbers (1e999
 // parses as infinity) and unit slips, and matches the schema's "minimum"/"maximum".
 constexpr double kMaxCoordinate = 1e6;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 #include "formats/mavlink.h"
 #include "formats/tlog.h"
@@ -18,8 +19,6 @@ namespace vantage {
 namespace mav = mavlink;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string Fmt(const char* format, double value) {
   char text[160];

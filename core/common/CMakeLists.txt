@@ -1,5 +1,6 @@
 # vantage_common: types shared by every layer. Depends on Eigen only.
 add_library(vantage_common STATIC
+  angles.cc
   camera.cc
   interrupt.cc
   status.cc

@@ -2,10 +2,11 @@
 
 #include <cmath>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 
 Status CameraModel::Validate() const {
-  constexpr double kPi = 3.14159265358979323846;
   auto bad = [](const char* field, const char* rule) {
     return Status::InvalidArgument(std::string("camera.") + field + " " + rule);
   };

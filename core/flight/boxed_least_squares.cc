@@ -160,8 +160,7 @@ BoxedLeastSquaresSummary SolveBoxedLeastSquares(const Eigen::MatrixXd& upper,
     }
     const double cost_change = current.half_cost - candidate.half_cost;
     const double model_change =
-        -(gradient.dot(step) +
-          0.5 * step.dot(gauss_newton.selfadjointView<Eigen::Lower>() * step));
+        -(gradient.dot(step) + 0.5 * step.dot(gauss_newton.selfadjointView<Eigen::Lower>() * step));
     const bool better = cost_change > 0.0;
     if (std::abs(cost_change) <= options.function_tolerance * current.half_cost) {
       // Ceres stops here without moving; a candidate that is better is taken.

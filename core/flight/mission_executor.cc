@@ -11,12 +11,12 @@
 #include <queue>
 #include <utility>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // A viewpoint position closer than drone radius + this to any obstacle is blocked, metres.
 constexpr double kPositionBlockedExtraM = 0.1;
 // Spacing of the surface samples generated on the mission's segments, metres.
@@ -1536,8 +1536,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
                options_.scan_explained_m;
       }
       const double azimuth = std::atan2(q.y(), q.x()) + kPi;  // [0, 2 pi]
-      const int sector =
-          std::min(kSectors - 1, static_cast<int>(azimuth / (2.0 * kPi) * kSectors));
+      const int sector = std::min(kSectors - 1, static_cast<int>(azimuth / (2.0 * kPi) * kSectors));
       ++sector_considered[sector];
       if (near) {
         ++explained;

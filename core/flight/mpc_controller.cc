@@ -12,13 +12,13 @@
 
 #include <ceres/ceres.h>
 
+#include "core/common/angles.h"
 #include "core/flight/boxed_least_squares.h"
 
 namespace vantage {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 
 // Semi-axes of the ellipsoid that encloses an axis-aligned box with the given half sizes
 // (the minimum-volume one, sqrt(3) times the half sizes), inflated by `inflation_m`.
@@ -112,12 +112,6 @@ bool DynamicCollision(const MpcControllerOptions& options, const DynamicObstacle
     return BoxDistance(p, center, half, nullptr) < options.collision_distance_m;
   }
   return (p - c).cwiseQuotient(EllipsoidAxes(track, options.collision_distance_m)).norm() < 1.0;
-}
-
-double WrapAngle(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0.0) a += 2.0 * kPi;
-  return a - kPi;
 }
 
 // The rows of the MPC objective that are linear in the stacked controls u:
@@ -257,12 +251,13 @@ class MpcProblem {
       jac.setZero();
       jac.topRows(cols) = linear_.upper.triangularView<Eigen::Upper>();
     }
-    const bool ok = ForEachHinge(u, [&](int row, int k, double value, const Eigen::Vector3d& g,
-                                        bool velocity) {
-      r(row) = value;
-      if (!jacobian) return;
-      for (int j = 0; j < k; ++j) jac.block<1, 3>(row, 3 * j) += Coefficient(k, j, velocity) * g;
-    });
+    const bool ok =
+        ForEachHinge(u, [&](int row, int k, double value, const Eigen::Vector3d& g, bool velocity) {
+          r(row) = value;
+          if (!jacobian) return;
+          for (int j = 0; j < k; ++j)
+            jac.block<1, 3>(row, 3 * j) += Coefficient(k, j, velocity) * g;
+        });
     return ok && r.allFinite() && (!jacobian || jac.allFinite());
   }
 
@@ -329,8 +324,7 @@ class MpcProblem {
     for (int k = 1; k <= n; ++k, ++row) {
       const double speed = v[k].norm();
       if (speed <= options_.max_speed_mps) continue;
-      emit(row, k, ss * (speed - options_.max_speed_mps), Eigen::Vector3d(ss * v[k] / speed),
-           true);
+      emit(row, k, ss * (speed - options_.max_speed_mps), Eigen::Vector3d(ss * v[k] / speed), true);
     }
     if (field_) {
       const double sst = std::sqrt(options_.weight_static);
@@ -747,8 +741,7 @@ MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
   const MpcProblem problem(options_, *linear_, state, reference, field, obstacles);
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed_ms = [&t0]() {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-        .count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   };
   bool timed_out = false;
   if (options_.solver == MpcSolver::kStructured) {
@@ -811,10 +804,10 @@ MpcSummary MpcController::Solve(double t_s, const KinematicState& state,
     timed_out = summary.solve_time_ms > 1e3 * options_.max_solver_time_s;
   }
   if (timed_out) {
-    return fall_back(Status(StatusCode::kTimeout, "the MPC solve hit max_solver_time_s = " +
-                                                      std::to_string(options_.max_solver_time_s) +
-                                                      " s"),
-                     "solver timeout", true);
+    return fall_back(
+        Status(StatusCode::kTimeout, "the MPC solve hit max_solver_time_s = " +
+                                         std::to_string(options_.max_solver_time_s) + " s"),
+        "solver timeout", true);
   }
   if (!x.allFinite() || !std::isfinite(summary.final_cost)) {
     return fall_back(Status(StatusCode::kInternal, "the solution is not finite"),

@@ -6,13 +6,13 @@
 #include <tuple>
 #include <utility>
 
+#include "core/common/angles.h"
 #include "core/flight/occupancy_map.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kScoreEpsilon = 1e-9;
 
 Status Bad(const char* field, const char* rule) {

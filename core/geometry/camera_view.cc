@@ -35,12 +35,4 @@ ViewCheck CheckView(const CameraModel& camera, const Eigen::Vector3d& p_W, doubl
   return ViewCheck::kVisible;
 }
 
-double WrapAngle(double angle_rad) {
-  constexpr double kPi = 3.14159265358979323846;
-  double a = std::fmod(angle_rad + kPi, 2.0 * kPi);
-  if (a < 0.0) a += 2.0 * kPi;
-  a -= kPi;
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
 }  // namespace vantage

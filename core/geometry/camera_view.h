@@ -28,7 +28,4 @@ inline bool SeesPoint(const CameraModel& camera, const Eigen::Vector3d& p_W, dou
   return CheckView(camera, p_W, yaw_rad, q_W, n_W) == ViewCheck::kVisible;
 }
 
-/// Wraps an angle to (-pi, pi].
-double WrapAngle(double angle_rad);
-
 }  // namespace vantage

@@ -4,10 +4,9 @@
 
 #include <Eigen/Geometry>
 
+#include "core/common/angles.h"
+
 namespace vantage {
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 int TriangleMesh::AddVertex(const Eigen::Vector3d& p_W) {
   vertices_W.push_back(p_W);

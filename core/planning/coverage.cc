@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
@@ -62,7 +63,6 @@ RepairSummary RepairCoverage(const CoverageModel& model, const InspectionTargets
                              const FreeSpace& space, const PlannerOptions& options,
                              std::vector<Viewpoint>* viewpoints, std::vector<uint8_t>* covered,
                              ProgressSink* progress) {
-  constexpr double kPi = 3.14159265358979323846;
   RepairSummary summary;
   const CameraModel& cam = options.camera;
   const int64_t uncovered_at_start = std::count(covered->begin(), covered->end(), uint8_t{0});

@@ -7,6 +7,7 @@
 #include <memory>
 #include <thread>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 #include "core/planning/coverage.h"
 #include "core/planning/free_space.h"

@@ -6,14 +6,11 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "core/common/angles.h"
 #include "core/planning/segmentation.h"
 
 namespace vantage {
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-}  // namespace
+namespace {}  // namespace
 
 bool SideIsVisible(const FreeSpace& space, const CameraModel& camera, double standoff_m,
                    const Eigen::Vector3d& p_W, const Eigen::Vector3d& n_W) {

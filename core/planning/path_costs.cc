@@ -9,6 +9,7 @@
 #include <queue>
 #include <thread>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 
 PlannerOptions PlannerOptions::PaperBaseline() {
@@ -13,9 +15,9 @@ PlannerOptions PlannerOptions::PaperBaseline() {
   o.coverage_repair = false;
   o.segmentation.normal_neighbours = 30;
   o.segmentation.growth_neighbours = 100;
-  o.segmentation.smoothness_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  o.segmentation.smoothness_rad = 2.0 * kPi / 180.0;
   o.segmentation.curvature_threshold = 1.0;
-  o.segmentation.mesh_smoothness_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  o.segmentation.mesh_smoothness_rad = 2.0 * kPi / 180.0;
   return o;
 }
 

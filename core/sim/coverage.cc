@@ -7,6 +7,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
@@ -52,7 +53,7 @@ class SampleBuckets {
 // around +z.
 std::vector<Eigen::Vector3d> CapDirections(int count, double half_angle_rad) {
   std::vector<Eigen::Vector3d> dirs;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
   const double c_min = std::cos(half_angle_rad);
   for (int k = 0; k < count; ++k) {
     const double z = 1.0 - (1.0 - c_min) * (k + 0.5) / count;

@@ -3,15 +3,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 
 Status LidarOptions::Validate() const {
   if (horizontal_beams < 1) return Status::InvalidArgument("horizontal_beams must be >= 1");
   if (vertical_beams < 1) return Status::InvalidArgument("vertical_beams must be >= 1");
-  if (!std::isfinite(min_elevation_rad) || min_elevation_rad < -M_PI / 2) {
+  if (!std::isfinite(min_elevation_rad) || min_elevation_rad < -kPi / 2) {
     return Status::InvalidArgument("min_elevation_rad must be finite and >= -pi/2");
   }
-  if (!std::isfinite(max_elevation_rad) || max_elevation_rad > M_PI / 2 ||
+  if (!std::isfinite(max_elevation_rad) || max_elevation_rad > kPi / 2 ||
       max_elevation_rad < min_elevation_rad) {
     return Status::InvalidArgument(
         "max_elevation_rad must be finite, <= pi/2 and >= min_elevation_rad");
@@ -37,7 +39,7 @@ LidarModel::LidarModel(const LidarOptions& options) : options_(options) {
     const double el =
         options.min_elevation_rad + f * (options.max_elevation_rad - options.min_elevation_rad);
     for (int c = 0; c < options.horizontal_beams; ++c) {
-      const double az = 2.0 * M_PI * c / options.horizontal_beams;
+      const double az = 2.0 * kPi * c / options.horizontal_beams;
       directions_S_.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
                                  std::sin(el));
     }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/angles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/common/angles.h"
 #include "core/sim/coverage.h"
 
 namespace vantage {
@@ -65,7 +66,7 @@ bool PlacePerson(const World& world, const MissionExecutor& executor, const SimV
     const Eigen::Vector3d to(ref_W.x() - p.x(), ref_W.y() - p.y(), 0.0);
     if (to.norm() > 0.3) directions.push_back(to.normalized());
   }
-  for (double turn : {0.0, M_PI / 2, -M_PI / 2, M_PI}) {
+  for (double turn : {0.0, kPi / 2, -kPi / 2, kPi}) {
     directions.emplace_back(std::cos(truth.yaw_rad + turn), std::sin(truth.yaw_rad + turn), 0.0);
   }
   for (const Eigen::Vector3d& dir : directions) {
@@ -415,7 +416,7 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
       }
       if (on(FaultKind::kLidarWrongPose, t_s)) {
         cloud.T_WS = Eigen::Translation3d(1.0, 0.0, 0.0) * cloud.T_WS *
-                     Eigen::AngleAxisd(M_PI / 6.0, Eigen::Vector3d::UnitZ());
+                     Eigen::AngleAxisd(kPi / 6.0, Eigen::Vector3d::UnitZ());
       }
       const bool dropout = on(FaultKind::kLidarDropout, t_s);
       if (!dropout) inputs.cloud = &cloud;

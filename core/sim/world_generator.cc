@@ -9,10 +9,11 @@
 #include <memory>
 #include <random>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 using Rect = FloorPlan::Rect;
 using Circle = FloorPlan::Circle;

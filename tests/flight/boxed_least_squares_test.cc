@@ -3,8 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
 
 namespace vantage {
 namespace {
@@ -108,8 +108,8 @@ TEST(BoxedLeastSquaresTest, ZeroIterationsReturnTheCleanedStart) {
   x << 5.0, std::numeric_limits<double>::quiet_NaN(), -0.5;
   BoxedLeastSquaresOptions options;
   options.max_iterations = 0;
-  const BoxedLeastSquaresSummary s = SolveBoxedLeastSquares(
-      upper, upper, Eigen::VectorXd::Ones(3), 1.0, NoRows, options, &x);
+  const BoxedLeastSquaresSummary s =
+      SolveBoxedLeastSquares(upper, upper, Eigen::VectorXd::Ones(3), 1.0, NoRows, options, &x);
   EXPECT_EQ(s.termination, BoxedLeastSquaresTermination::kNoConvergence);
   EXPECT_EQ(s.iterations, 0);
   EXPECT_DOUBLE_EQ(x(0), 1.0);  // Clamped.

@@ -22,13 +22,13 @@
 
 #include <time.h>
 
+#include "core/common/angles.h"
 #include "core/flight/occupancy_map.h"
 #include "core/flight/view_angle_planner.h"
 
 namespace vantage {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Scans at the start of the insertion run, into unknown space, kept out of the median/p99.
 constexpr int kWarmupScans = 5;
 

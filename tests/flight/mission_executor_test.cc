@@ -19,6 +19,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "core/flight/flight_log.h"
 #include "core/flight/occupancy_map.h"
 #include "core/geometry/camera_view.h"
@@ -29,8 +30,6 @@
 
 namespace vantage {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Box {
   Eigen::Vector3d min, max;

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "core/common/angles.h"
 
 namespace vantage {
 namespace {
@@ -655,10 +656,10 @@ SolverComparison CompareSolvers(bool with_walls, bool with_people, int problems)
     MpcController ceres(ceres_options);
     Eigen::Vector3d origin;
     do {
-      origin = Eigen::Vector3d(7.0 * (unit(rng) + 1.0) / 2.0, 0.9 * unit(rng),
-                               1.0 + 0.4 * unit(rng));
+      origin =
+          Eigen::Vector3d(7.0 * (unit(rng) + 1.0) / 2.0, 0.9 * unit(rng), 1.0 + 0.4 * unit(rng));
     } while (field.Distance(origin, nullptr) < structured_options.static_safety_distance_m);
-    const double heading = 3.14159265358979 * unit(rng);
+    const double heading = kPi * unit(rng);
     const double speed = 0.2 + 0.4 * (unit(rng) + 1.0);
     const Eigen::Vector3d dir(std::cos(heading), std::sin(heading), 0.0);
     KinematicState state;
@@ -678,7 +679,7 @@ SolverComparison CompareSolvers(bool with_walls, bool with_people, int problems)
     for (int j = 0; j < count; ++j) {
       DynamicObstacleTrack person;
       person.track_id = j;
-      const double bearing = 3.14159265358979 * unit(rng);
+      const double bearing = kPi * unit(rng);
       const double range = 2.75 + 1.25 * unit(rng);  // 1.5 to 4 m away.
       person.center_W = origin + range * Eigen::Vector3d(std::cos(bearing), std::sin(bearing), 0);
       person.center_W.z() = 0.9;

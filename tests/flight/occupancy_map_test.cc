@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 namespace {
 
@@ -584,7 +586,7 @@ TEST(OccupancyMapTest, NewObstacleShadowsTheUnknownSpaceBehindItUntilSeen) {
   };
   const int shadows_before = shadows_crossed();
   EXPECT_GT(shadows_before, 10);
-  const Eigen::Isometry3d T_side = Pose(Eigen::Vector3d(2.55, 1.5, 0.6), -M_PI / 2.0);
+  const Eigen::Isometry3d T_side = Pose(Eigen::Vector3d(2.55, 1.5, 0.6), -kPi / 2.0);
   std::vector<Eigen::Vector3d> across_W;
   for (double x = 1.9; x <= 3.2 + 1e-9; x += 0.03) {
     for (double z = 0.0; z <= 1.2 + 1e-9; z += 0.03) across_W.emplace_back(x, -1.5, z);

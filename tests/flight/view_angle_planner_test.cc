@@ -6,13 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "core/flight/occupancy_map.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kHalf = 4.0;  // The room spans [-4, 4] x [-4, 4] x [0, 3] m.
 
 // Inner faces of the four walls, sampled every 0.1 m, normals pointing into the room.

@@ -15,6 +15,7 @@
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
 
+#include "core/common/angles.h"
 #include "core/common/errors.h"
 
 namespace vantage {
@@ -277,7 +278,7 @@ TEST(SampleMapsTest, SolidsAreClosedWithOutwardNormals) {
   // Hall: walls, four 0.5 m square columns and four 16-sided round ones of radius 0.25 m.
   const double walls_m3 = (2 * 16.0 * 0.2 + 2 * 9.6 * 0.2) * 3.0;
   const double squares_m3 = 4 * 0.5 * 0.5 * 3.0;
-  const double rounds_m3 = 4 * 0.5 * 16 * 0.25 * 0.25 * std::sin(2 * M_PI / 16) * 3.0;
+  const double rounds_m3 = 4 * 0.5 * 16 * 0.25 * 0.25 * std::sin(2 * kPi / 16) * 3.0;
   EXPECT_NEAR(SignedVolume(ReadSurfaceMap(SampleMap("column_hall.ply"))),
               walls_m3 + squares_m3 + rounds_m3, 1e-3);
 }

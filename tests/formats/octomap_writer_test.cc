@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include "core/common/angles.h"
 #include "core/common/errors.h"
 #include "formats/map_reader.h"
 
@@ -55,8 +56,8 @@ std::vector<Eigen::Vector3d> SurfaceSamples() {
   }
   for (int i = 0; i < 50; ++i) {
     for (int j = 0; j < 100; ++j) {
-      const double theta = M_PI * (i + 0.5) / 50.0;
-      const double phi = 2.0 * M_PI * j / 100.0;
+      const double theta = kPi * (i + 0.5) / 50.0;
+      const double phi = 2.0 * kPi * j / 100.0;
       points.emplace_back(2.0 + 1.3 * std::sin(theta) * std::cos(phi),
                           -1.0 + 1.3 * std::sin(theta) * std::sin(phi),
                           1.5 + 1.3 * std::cos(theta));

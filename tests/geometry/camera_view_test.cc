@@ -1,4 +1,5 @@
 #include "core/geometry/camera_view.h"
+#include "core/common/angles.h"
 
 #include <cmath>
 
@@ -6,8 +7,6 @@
 
 namespace vantage {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(CameraViewTest, SeesWallStraightAhead) {
   CameraModel cam;
@@ -35,12 +34,6 @@ TEST(CameraViewTest, FieldOfViewEdges) {
   EXPECT_EQ(CheckView(cam, {0, 0, 0}, 0.0, at(50), {-1, 0, 0}), ViewCheck::kOutsideFov);
   // Yaw of +90 deg looks along +y (ENU, counter-clockwise).
   EXPECT_EQ(CheckView(cam, {0, 0, 0}, kPi / 2, {0, 2, 0}, {0, -1, 0}), ViewCheck::kVisible);
-}
-
-TEST(CameraViewTest, WrapAngle) {
-  EXPECT_NEAR(WrapAngle(3 * kPi / 2), -kPi / 2, 1e-12);
-  EXPECT_NEAR(WrapAngle(-kPi), kPi, 1e-12);
-  EXPECT_NEAR(WrapAngle(0.25), 0.25, 1e-12);
 }
 
 }  // namespace

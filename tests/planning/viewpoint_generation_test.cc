@@ -1,4 +1,5 @@
 #include "core/planning/viewpoint_generation.h"
+#include "core/common/angles.h"
 
 #include <cmath>
 
@@ -6,8 +7,6 @@
 
 namespace vantage {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(ViewpointStepsTest, DerivedFromTheFootprint) {
   PlannerOptions o;

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "formats/mavlink.h"
 #include "formats/tlog.h"
 #include "tests/runtime/fake_px4.h"
@@ -18,8 +19,6 @@ using testing::FakePx4;
 using testing::ManualClock;
 using testing::MemoryLink;
 using testing::MemoryWire;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The companion computer's 50 Hz loop against the PX4 model, in simulated time.
 struct Rig {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 namespace {
 
@@ -50,9 +52,9 @@ TEST(LidarTest, HitsKnownBoxAtKnownRanges) {
       found_0 = true;
       EXPECT_NEAR(p.norm(), 5.0, 1e-9);
     }
-    if (std::abs(az - 10.0 * M_PI / 180.0) < 1e-9) {
+    if (std::abs(az - 10.0 * kPi / 180.0) < 1e-9) {
       found_10 = true;
-      EXPECT_NEAR(p.norm(), 5.0 / std::cos(10.0 * M_PI / 180.0), 1e-9);
+      EXPECT_NEAR(p.norm(), 5.0 / std::cos(10.0 * kPi / 180.0), 1e-9);
     }
   }
   EXPECT_TRUE(found_0);
@@ -63,7 +65,7 @@ TEST(LidarTest, PointsAreInTheSensorFrame) {
   const World world = BoxWorld();
   LidarModel lidar(FlatRing());
   // Sensor 2 m west of the face, looking north: the box is on its right (-y in S).
-  const LidarScan scan = lidar.Scan(world, Eigen::Vector3d(3.0, 0.0, 0.0), M_PI / 2, 1.5);
+  const LidarScan scan = lidar.Scan(world, Eigen::Vector3d(3.0, 0.0, 0.0), kPi / 2, 1.5);
   ASSERT_FALSE(scan.points_S.empty());
   EXPECT_DOUBLE_EQ(scan.t_s, 1.5);
   for (const Eigen::Vector3d& p_S : scan.points_S) {
@@ -82,8 +84,8 @@ TEST(LidarTest, RangeLimitAndVerticalBeams) {
   // (|z| = 5 tan 30 = 2.9 > 1).
   o = FlatRing();
   o.vertical_beams = 3;
-  o.min_elevation_rad = -M_PI / 6;
-  o.max_elevation_rad = M_PI / 6;
+  o.min_elevation_rad = -kPi / 6;
+  o.max_elevation_rad = kPi / 6;
   LidarModel lidar(o);
   EXPECT_EQ(lidar.directions_S().size(), 3u * 360u);
   EXPECT_EQ(lidar.Scan(world, Eigen::Vector3d::Zero(), 0.0, 0.0).points_S.size(), 23u);

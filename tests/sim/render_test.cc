@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "tests/sim/test_worlds.h"
 
 namespace vantage {
@@ -42,7 +43,7 @@ RenderScene RoomScene() {
   scene.moving_boxes.push_back(person);
   scene.planned_path_W = {{1, 1, 1}, {9, 1, 1}, {9, 5, 1}};
   scene.flown_path_W = {{1, 1.1, 1}, {9, 1.2, 1}, {8.9, 5, 1}};
-  scene.viewpoints = {{{3, 1, 1}, -M_PI / 2}, {{9, 3, 1}, 0.0}};
+  scene.viewpoints = {{{3, 1, 1}, -kPi / 2}, {{9, 3, 1}, 0.0}};
   scene.has_start = true;
   scene.start_W = {1, 1, 1};
   scene.samples = {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "tests/sim/test_worlds.h"
 
 // The simulator is wired to the flight stack: its headers must coexist with these (no clashing
@@ -143,7 +144,7 @@ TEST(ReportTest, MakeSimReportFromARecord) {
   EXPECT_NEAR(r.flight_time_s, 5.0, 1e-12);
   EXPECT_NEAR(r.path_length_m, 3.0, 1e-12);
   // |3 - 0| = 3 and |wrap(-3 - 3)| = 2 pi - 6 = 0.283.
-  EXPECT_NEAR(r.mean_abs_yaw_change_rad, (3.0 + (2 * M_PI - 6.0)) / 2.0, 1e-12);
+  EXPECT_NEAR(r.mean_abs_yaw_change_rad, (3.0 + (2 * kPi - 6.0)) / 2.0, 1e-12);
   EXPECT_EQ(r.viewpoints_visited, 2);
   EXPECT_EQ(r.viewpoints_blocked, 0);
   EXPECT_EQ(r.viewpoints_skipped, 1);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/angles.h"
 #include "core/sim/coverage.h"
 #include "core/sim/lidar.h"
 #include "core/sim/world.h"
@@ -161,7 +162,7 @@ int main(int argc, char** argv) {
     const Eigen::Vector3d offsets[] = {{0, 0, 0}, {3, 0, 0}, {-3, 0, 0}, {0, 3, 0}, {0, -3, 0}};
     double t = 0.0;
     for (const auto& o : offsets) {
-      for (int k = 0; k < 72; ++k, t += 0.2) frames.push_back({t, s.start_W + o, k * M_PI / 36});
+      for (int k = 0; k < 72; ++k, t += 0.2) frames.push_back({t, s.start_W + o, k * kPi / 36});
     }
     const CoverageResult r = EvaluateCoverage(world, samples, targets, frames, camera, options);
     const auto t3 = Clock::now();
@@ -182,7 +183,7 @@ int main(int argc, char** argv) {
       for (const auto& f : frames) scene.flown_path_W.push_back(f.p_W);
       scene.planned_path_W = {s.start_W, s.start_W + Eigen::Vector3d(3, 0, 0)};
       scene.viewpoints = {{s.start_W + Eigen::Vector3d(3, 0, 0), 0.0},
-                          {s.start_W + Eigen::Vector3d(0, 3, 0), M_PI / 2}};
+                          {s.start_W + Eigen::Vector3d(0, 3, 0), kPi / 2}};
       scene.samples = samples;
       scene.sample_states = r.state;
       scene.has_start = true;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
+
 namespace vantage {
 namespace {
 
@@ -52,7 +54,7 @@ TEST(VehicleTest, YawFollowsWithRateLimitTheShortWay) {
   EXPECT_GT(v.state().yaw_rad, 3.0);
   EXPECT_LE(v.state().yaw_rad - 3.0, 0.05 + 1e-12);
   for (int k = 0; k < 100; ++k) v.Step(sp, 0.1);
-  EXPECT_NEAR(std::remainder(v.state().yaw_rad + 3.0, 2 * M_PI), 0.0, 1e-6);
+  EXPECT_NEAR(std::remainder(v.state().yaw_rad + 3.0, 2 * kPi), 0.0, 1e-6);
 }
 
 TEST(VehicleTest, OdometryNoiseIsSeeded) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "tests/sim/test_worlds.h"
 
 namespace vantage {
@@ -95,7 +96,7 @@ TEST(WorldTest, StaticYawedBoxRayAndDistance) {
   OrientedBox box;
   box.center_W = {5.0, 3.0, 0.75};
   box.size_m = {2.0, 1.0, 1.5};
-  box.yaw_rad = M_PI / 2;  // Now 1 m along x, 2 m along y.
+  box.yaw_rad = kPi / 2;  // Now 1 m along x, 2 m along y.
   d.static_boxes.push_back(box);
   World world;
   ASSERT_TRUE(World::Build(d, &world).ok());

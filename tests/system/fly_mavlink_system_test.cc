@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
 #include "core/common/errors.h"
 #include "formats/mission_json.h"
 #include "formats/sensor_channel.h"
@@ -116,7 +117,7 @@ class FlyMavlinkTest : public ::testing::Test {
         const Eigen::Vector3d p = NedToEnu(px4_->p_ned);
         scan.T_WS = Eigen::Translation3d(p) * Eigen::Isometry3d::Identity();
         for (int i = 0; i < 200; ++i) {
-          const double a = 2.0 * 3.14159265358979 * i / 200.0;
+          const double a = 2.0 * kPi * i / 200.0;
           scan.points_S.emplace_back(static_cast<float>(1.5 * std::cos(a)),
                                      static_cast<float>(1.5 * std::sin(a)),
                                      static_cast<float>(-p.z() + 0.02));
