@@ -16,6 +16,7 @@
 
 #include "core/common/errors.h"
 #include "core/common/interrupt.h"
+#include "core/common/percentiles.h"
 #include "core/flight/flight_log.h"
 #include "core/flight/mission_executor.h"
 #include "core/flight/occupancy_map.h"
@@ -386,11 +387,10 @@ int Fly(const FlyArgs& args) {
       }
     }
     if (mavlink && !mavlink->scan_to_setpoint_ms().empty()) {
-      std::vector<double> ms = mavlink->scan_to_setpoint_ms();
-      std::sort(ms.begin(), ms.end());
+      const std::vector<double>& ms = mavlink->scan_to_setpoint_ms();
+      const std::vector<double> q = NearestRankPercentiles(ms, {0.5, 0.99, 1.0});
       std::printf("  scan to setpoint (ms, wall): median %.2f, p99 %.2f, max %.2f over %zu scans\n",
-                  ms[ms.size() / 2], ms[std::min(ms.size() - 1, ms.size() * 99 / 100)], ms.back(),
-                  ms.size());
+                  q[0], q[1], q[2], ms.size());
     }
     if (!args.log_file.empty()) std::printf("  flight log: %s\n", args.log_file.c_str());
   }

@@ -3,6 +3,7 @@ add_library(vantage_common STATIC
   angles.cc
   camera.cc
   interrupt.cc
+  percentiles.cc
   status.cc
   worker_thread.cc
 )

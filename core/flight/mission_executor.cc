@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "core/common/angles.h"
+#include "core/common/percentiles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
@@ -80,11 +81,10 @@ TimingStats Percentiles(std::vector<double> ms) {
   TimingStats s;
   s.count = static_cast<int>(ms.size());
   if (ms.empty()) return s;
-  std::sort(ms.begin(), ms.end());
-  s.median_ms = ms[ms.size() / 2];
-  const size_t i99 = std::min(ms.size() - 1, static_cast<size_t>(std::ceil(0.99 * ms.size())) - 1);
-  s.p99_ms = ms[i99];
-  s.max_ms = ms.back();
+  const std::vector<double> q = NearestRankPercentiles(std::move(ms), {0.5, 0.99, 1.0});
+  s.median_ms = q[0];
+  s.p99_ms = q[1];
+  s.max_ms = q[2];
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/common/angles.h"
+#include "core/common/percentiles.h"
 #include "core/geometry/camera_view.h"
 
 namespace vantage {
@@ -80,17 +81,11 @@ TimingPercentiles ComputePercentiles(std::vector<double> values_ms) {
   TimingPercentiles p;
   p.count = static_cast<int>(values_ms.size());
   if (values_ms.empty()) return p;
-  std::sort(values_ms.begin(), values_ms.end());
-  auto rank = [&](double q) {
-    const size_t n = values_ms.size();
-    size_t k = static_cast<size_t>(std::ceil(q / 100.0 * n));
-    k = std::clamp<size_t>(k, 1, n);
-    return values_ms[k - 1];
-  };
-  p.p50_ms = rank(50.0);
-  p.p90_ms = rank(90.0);
-  p.p99_ms = rank(99.0);
-  p.max_ms = values_ms.back();
+  const std::vector<double> q = NearestRankPercentiles(std::move(values_ms), {0.5, 0.9, 0.99, 1.0});
+  p.p50_ms = q[0];
+  p.p90_ms = q[1];
+  p.p99_ms = q[2];
+  p.max_ms = q[3];
   return p;
 }
 

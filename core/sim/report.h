@@ -126,7 +126,7 @@ struct TimingPercentiles {
   double max_ms = 0.0;
 };
 
-/// Nearest-rank percentiles (p in [0, 100]) of `values_ms`; zeros when empty.
+/// Nearest-rank percentiles (core/common/percentiles.h) of `values_ms`; zeros when empty.
 TimingPercentiles ComputePercentiles(std::vector<double> values_ms);
 
 struct SimReport {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/percentiles.h"
 #include "core/flight/bspline_planner.h"
 #include "core/flight/mpc_controller.h"
 
@@ -103,11 +104,9 @@ Stats Summarize(std::vector<double> samples) {
   Stats s;
   s.count = static_cast<int>(samples.size());
   if (samples.empty()) return s;
-  std::sort(samples.begin(), samples.end());
-  s.median = samples[samples.size() / 2];
-  const size_t i99 =
-      std::min(samples.size() - 1, static_cast<size_t>(std::ceil(0.99 * samples.size())) - 1);
-  s.p99 = samples[i99];
+  const std::vector<double> q = NearestRankPercentiles(std::move(samples), {0.5, 0.99});
+  s.median = q[0];
+  s.p99 = q[1];
   return s;
 }
 

@@ -23,6 +23,7 @@
 #include <time.h>
 
 #include "core/common/angles.h"
+#include "core/common/percentiles.h"
 #include "core/flight/occupancy_map.h"
 #include "core/flight/view_angle_planner.h"
 
@@ -47,10 +48,9 @@ struct Stats {
 Stats Summarize(std::vector<double> ms) {
   Stats s;
   if (ms.empty()) return s;
-  std::sort(ms.begin(), ms.end());
-  s.median_ms = ms[ms.size() / 2];
-  const size_t i99 = std::min(ms.size() - 1, static_cast<size_t>(std::ceil(0.99 * ms.size())) - 1);
-  s.p99_ms = ms[i99];
+  const std::vector<double> q = NearestRankPercentiles(std::move(ms), {0.5, 0.99});
+  s.median_ms = q[0];
+  s.p99_ms = q[1];
   return s;
 }
 
