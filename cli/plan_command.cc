@@ -12,6 +12,7 @@
 #include "core/common/angles.h"
 #include "core/common/errors.h"
 #include "core/planning/global_planner.h"
+#include "core/planning/planner_options.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
 #include "formats/mission_json.h"
@@ -92,18 +93,12 @@ PlannerOptions BuildOptions(const PlanArgs& a) {
   if (a.return_to_start) o.return_to_start = true;
   if (a.no_repair) o.coverage_repair = false;
   if (a.no_reorder) o.local_reorder = false;
-  if (a.targets == "vertical")
-    o.targets = TargetSurfaces::kVertical;
-  else if (a.targets == "all")
-    o.targets = TargetSurfaces::kAll;
-  else if (!a.targets.empty())
-    throw InputError("", "--targets must be vertical or all");
-  if (a.cost == "geodesic")
-    o.cost_model = CostModel::kGeodesic;
-  else if (a.cost == "straight")
-    o.cost_model = CostModel::kStraightLine;
-  else if (!a.cost.empty())
-    throw InputError("", "--cost must be geodesic or straight");
+  if (!a.targets.empty() && !ParseTargetSurfaces(a.targets, &o.targets))
+    throw InputError("", "--targets must be " + TargetSurfacesNames());
+  // "straight" was this option's name for straight_line before 0.2; it is still taken.
+  if (!a.cost.empty() && !ParseCostModel(a.cost == "straight" ? "straight_line" : a.cost,
+                                         &o.cost_model))
+    throw InputError("", "--cost must be " + CostModelNames());
   if (Status s = o.Validate(); !s.ok()) {
     throw InputError(a.config_path, "invalid option: " + s.message());
   }
@@ -283,7 +278,9 @@ CommandRunner AddPlanCommand(CLI::App& app) {
   cmd->add_option("--floor-z", args->floor_z, "Floor height [m] (default: lowest map point)");
   cmd->add_option("--ceiling-z", args->ceiling_z,
                   "Ceiling height [m] (default: highest map point)");
-  cmd->add_option("--cost", args->cost, "geodesic (collision-free paths, default) | straight");
+  cmd->add_option("--cost", args->cost,
+                  "geodesic (collision-free paths) | straight_line (walls ignored); default " +
+                      std::string(CostModelName(PlannerOptions().cost_model)));
   cmd->add_option("--tsp-trials", args->tsp_trials, "TSP iterated-search trials (default 200)");
   cmd->add_option("--seed", args->seed, "TSP seed (default 1)");
   cmd->add_option("--tau-max", args->tau_max, "MergeOutlier maximum threshold (default 3)");

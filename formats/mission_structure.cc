@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/common/angles.h"
+#include "core/planning/planner_options.h"
 #include "formats/internal/json_util.h"
 #include "formats/mission_json.h"
 #include "formats/mission_problem.h"
@@ -304,9 +305,12 @@ void CheckPlannerOptions(Checker& c, const Json& j, const std::string& path) {
     } else if (in(k, kOptionals)) {
       if (!v.is_null()) number(v, p);
     } else if (k == "targets") {
-      if (v != "vertical" && v != "all") c.Add(p, "must be \"vertical\" or \"all\"");
+      TargetSurfaces targets;
+      if (!v.is_string() || !ParseTargetSurfaces(v.get<std::string>(), &targets))
+        c.Add(p, "must be \"vertical\" or \"all\"");
     } else if (k == "cost_model") {
-      if (v != "geodesic" && v != "straight_line")
+      CostModel model;
+      if (!v.is_string() || !ParseCostModel(v.get<std::string>(), &model))
         c.Add(p, "must be \"geodesic\" or \"straight_line\"");
     } else if (k == "tsp_seed") {
       c.Integer(v, p, 0, 9007199254740991.0);

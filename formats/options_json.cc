@@ -126,8 +126,8 @@ std::string PlannerOptionsToJson(const PlannerOptions& in) {
   j["segmentation"] = Json::object();
   for (const auto& f : Numbers()) Slot(j, f.group)[f.key] = Round(*f.ref(o), f.decimals);
   for (const auto& f : Ints()) Slot(j, f.group)[f.key] = *f.ref(o);
-  j["targets"] = o.targets == TargetSurfaces::kVertical ? "vertical" : "all";
-  j["cost_model"] = o.cost_model == CostModel::kGeodesic ? "geodesic" : "straight_line";
+  j["targets"] = TargetSurfacesName(o.targets);
+  j["cost_model"] = CostModelName(o.cost_model);
   j["tsp_seed"] = o.tsp_seed;
   for (const auto& f : Bools()) j[f.key] = *f.ref(o);
   for (const auto& f : Optionals()) {
@@ -199,20 +199,12 @@ void ApplyPlannerOptionsJson(const std::string& json_text, const std::string& fi
       }
     if (key == "targets") {
       const std::string s = v.is_string() ? v.get<std::string>() : "";
-      if (s == "vertical")
-        options->targets = TargetSurfaces::kVertical;
-      else if (s == "all")
-        options->targets = TargetSurfaces::kAll;
-      else
+      if (!ParseTargetSurfaces(s, &options->targets))
         throw InputError(file, "\"targets\" must be \"vertical\" or \"all\"");
       known = true;
     } else if (key == "cost_model") {
       const std::string s = v.is_string() ? v.get<std::string>() : "";
-      if (s == "geodesic")
-        options->cost_model = CostModel::kGeodesic;
-      else if (s == "straight_line")
-        options->cost_model = CostModel::kStraightLine;
-      else
+      if (!ParseCostModel(s, &options->cost_model))
         throw InputError(file, "\"cost_model\" must be \"geodesic\" or \"straight_line\"");
       known = true;
     } else if (key == "tsp_seed") {

@@ -6,6 +6,38 @@
 
 namespace vantage {
 
+const char* TargetSurfacesName(TargetSurfaces targets) {
+  return targets == TargetSurfaces::kAll ? "all" : "vertical";
+}
+
+bool ParseTargetSurfaces(const std::string& name, TargetSurfaces* targets) {
+  for (TargetSurfaces t : {TargetSurfaces::kVertical, TargetSurfaces::kAll}) {
+    if (name == TargetSurfacesName(t)) {
+      *targets = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string TargetSurfacesNames() { return "vertical | all"; }
+
+const char* CostModelName(CostModel model) {
+  return model == CostModel::kStraightLine ? "straight_line" : "geodesic";
+}
+
+bool ParseCostModel(const std::string& name, CostModel* model) {
+  for (CostModel m : {CostModel::kGeodesic, CostModel::kStraightLine}) {
+    if (name == CostModelName(m)) {
+      *model = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string CostModelNames() { return "geodesic | straight_line"; }
+
 PlannerOptions PlannerOptions::PaperBaseline() {
   PlannerOptions o;
   o.cost_model = CostModel::kStraightLine;

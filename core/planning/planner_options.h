@@ -23,6 +23,17 @@ enum class CostModel {
   kStraightLine,  ///< Euclidean distance, walls ignored (the paper prototype's baseline).
 };
 
+/// The names used by config files, missions and the command line alike: "vertical", "all";
+/// "geodesic", "straight_line". The parsers return false for any other name (the CLI also
+/// takes "straight", its name before 0.2, for "straight_line").
+const char* TargetSurfacesName(TargetSurfaces targets);
+bool ParseTargetSurfaces(const std::string& name, TargetSurfaces* targets);
+const char* CostModelName(CostModel model);
+bool ParseCostModel(const std::string& name, CostModel* model);
+/// "geodesic | straight_line", for help texts and error messages.
+std::string CostModelNames();
+std::string TargetSurfacesNames();
+
 /// Region-growing parameters. Clouds and OctoMaps use PCL RegionGrowing on estimated normals
 /// and curvature; meshes grow over exact face normals. See docs/planner.md for the tuning.
 struct SegmentationOptions {

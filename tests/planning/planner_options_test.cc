@@ -49,5 +49,29 @@ TEST(PlannerOptionsTest, ValidateNamesTheBrokenField) {
   }
 }
 
+TEST(PlannerOptionsTest, EnumNamesRoundTripAndUnknownNamesAreRefused) {
+  for (CostModel m : {CostModel::kGeodesic, CostModel::kStraightLine}) {
+    CostModel parsed = m == CostModel::kGeodesic ? CostModel::kStraightLine : CostModel::kGeodesic;
+    ASSERT_TRUE(ParseCostModel(CostModelName(m), &parsed));
+    EXPECT_EQ(parsed, m);
+    EXPECT_NE(CostModelNames().find(CostModelName(m)), std::string::npos);
+  }
+  for (TargetSurfaces t : {TargetSurfaces::kVertical, TargetSurfaces::kAll}) {
+    TargetSurfaces parsed =
+        t == TargetSurfaces::kAll ? TargetSurfaces::kVertical : TargetSurfaces::kAll;
+    ASSERT_TRUE(ParseTargetSurfaces(TargetSurfacesName(t), &parsed));
+    EXPECT_EQ(parsed, t);
+    EXPECT_NE(TargetSurfacesNames().find(TargetSurfacesName(t)), std::string::npos);
+  }
+  CostModel model = CostModel::kGeodesic;
+  EXPECT_FALSE(ParseCostModel("straight", &model));  // Only the CLI takes the old name.
+  EXPECT_FALSE(ParseCostModel("", &model));
+  EXPECT_EQ(model, CostModel::kGeodesic);
+  TargetSurfaces targets = TargetSurfaces::kVertical;
+  EXPECT_FALSE(ParseTargetSurfaces("walls", &targets));
+  EXPECT_EQ(targets, TargetSurfaces::kVertical);
+  EXPECT_STREQ(CostModelName(PlannerOptions().cost_model), "geodesic");
+}
+
 }  // namespace
 }  // namespace vantage

@@ -205,6 +205,8 @@ std::vector<BadCase> Cases() {
        plan + " --config {d}/config.json", "out.json", "config.json", ""},
       {"PlanNanStart", "plan", "--start with a NaN", nullptr, plan + " --start 4 nan 1", "out.json",
        "", "start"},
+      {"PlanUnknownCostModel", "plan", "--cost with an unknown model", nullptr,
+       plan + " --cost shortest", "out.json", "", "geodesic | straight_line"},
       {"PlanOutputFolderMissing", "plan", "-o into a folder that does not exist", nullptr,
        "{d}/room.ply -q -o {d}/missing/out.json", "missing", "missing/out.json", "does not exist",
        2, false},
