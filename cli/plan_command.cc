@@ -49,6 +49,13 @@ struct PlanArgs {
   bool return_to_start = false, no_repair = false, no_reorder = false;
 };
 
+// "text (default v)" with v in the shortest form that reads back as itself to 6 digits.
+std::string Def(const std::string& text, double value, const char* note = "") {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%g", value);
+  return text + " (default " + buffer + note + ")";
+}
+
 PlannerOptions BuildOptions(const PlanArgs& a) {
   PlannerOptions o;
   if (a.preset == "paper-baseline") {
@@ -96,8 +103,8 @@ PlannerOptions BuildOptions(const PlanArgs& a) {
   if (!a.targets.empty() && !ParseTargetSurfaces(a.targets, &o.targets))
     throw InputError("", "--targets must be " + TargetSurfacesNames());
   // "straight" was this option's name for straight_line before 0.2; it is still taken.
-  if (!a.cost.empty() && !ParseCostModel(a.cost == "straight" ? "straight_line" : a.cost,
-                                         &o.cost_model))
+  if (!a.cost.empty() &&
+      !ParseCostModel(a.cost == "straight" ? "straight_line" : a.cost, &o.cost_model))
     throw InputError("", "--cost must be " + CostModelNames());
   if (Status s = o.Validate(); !s.ok()) {
     throw InputError(a.config_path, "invalid option: " + s.message());
@@ -240,37 +247,48 @@ CommandRunner AddPlanCommand(CLI::App& app) {
                   "Take-off position x y z [m, ENU]; default: free cell "
                   "nearest the map centre in the largest free region")
       ->expected(3);
-  cmd->add_option("--start-yaw-deg", args->start_yaw_deg, "Take-off heading [deg] (default 0)");
+  // Defaults in the help come from a default-constructed PlannerOptions, so they cannot drift.
+  const PlannerOptions d;
+  cmd->add_option("--start-yaw-deg", args->start_yaw_deg,
+                  Def("Take-off heading [deg]", d.start_yaw_rad / kDegToRad));
   cmd->add_flag("--return-to-start", args->return_to_start, "End with a leg back to the start");
   cmd->add_option("--standoff", args->standoff,
-                  "Viewpoint distance from the surface [m] (default 1.5)");
+                  Def("Viewpoint distance from the surface [m]", d.standoff_m));
   cmd->add_option("--overlap", args->overlap,
-                  "Footprint overlap between neighbours [0-1) (default 0.2)");
-  cmd->add_option("--hfov-deg", args->hfov_deg,
-                  "Camera horizontal field of view [deg] (default 85)");
-  cmd->add_option("--vfov-deg", args->vfov_deg, "Camera vertical field of view [deg] (default 70)");
-  cmd->add_option("--min-range", args->min_range, "Camera minimum range [m] (default 0.3)");
-  cmd->add_option("--max-range", args->max_range, "Camera maximum useful range [m] (default 4)");
-  cmd->add_option("--pitch-deg", args->pitch_deg,
-                  "Camera mount pitch, up positive [deg] (default 0)");
-  cmd->add_option("--max-incidence-deg", args->max_incidence_deg,
-                  "Largest incidence angle that counts as seen [deg] (default 75)");
-  cmd->add_option("--drone-radius", args->drone_radius, "Vehicle radius [m] (default 0.3)");
-  cmd->add_option("--safety-margin", args->safety_margin,
-                  "Clearance beyond the radius [m] (default 0.2)");
-  cmd->add_option("--max-speed", args->max_speed,
-                  "Cruise speed for costs and estimates [m/s] (default 1)");
-  cmd->add_option("--max-yaw-rate-deg", args->max_yaw_rate_deg,
-                  "Yaw rate limit [deg/s] (default 60)");
-  cmd->add_option("--sample-spacing", args->sample_spacing,
-                  "Surface sample spacing [m] (default 0.1)");
-  cmd->add_option("--grid-resolution", args->grid_resolution,
-                  "Free-space grid resolution [m] (default 0.2)");
+                  Def("Footprint overlap between neighbours [0-1)", d.overlap));
   cmd->add_option(
-      "--bounds-margin", args->bounds_margin,
-      "Pad the flight volume around the map's box horizontally [m] (default 0, indoor)");
+      "--hfov-deg", args->hfov_deg,
+      Def("Camera horizontal field of view [deg]", d.camera.horizontal_fov_rad / kDegToRad));
+  cmd->add_option(
+      "--vfov-deg", args->vfov_deg,
+      Def("Camera vertical field of view [deg]", d.camera.vertical_fov_rad / kDegToRad));
+  cmd->add_option("--min-range", args->min_range,
+                  Def("Camera minimum range [m]", d.camera.min_range_m));
+  cmd->add_option("--max-range", args->max_range,
+                  Def("Camera maximum useful range [m]", d.camera.max_range_m));
+  cmd->add_option("--pitch-deg", args->pitch_deg,
+                  Def("Camera mount pitch, up positive [deg]", d.camera.pitch_rad / kDegToRad));
+  cmd->add_option("--max-incidence-deg", args->max_incidence_deg,
+                  Def("Largest incidence angle that counts as seen [deg]",
+                      d.camera.max_incidence_rad / kDegToRad));
+  cmd->add_option("--drone-radius", args->drone_radius,
+                  Def("Vehicle radius [m]", d.limits.drone_radius_m));
+  cmd->add_option("--safety-margin", args->safety_margin,
+                  Def("Clearance beyond the radius [m]", d.limits.safety_margin_m));
+  cmd->add_option("--max-speed", args->max_speed,
+                  Def("Cruise speed for costs and estimates [m/s]", d.limits.max_speed_mps));
+  cmd->add_option("--max-yaw-rate-deg", args->max_yaw_rate_deg,
+                  Def("Yaw rate limit [deg/s]", d.limits.max_yaw_rate_radps / kDegToRad));
+  cmd->add_option("--sample-spacing", args->sample_spacing,
+                  Def("Surface sample spacing [m]", d.sample_spacing_m));
+  cmd->add_option("--grid-resolution", args->grid_resolution,
+                  Def("Free-space grid resolution [m]", d.grid_resolution_m));
+  cmd->add_option("--bounds-margin", args->bounds_margin,
+                  Def("Pad the flight volume around the map's box horizontally [m]",
+                      d.bounds_margin_m, ", indoor"));
   cmd->add_option("--targets", args->targets,
-                  "vertical (walls, default) | all (needs a pitched camera)");
+                  "vertical (walls) | all (needs a pitched camera); default " +
+                      std::string(TargetSurfacesName(d.targets)));
   cmd->add_option("--altitude-min", args->altitude_min,
                   "Lowest viewpoint/leg altitude [m] (default floor + 0.5)");
   cmd->add_option("--altitude-max", args->altitude_max,
@@ -280,10 +298,12 @@ CommandRunner AddPlanCommand(CLI::App& app) {
                   "Ceiling height [m] (default: highest map point)");
   cmd->add_option("--cost", args->cost,
                   "geodesic (collision-free paths) | straight_line (walls ignored); default " +
-                      std::string(CostModelName(PlannerOptions().cost_model)));
-  cmd->add_option("--tsp-trials", args->tsp_trials, "TSP iterated-search trials (default 200)");
-  cmd->add_option("--seed", args->seed, "TSP seed (default 1)");
-  cmd->add_option("--tau-max", args->tau_max, "MergeOutlier maximum threshold (default 3)");
+                      std::string(CostModelName(d.cost_model)));
+  cmd->add_option("--tsp-trials", args->tsp_trials,
+                  Def("TSP iterated-search trials", d.tsp_trials));
+  cmd->add_option("--seed", args->seed, Def("TSP seed", static_cast<double>(d.tsp_seed)));
+  cmd->add_option("--tau-max", args->tau_max,
+                  Def("MergeOutlier maximum threshold", d.merge_tau_max));
   cmd->add_flag("--no-repair", args->no_repair, "Do not add viewpoints for uncovered surface");
   cmd->add_flag("--no-reorder", args->no_reorder, "Skip LocalReorder");
   cmd->add_flag("--no-octomap", args->no_octomap,

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/angles.h"
+#include "core/planning/planner_options.h"
 #include "core/planning/reference_surface.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
@@ -149,6 +151,26 @@ INSTANTIATE_TEST_SUITE_P(Maps, PlanSystemTest, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<PlanCase>& param_info) {
                            return param_info.param.name;
                          });
+
+// The defaults `vantage plan --help` shows are the planner's own, and the names it lists are
+// the ones the config file takes.
+TEST(PlanHelpSystemTest, ShowsThePlannersDefaultsAndNames) {
+  const RunResult help = RunVantage("plan --help");
+  ASSERT_EQ(help.exit_code, 0) << help.output;
+  const PlannerOptions d;
+  auto shown = [&](const std::string& text, double value) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "%s (default %g", text.c_str(), value);
+    EXPECT_NE(help.output.find(buffer), std::string::npos) << buffer << "\n" << help.output;
+  };
+  shown("Viewpoint distance from the surface [m]", d.standoff_m);
+  shown("Camera horizontal field of view [deg]", d.camera.horizontal_fov_rad * 180.0 / kPi);
+  shown("Cruise speed for costs and estimates [m/s]", d.limits.max_speed_mps);
+  shown("TSP iterated-search trials", d.tsp_trials);
+  EXPECT_NE(help.output.find(std::string("default ") + CostModelName(d.cost_model)),
+            std::string::npos);
+  EXPECT_NE(help.output.find("straight_line"), std::string::npos);
+}
 
 TEST(RenderSystemTest, DrawsASampleMissionAsPngAndSvg) {
   const fs::path dir = TempDir("render");
