@@ -12,7 +12,7 @@
 #include "formats/mission_check.h"
 #include "formats/mission_diff.h"
 #include "formats/mission_json.h"
-#include "formats/render.h"
+#include "core/render/render.h"
 #include "formats/sha256.h"
 
 namespace vantage {

@@ -31,7 +31,8 @@
 #include "formats/mission_json.h"
 #include "formats/onboard_map.h"
 #include "formats/options_json.h"
-#include "formats/render.h"
+#include "core/render/render.h"
+#include "formats/picture_files.h"
 #include "formats/scenario_json.h"
 #include "formats/sha256.h"
 

@@ -8,4 +8,4 @@ target_link_libraries(vantage_formats_scenario
   PRIVATE vantage_formats_json nlohmann_json::nlohmann_json)
 vantage_target_defaults(vantage_formats_scenario)
 # The renderer is listed here so that formats/CMakeLists.txt needs a single include line.
-include(${CMAKE_CURRENT_LIST_DIR}/render.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/pictures.cmake)

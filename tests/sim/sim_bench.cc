@@ -19,7 +19,8 @@
 #include "core/sim/lidar.h"
 #include "core/sim/world.h"
 #include "formats/map_reader.h"
-#include "formats/render.h"
+#include "core/render/render.h"
+#include "formats/picture_files.h"
 #include "formats/scenario_json.h"
 
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "formats/render.h"
+#include "core/render/render.h"
 
 #include <filesystem>
 #include <fstream>
@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/common/angles.h"
+#include "formats/picture_files.h"
 #include "tests/sim/test_worlds.h"
 
 namespace vantage {

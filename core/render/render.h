@@ -109,13 +109,4 @@ std::string CoveragePly(const std::vector<CoverageSample>& samples,
 RenderScene SceneFromMission(const Mission& mission, const std::vector<Eigen::Vector3d>& vertices_W,
                              const std::vector<Eigen::Vector3i>& triangles);
 
-/// Write the above atomically; throw InputError(path, ...) when the options are invalid or the
-/// folder is not writable.
-void WriteTopDownPng(const std::string& path, const RenderScene& scene,
-                     const RenderOptions& options = {});
-void WriteTopDownSvg(const std::string& path, const RenderScene& scene,
-                     const RenderOptions& options = {});
-void WriteCoveragePly(const std::string& path, const std::vector<CoverageSample>& samples,
-                      const std::vector<SampleState>& states);
-
 }  // namespace vantage

@@ -1,4 +1,4 @@
-#include "formats/render.h"
+#include "core/render/render.h"
 
 #include <png.h>
 
@@ -12,8 +12,6 @@
 #include <map>
 #include <sstream>
 
-#include "core/common/errors.h"
-#include "formats/atomic_file.h"
 
 namespace vantage {
 namespace {
@@ -396,11 +394,6 @@ void PngWrite(png_structp png, png_bytep data, png_size_t length) {
   out->append(reinterpret_cast<const char*>(data), length);
 }
 void PngFlush(png_structp) {}
-
-void CheckOptions(const RenderOptions& options, const std::string& path) {
-  const Status st = options.Validate();
-  if (!st.ok()) throw InputError(path, "render options: " + st.message());
-}
 
 std::string XmlEscape(const std::string& text) {
   std::string out;
@@ -869,25 +862,6 @@ RenderScene SceneFromMission(const Mission& mission, const std::vector<Eigen::Ve
   scene.has_start = true;
   scene.start_W = mission.start_p_W;
   return scene;
-}
-
-void WriteTopDownPng(const std::string& path, const RenderScene& scene,
-                     const RenderOptions& options) {
-  CheckOptions(options, path);
-  const std::string bytes = EncodePng(RenderTopDown(scene, options));
-  if (bytes.empty()) throw InputError(path, "the PNG encoder failed (out of memory?)");
-  WriteFileAtomically(path, bytes);
-}
-
-void WriteTopDownSvg(const std::string& path, const RenderScene& scene,
-                     const RenderOptions& options) {
-  CheckOptions(options, path);
-  WriteFileAtomically(path, RenderTopDownSvg(scene, options));
-}
-
-void WriteCoveragePly(const std::string& path, const std::vector<CoverageSample>& samples,
-                      const std::vector<SampleState>& states) {
-  WriteFileAtomically(path, CoveragePly(samples, states));
 }
 
 }  // namespace vantage
