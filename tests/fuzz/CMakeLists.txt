@@ -26,7 +26,7 @@ vantage_fuzzer(fuzz_scenario_json SOURCES json_fuzz.cc
   LIBS vantage_formats_json vantage_formats_scenario DEFINES VANTAGE_FUZZ_JSON=2)
 vantage_fuzzer(fuzz_options_json SOURCES json_fuzz.cc
   LIBS vantage_formats_json vantage_formats_scenario DEFINES VANTAGE_FUZZ_JSON=3)
-vantage_fuzzer(fuzz_tsplib SOURCES tsplib_fuzz.cc LIBS vantage_tsp)
+vantage_fuzzer(fuzz_tsplib SOURCES tsplib_fuzz.cc LIBS vantage_formats_tsplib)
 vantage_fuzzer(fuzz_mavlink SOURCES mavlink_fuzz.cc LIBS vantage_formats_mavlink)
 vantage_fuzzer(fuzz_sensor_channel SOURCES sensor_channel_fuzz.cc
   LIBS vantage_formats_sensor_channel)

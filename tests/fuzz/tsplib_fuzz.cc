@@ -1,10 +1,10 @@
-// libFuzzer harness for the TSPLIB reader (core/tsp/tsplib_reader.h). Bad input must end in an
+// libFuzzer harness for the TSPLIB reader (formats/tsplib.h). Bad input must end in an
 // InputError; distances of an accepted instance are read too (indices, weight types).
 #include <cstddef>
 #include <cstdint>
 
 #include "core/common/errors.h"
-#include "core/tsp/tsplib_reader.h"
+#include "formats/tsplib.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,7 +1,7 @@
 vantage_test(tsp_test
-  SOURCES tsp_solver_test.cc tour_array_test.cc tsplib_reader_test.cc
-  LIBS vantage_tsp)
+  SOURCES tsp_solver_test.cc tour_array_test.cc
+  LIBS vantage_tsp vantage_formats_tsplib)
 
 vantage_bench(tsp_bench
   SOURCES tsp_bench.cc
-  LIBS vantage_tsp)
+  LIBS vantage_tsp vantage_formats_tsplib)

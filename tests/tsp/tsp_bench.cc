@@ -16,7 +16,7 @@
 
 #include "core/common/errors.h"
 #include "core/tsp/tsp_solver.h"
-#include "core/tsp/tsplib_reader.h"
+#include "formats/tsplib.h"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/tsp/tsplib_reader.h"
+#include "formats/tsplib.h"
 
 namespace vantage {
 namespace {

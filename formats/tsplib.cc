@@ -1,4 +1,4 @@
-#include "core/tsp/tsplib_reader.h"
+#include "formats/tsplib.h"
 
 #include <algorithm>
 #include <cmath>
