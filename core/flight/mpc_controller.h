@@ -6,10 +6,10 @@
 
 #include <Eigen/Core>
 
+#include "core/common/dynamic_obstacle.h"
 #include "core/common/status.h"
 #include "core/flight/bspline.h"
 #include "core/flight/distance_field.h"
-#include "core/flight/dynamic_obstacle.h"
 
 namespace vantage {
 

@@ -5,8 +5,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/common/dynamic_obstacle.h"
 #include "core/common/status.h"
-#include "core/flight/dynamic_obstacle.h"
 
 namespace vantage {
 

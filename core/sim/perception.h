@@ -6,8 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "core/common/dynamic_obstacle.h"
 #include "core/common/status.h"
-#include "core/flight/dynamic_obstacle.h"
 #include "core/sim/world.h"
 
 namespace vantage {
