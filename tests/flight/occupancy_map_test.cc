@@ -11,6 +11,7 @@
 #include <octomap/OcTree.h>
 
 #include "core/common/angles.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -675,7 +676,7 @@ TEST(OccupancyMapTest, MatchesOctomapInsertPointCloudWithoutMarginOrDiscretizati
 
 TEST(OccupancyMapTest, LoadsReferenceOctomapFile) {
   const std::string path = std::string(VANTAGE_SHARED_DIR) + "/maps/tunnel.bt";
-  if (!std::ifstream(path)) GTEST_SKIP() << "shared map " << path << " is absent";
+  if (!std::ifstream(path)) VANTAGE_SHARED_MISSING("shared map " << path << " is absent");
   OccupancyMapOptions options;
   // A slice of the tunnel keeps the distance field small.
   options.bounds_min_W = Eigen::Vector3d(-6.5, -2.0, -1.0);
@@ -703,7 +704,7 @@ TEST(OccupancyMapTest, LoadsReferenceOctomapFile) {
 
 TEST(OccupancyMapTest, OctomapFileWithOtherResolutionIsRejected) {
   const std::string path = std::string(VANTAGE_SHARED_DIR) + "/maps/tunnel.bt";
-  if (!std::ifstream(path)) GTEST_SKIP() << "shared map " << path << " is absent";
+  if (!std::ifstream(path)) VANTAGE_SHARED_MISSING("shared map " << path << " is absent");
   OccupancyMapOptions options;
   options.resolution_m = 0.2;
   std::unique_ptr<OccupancyMap> map;

@@ -17,6 +17,7 @@
 
 #include "core/common/angles.h"
 #include "core/common/errors.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -114,7 +115,7 @@ class SharedMapTest : public ::testing::TestWithParam<SharedCase> {};
 TEST_P(SharedMapTest, LoadsWithDocumentedCountsAndBox) {
   const SharedCase& c = GetParam();
   const std::string path = SharedMap(c.file);
-  if (!fs::exists(path)) GTEST_SKIP() << "shared map not found: " << path;
+  if (!fs::exists(path)) VANTAGE_SHARED_MISSING("shared map not found: " << path);
   const SurfaceMap map = ReadSurfaceMap(path);
   EXPECT_EQ(map.kind, c.kind);
   EXPECT_EQ(map.points_W.size(), c.points);
@@ -191,7 +192,7 @@ INSTANTIATE_TEST_SUITE_P(Shared, SharedMapTest,
 
 TEST(SharedMapReaderTest, TunnelOctomapGivesResolutionSizedOccupiedVoxels) {
   const std::string path = SharedMap("tunnel.bt");
-  if (!fs::exists(path)) GTEST_SKIP() << "shared map not found: " << path;
+  if (!fs::exists(path)) VANTAGE_SHARED_MISSING("shared map not found: " << path);
   const SurfaceMap map = ReadSurfaceMap(path);
   EXPECT_EQ(map.kind, MapKind::kOccupancy);
   EXPECT_DOUBLE_EQ(map.voxel_size_m, 0.1);
@@ -216,14 +217,14 @@ TEST(SharedMapReaderTest, TunnelOctomapGivesResolutionSizedOccupiedVoxels) {
 
 TEST(SharedMapReaderTest, ClosedWallBoxesWindOutward) {
   const std::string path = SharedMap("floorplan1.ply");
-  if (!fs::exists(path)) GTEST_SKIP() << "shared map not found: " << path;
+  if (!fs::exists(path)) VANTAGE_SHARED_MISSING("shared map not found: " << path);
   // README: closed, volume 88.69 m^3 with outward normals.
   EXPECT_NEAR(SignedVolume(ReadSurfaceMap(path)), 88.69, 0.01);
 }
 
 TEST(SharedMapReaderTest, SameFileGivesSameMap) {
   const std::string path = SharedMap("pipe.pcd");
-  if (!fs::exists(path)) GTEST_SKIP() << "shared map not found: " << path;
+  if (!fs::exists(path)) VANTAGE_SHARED_MISSING("shared map not found: " << path);
   const SurfaceMap a = ReadSurfaceMap(path);
   const SurfaceMap b = ReadSurfaceMap(path);
   ASSERT_EQ(a.points_W.size(), b.points_W.size());
@@ -615,7 +616,7 @@ TEST_F(MapReaderTest, EmptyFilesThrow) {
 }
 
 TEST_F(MapReaderTest, TruncatedSharedFilesThrow) {
-  if (!fs::exists(SharedMap("floorplan1.ply"))) GTEST_SKIP() << "shared maps not found";
+  if (!fs::exists(SharedMap("floorplan1.ply"))) VANTAGE_SHARED_MISSING("shared maps not found");
   const std::vector<std::tuple<const char*, size_t, const char*>> cases = {
       {"floorplan1.ply", 3000, "t1.ply"},         // binary faces cut
       {"floorplan1.ply", 300, "t2.ply"},          // inside the header / vertices

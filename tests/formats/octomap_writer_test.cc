@@ -16,6 +16,7 @@
 #include "core/common/angles.h"
 #include "core/common/errors.h"
 #include "formats/map_reader.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -185,7 +186,7 @@ TEST_F(OctomapWriterTest, BytesEqualOctomapsOwnBinaryWriter) {
 
 TEST_F(OctomapWriterTest, SharedTunnelRoundTripsVoxelForVoxel) {
   const std::string shared = std::string(VANTAGE_SHARED_DIR) + "/maps/tunnel.bt";
-  if (!fs::exists(shared)) GTEST_SKIP() << "shared map not found: " << shared;
+  if (!fs::exists(shared)) VANTAGE_SHARED_MISSING("shared map not found: " << shared);
   const SurfaceMap original = ReadSurfaceMap(shared);
   const std::string path = PathOf("tunnel_copy.bt");
   const int64_t written = WriteOccupancyOctomap(original.points_W, path, OctomapWriteOptions());

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/common/errors.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -56,7 +57,7 @@ TEST(Sha256Test, FileMatchesInMemoryHash) {
 TEST(Sha256Test, SharedMapChecksumsMatchSha256Sums) {
   const std::string dir = std::string(VANTAGE_SHARED_DIR) + "/maps";
   std::ifstream sums(dir + "/SHA256SUMS");
-  if (!sums) GTEST_SKIP() << "shared maps not found at " << dir;
+  if (!sums) VANTAGE_SHARED_MISSING("shared maps not found at " << dir);
   std::string hash, name;
   int checked = 0;
   while (sums >> hash >> name) {

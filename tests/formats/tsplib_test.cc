@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/common/errors.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -127,7 +128,7 @@ TEST(TsplibReaderTest, ReadsTourFiles) {
 // this checks EUC_2D and GEO against TSPLIB. ATT and CEIL_2D have no tour file; att532 and
 // dsj1000 are checked through their canonical (identity) tour lengths listed in OPTIMA.txt.
 TEST(TsplibReaderTest, SharedOptimalToursHaveTheListedLength) {
-  if (!Exists(kDir + "OPTIMA.txt")) GTEST_SKIP() << kDir << "OPTIMA.txt is absent";
+  if (!Exists(kDir + "OPTIMA.txt")) VANTAGE_SHARED_MISSING(kDir << "OPTIMA.txt is absent");
   std::ifstream optima(kDir + "OPTIMA.txt");
   std::string line;
   int checked = 0;
@@ -153,7 +154,7 @@ TEST(TsplibReaderTest, CanonicalTourLengthsOfAttAndGeo) {
   const std::map<std::string, double> canonical = {
       {"pcb442.tsp", 221440}, {"att532.tsp", 309636}, {"gr666.tsp", 423710}};
   for (const auto& [file, length] : canonical) {
-    if (!Exists(kDir + file)) GTEST_SKIP() << kDir << file << " is absent";
+    if (!Exists(kDir + file)) VANTAGE_SHARED_MISSING(kDir << file << " is absent");
     const TsplibInstance inst = ReadTsplib(kDir + file);
     std::vector<int> identity(inst.dimension);
     for (int i = 0; i < inst.dimension; ++i) identity[i] = i;
@@ -162,7 +163,7 @@ TEST(TsplibReaderTest, CanonicalTourLengthsOfAttAndGeo) {
 }
 
 TEST(TsplibReaderTest, SharedAtspQuirks) {
-  if (!Exists(kDir + "ftv33.atsp")) GTEST_SKIP() << kDir << "ftv33.atsp is absent";
+  if (!Exists(kDir + "ftv33.atsp")) VANTAGE_SHARED_MISSING(kDir << "ftv33.atsp is absent");
   const TsplibInstance ftv33 = ReadTsplib(kDir + "ftv33.atsp");
   EXPECT_EQ(ftv33.name, "ftv33");
   EXPECT_EQ(ftv33.dimension, 34);

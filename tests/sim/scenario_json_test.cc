@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "core/common/errors.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -187,7 +188,7 @@ TEST(ScenarioJsonTest, RefusesObstaclesAtTheStart) {
 
 TEST(ScenarioJsonTest, ReadsEverySharedScenario) {
   const fs::path dir = fs::path(VANTAGE_SHARED_DIR) / "scenarios";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no shared scenarios at " << dir;
+  if (!fs::is_directory(dir)) VANTAGE_SHARED_MISSING("no shared scenarios at " << dir);
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() == ".json") files.push_back(e.path());

@@ -18,6 +18,7 @@
 #include "formats/map_reader.h"
 #include "formats/scenario_json.h"
 #include "tests/sim/test_worlds.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -208,7 +209,7 @@ class SharedMapTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SharedMapTest, Agrees) {
   const fs::path path = fs::path(VANTAGE_SHARED_DIR) / "maps" / GetParam();
-  if (!fs::exists(path)) GTEST_SKIP() << "shared map not found: " << path;
+  if (!fs::exists(path)) VANTAGE_SHARED_MISSING("shared map not found: " << path);
   const World world = BuildWorld(WorldFromMap(ReadSurfaceMap(path.string()), Scenario(), 0.1));
   CompareWorld(GetParam(), world, std::nullopt);
 }
@@ -227,13 +228,13 @@ INSTANTIATE_TEST_SUITE_P(Maps, SharedMapTest,
 // The shared scenarios: their maps with the static boxes and the walking people.
 TEST(WorldReferenceCasterTest, SharedScenariosAgree) {
   const fs::path dir = fs::path(VANTAGE_SHARED_DIR) / "scenarios";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no shared scenarios at " << dir;
+  if (!fs::is_directory(dir)) VANTAGE_SHARED_MISSING("no shared scenarios at " << dir);
   std::vector<fs::path> files;
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
-  if (files.empty()) GTEST_SKIP() << "no shared scenarios at " << dir;
+  if (files.empty()) VANTAGE_SHARED_MISSING("no shared scenarios at " << dir);
   for (const fs::path& file : files) {
     const Scenario s = ReadScenario(file.string());
     const World world = BuildWorld(WorldFromMap(ReadSurfaceMap(s.reference_map_path), s, 0.1));

@@ -19,6 +19,7 @@
 #include "formats/map_reader.h"
 #include "formats/mission_json.h"
 #include "tests/schema/ajv.h"
+#include "tests/support/shared_data.h"
 #include "tests/system/run_binary.h"
 
 namespace vantage {
@@ -77,7 +78,8 @@ class PlanSystemTest : public ::testing::TestWithParam<PlanCase> {};
 
 TEST_P(PlanSystemTest, MissionIsSafeCompleteAndDeterministic) {
   const PlanCase& c = GetParam();
-  if (!fs::exists(c.map)) GTEST_SKIP() << "map not found: " << c.map << " (shared data absent)";
+  if (!fs::exists(c.map))
+    VANTAGE_SHARED_MISSING("map not found: " << c.map << " (shared data absent)");
   const fs::path dir = TempDir(c.name);
   fs::create_directories(dir / "run1");
   fs::create_directories(dir / "run2");
@@ -200,7 +202,7 @@ class SharedMapTest : public ::testing::TestWithParam<std::pair<std::string, std
 TEST_P(SharedMapTest, Plans) {
   const auto& [file, config] = GetParam();
   const std::string map = kShared + "/maps/" + file;
-  if (!fs::exists(map)) GTEST_SKIP() << "map not found: " << map << " (shared data absent)";
+  if (!fs::exists(map)) VANTAGE_SHARED_MISSING("map not found: " << map << " (shared data absent)");
   const fs::path dir = TempDir("shared_" + config);
   const std::string out = (dir / "mission.json").string();
   const RunResult r = RunVantage("plan " + map + " --config " + kSource + "/samples/shared_maps/" +

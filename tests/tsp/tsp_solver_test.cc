@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "formats/tsplib.h"
+#include "tests/support/shared_data.h"
 
 namespace vantage {
 namespace {
@@ -325,7 +326,7 @@ TEST(TspSolverTest, FindsOptimaOfSmallTsplibInstances) {
                         {"ry48p.atsp", 14422}};
   for (const Case& k : cases) {
     if (!std::ifstream(dir + k.file).good()) {
-      GTEST_SKIP() << dir << k.file << " is absent (shared TSPLIB data not installed)";
+      VANTAGE_SHARED_MISSING(dir << k.file << " is absent (shared TSPLIB data not installed)");
     }
     const CostMatrix c = ReadTsplib(dir + k.file).ToCostMatrix();
     TspOptions o;
