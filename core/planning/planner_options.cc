@@ -1,42 +1,60 @@
 #include "core/planning/planner_options.h"
 
 #include <cmath>
+#include <cstddef>
+#include <string>
 
 #include "core/common/angles.h"
 
 namespace vantage {
+
+namespace {
+
+constexpr TargetSurfaces kAllTargetSurfaces[] = {TargetSurfaces::kVertical, TargetSurfaces::kAll};
+constexpr CostModel kAllCostModels[] = {CostModel::kGeodesic, CostModel::kStraightLine};
+
+// The value of `values` whose name_of() is `name`.
+template <typename Enum, size_t N>
+bool ParseByName(const std::string& name, const Enum (&values)[N], const char* (*name_of)(Enum),
+                 Enum* out) {
+  for (Enum value : values) {
+    if (name == name_of(value)) {
+      *out = value;
+      return true;
+    }
+  }
+  return false;
+}
+
+// "a | b | c".
+template <typename Enum, size_t N>
+std::string JoinNames(const Enum (&values)[N], const char* (*name_of)(Enum)) {
+  std::string out;
+  for (Enum value : values) out += (out.empty() ? "" : " | ") + std::string(name_of(value));
+  return out;
+}
+
+}  // namespace
 
 const char* TargetSurfacesName(TargetSurfaces targets) {
   return targets == TargetSurfaces::kAll ? "all" : "vertical";
 }
 
 bool ParseTargetSurfaces(const std::string& name, TargetSurfaces* targets) {
-  for (TargetSurfaces t : {TargetSurfaces::kVertical, TargetSurfaces::kAll}) {
-    if (name == TargetSurfacesName(t)) {
-      *targets = t;
-      return true;
-    }
-  }
-  return false;
+  return ParseByName(name, kAllTargetSurfaces, TargetSurfacesName, targets);
 }
 
-std::string TargetSurfacesNames() { return "vertical | all"; }
+std::string TargetSurfacesNames() { return JoinNames(kAllTargetSurfaces, TargetSurfacesName); }
 
 const char* CostModelName(CostModel model) {
   return model == CostModel::kStraightLine ? "straight_line" : "geodesic";
 }
 
 bool ParseCostModel(const std::string& name, CostModel* model) {
-  for (CostModel m : {CostModel::kGeodesic, CostModel::kStraightLine}) {
-    if (name == CostModelName(m)) {
-      *model = m;
-      return true;
-    }
-  }
-  return false;
+  return ParseByName(name, kAllCostModels, CostModelName, model);
 }
 
-std::string CostModelNames() { return "geodesic | straight_line"; }
+std::string CostModelNames() { return JoinNames(kAllCostModels, CostModelName); }
 
 PlannerOptions PlannerOptions::PaperBaseline() {
   PlannerOptions o;
