@@ -53,6 +53,8 @@ Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vecto
       for (int j = 0; j < n; ++j) lengths_m->at(i, j) = (nodes_W[i] - nodes_W[j]).norm();
     return Status::Ok();
   }
+  NullProgress quiet;
+  if (progress == nullptr) progress = &quiet;
   const FlightGraph& graph = space.graph();
   std::vector<Eigen::Vector3i> cells(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {

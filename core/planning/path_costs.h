@@ -19,7 +19,7 @@ namespace vantage {
 /// made connected by linking each stray component to its nearest node outside it, and the
 /// remaining pairs take the shortest route through that graph. A route through the graph is
 /// itself collision-free, so no cost ever corresponds to a straight line through a wall.
-/// Straight-line: Euclidean distances, walls ignored (the baseline).
+/// Straight-line: Euclidean distances, walls ignored (the baseline). `progress` may be null.
 Status ComputePathLengths(const FreeSpace& space, const std::vector<Eigen::Vector3d>& nodes_W,
                           CostModel model, int neighbours, ProgressSink* progress,
                           CostMatrix* lengths_m);
