@@ -19,7 +19,10 @@
 #include "core/common/errors.h"
 #include "core/common/interrupt.h"
 #include "core/flight/flight_log.h"
+#include "core/flight/mpc_controller.h"
+#include "core/flight/mpc_controller.h"
 #include "core/flight/occupancy_map.h"
+#include "core/render/render.h"
 #include "core/sim/coverage.h"
 #include "core/sim/faults.h"
 #include "core/sim/report.h"
@@ -31,7 +34,6 @@
 #include "formats/mission_json.h"
 #include "formats/onboard_map.h"
 #include "formats/options_json.h"
-#include "core/render/render.h"
 #include "formats/picture_files.h"
 #include "formats/scenario_json.h"
 #include "formats/sha256.h"
@@ -54,6 +56,7 @@ struct SimArgs {
   std::string output_dir;
   std::optional<uint64_t> seed;
   bool no_view_adapt = false;
+  std::string mpc_solver;
   bool no_dynamic_avoidance = false;
   double max_time_s = 0.0;
   std::vector<std::string> faults;
@@ -186,6 +189,9 @@ int RunSim(const SimArgs& args) {
   options.perception = scenario.perception;
   options.vehicle = scenario.vehicle;
   options.view_angle_adaptation = !args.no_view_adapt;
+  if (!args.mpc_solver.empty() && !ParseMpcSolver(args.mpc_solver, &options.executor.mpc.solver)) {
+    throw InputError("", "--mpc-solver must be ceres or structured");
+  }
   options.dynamic_avoidance = !args.no_dynamic_avoidance;
   options.max_time_s = args.max_time_s;
   options.faults = faults;
@@ -405,6 +411,10 @@ CommandRunner AddSimCommand(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Seed of every noise source (default: the scenario's)");
   cmd->add_flag("--no-view-adapt", args->no_view_adapt,
                 "Disable the executor's view-angle adaptation (fly the nominal yaws)");
+  cmd->add_option("--mpc-solver", args->mpc_solver,
+                  "ceres | structured (the MPC's own Levenberg-Marquardt solver, faster, "
+                  "opt-in; docs/flight-control.md); default " +
+                      std::string(MpcSolverName(MpcControllerOptions().solver)));
   cmd->add_flag("--no-dynamic-avoidance", args->no_dynamic_avoidance,
                 "Give the flight stack no tracks of moving obstacles (they still move)");
   cmd->add_option("--max-time", args->max_time_s,

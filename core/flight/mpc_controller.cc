@@ -505,6 +505,16 @@ const char* MpcSolverName(MpcSolver solver) {
   return "unknown";
 }
 
+bool ParseMpcSolver(const std::string& name, MpcSolver* solver) {
+  for (MpcSolver s : {MpcSolver::kStructured, MpcSolver::kCeres}) {
+    if (name == MpcSolverName(s)) {
+      *solver = s;
+      return true;
+    }
+  }
+  return false;
+}
+
 Status MpcControllerOptions::Validate() const {
   if (horizon_steps < 2 || horizon_steps > 200) {
     return Status::InvalidArgument("horizon_steps must be in [2, 200]");

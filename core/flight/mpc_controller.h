@@ -30,13 +30,17 @@ const char* DynamicObstacleShapeName(DynamicObstacleShape shape);
 enum class MpcSolver {
   /// SolveBoxedLeastSquares (core/flight/boxed_least_squares.h): Ceres's projected
   /// Levenberg-Marquardt method, written for this problem's structure (a constant triangular
-  /// linear part and a few active hinge rows). Several times faster; no clock inside.
+  /// linear part and a few active hinge rows). Several times faster; no clock inside. Opt-in.
   kStructured,
-  /// ceres::Solve with DENSE_NORMAL_CHOLESKY over the whole dense Jacobian: the reference.
+  /// ceres::Solve with DENSE_NORMAL_CHOLESKY over the whole dense Jacobian: the default and the
+  /// reference.
   kCeres,
 };
 
+/// "structured" or "ceres".
 const char* MpcSolverName(MpcSolver solver);
+/// Parses an MpcSolverName; false (and `solver` untouched) for any other name.
+bool ParseMpcSolver(const std::string& name, MpcSolver* solver);
 
 /// Settings of the tracking MPC (paper Eq. 3). State x = [p, v], control u = a, double
 /// integrator p+ = p + v dt + a dt^2 / 2, v+ = v + a dt. Only the controls are optimized; the
@@ -94,8 +98,11 @@ struct MpcControllerOptions {
   /// dynamic box, or the ellipsoid inflated only by this), metres. Default 0.3 m (the drone
   /// radius).
   double collision_distance_m = 0.3;
-  /// The solver. Default kStructured.
-  MpcSolver solver = MpcSolver::kStructured;
+  /// The solver. Default kCeres: with kStructured the doorway world of
+  /// people_safety_system_test flew into a wall at 0.9 m/s under the people guard, where Ceres
+  /// did not (docs/flight-control.md, "The MPC's solver"); until that is understood the
+  /// structured solver is opt-in (`vantage sim --mpc-solver structured`).
+  MpcSolver solver = MpcSolver::kCeres;
   /// Iteration cap (accepted plus rejected steps) of either solver: what ends a solve that has
   /// not converged. Default 15.
   int max_iterations = 15;

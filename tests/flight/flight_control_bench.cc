@@ -280,8 +280,8 @@ double PeakRssMb() {
 // returns their JSON members (no braces, no peak RSS).
 std::string FlightControlBenchJsonFields() {
   const SplineBench spline = RunSplineBench();
-  const MpcBench mpc = RunMpcBench(MpcSolver::kStructured);
-  const MpcBench ceres = RunMpcBench(MpcSolver::kCeres);
+  const MpcBench mpc = RunMpcBench(MpcControllerOptions().solver);
+  const MpcBench structured = RunMpcBench(MpcSolver::kStructured);
   char buffer[3072];
   std::snprintf(buffer, sizeof(buffer),
                 "\"mpc_solve_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
@@ -294,15 +294,16 @@ std::string FlightControlBenchJsonFields() {
                 "\"bspline_plans\": %d, \"bspline_ok\": %d, \"bspline_control_points\": %d, "
                 "\"bspline_mean_iterations\": %.2f, \"bspline_min_clearance_m\": %.3f, "
                 "\"mpc_checksum\": %.6f, \"bspline_checksum\": %.6f, "
-                "\"mpc_ceres_solve_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
-                "\"mpc_ceres_solved\": %d, \"mpc_ceres_kept_previous\": %d, "
-                "\"mpc_ceres_braking\": %d, \"mpc_ceres_mean_iterations\": %.2f",
+                "\"mpc_structured_solve_ms\": {\"median\": %.3f, \"p99\": %.3f}, "
+                "\"mpc_structured_solved\": %d, \"mpc_structured_kept_previous\": %d, "
+                "\"mpc_structured_braking\": %d, \"mpc_structured_mean_iterations\": %.2f",
                 mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count,
                 mpc.solved, mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations,
                 spline.stats.median, spline.stats.p99, spline.cpu.median, spline.cpu.p99,
                 spline.stats.count, spline.ok, spline.control_points, spline.mean_iterations,
-                spline.min_clearance_m, mpc.checksum, spline.checksum, ceres.stats.median,
-                ceres.stats.p99, ceres.solved, ceres.kept, ceres.braking, ceres.mean_iterations);
+                spline.min_clearance_m, mpc.checksum, spline.checksum, structured.stats.median,
+                structured.stats.p99, structured.solved, structured.kept, structured.braking,
+                structured.mean_iterations);
   return buffer;
 }
 
@@ -320,8 +321,8 @@ int main(int argc, char** argv) {
     }
   }
   const vantage::SplineBench spline = vantage::RunSplineBench();
-  const vantage::MpcBench mpc = vantage::RunMpcBench(vantage::MpcSolver::kStructured);
-  const vantage::MpcBench ceres = vantage::RunMpcBench(vantage::MpcSolver::kCeres);
+  const vantage::MpcBench mpc = vantage::RunMpcBench(vantage::MpcControllerOptions().solver);
+  const vantage::MpcBench structured = vantage::RunMpcBench(vantage::MpcSolver::kStructured);
   const double rss = vantage::PeakRssMb();
   if (json) {
     std::printf(
@@ -347,10 +348,10 @@ int main(int argc, char** argv) {
       mpc.stats.median, mpc.stats.p99, mpc.cpu.median, mpc.cpu.p99, mpc.stats.count, mpc.solved,
       mpc.kept, mpc.braking, mpc.with_violation, mpc.mean_iterations);
   std::printf(
-      "  the same with the Ceres solver (the reference): median %.3f ms, p99 %.3f ms wall "
+      "  the same with the structured solver (opt-in): median %.3f ms, p99 %.3f ms wall "
       "(solved %d, kept %d, braking %d, mean iterations %.2f)\n",
-      ceres.stats.median, ceres.stats.p99, ceres.solved, ceres.kept, ceres.braking,
-      ceres.mean_iterations);
+      structured.stats.median, structured.stats.p99, structured.solved, structured.kept,
+      structured.braking, structured.mean_iterations);
   std::printf(
       "B-spline replan (10 m past pillars, %d control points): median %.3f ms, p99 %.3f "
       "ms wall (CPU %.3f / %.3f ms) over %d plans (ok %d, mean iterations %.2f, min "

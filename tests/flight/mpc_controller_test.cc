@@ -752,6 +752,18 @@ TEST(MpcControllerTest, StructuredSolverIsNoWorseThanCeresNearWalls) {
   EXPECT_LE(c.much_worse, c.much_better + c.solved_both / 10);
 }
 
+TEST(MpcControllerTest, SolverNamesRoundTripAndCeresIsTheDefault) {
+  for (MpcSolver s : {MpcSolver::kStructured, MpcSolver::kCeres}) {
+    MpcSolver parsed = s == MpcSolver::kCeres ? MpcSolver::kStructured : MpcSolver::kCeres;
+    ASSERT_TRUE(ParseMpcSolver(MpcSolverName(s), &parsed));
+    EXPECT_EQ(parsed, s);
+  }
+  MpcSolver solver = MpcSolver::kStructured;
+  EXPECT_FALSE(ParseMpcSolver("lm", &solver));
+  EXPECT_EQ(solver, MpcSolver::kStructured);
+  EXPECT_EQ(MpcControllerOptions().solver, MpcSolver::kCeres);
+}
+
 TEST(MpcControllerTest, InvalidOptionsBrakeWithTheDefaults) {
   MpcControllerOptions options = TestOptions();
   options.step_s = 0.0;  // Would divide by zero.

@@ -434,9 +434,18 @@ TEST(OutputSafetySystemTest, AnInterruptedRunLeavesNothingBehind) {
                                 (dir / "out").string());
   EXPECT_EQ(sim.exit_code, 130) << sim.output;
   EXPECT_NE(sim.output.find("vantage: interrupted"), std::string::npos) << sim.output;
+  // The dry run is not paced: the bundled mission flies in about a second of wall time, so a
+  // fixed delay cannot be relied on to land mid-flight. SIGINT goes as soon as the flight log
+  // is open ("<log>.tmp" exists), i.e. while the executor is flying.
   const std::string fly = std::string(VANTAGE_BINARY_DIR) + "/runtime/vantage-fly";
+  const std::string log = (dir / "log.jsonl").string();
+  // (vantage-fly replaces the shell, keeping its pid, in the foreground: a background job of a
+  // non-interactive shell would ignore SIGINT.)
   const RunResult flown = system_test::RunBinary(
-      interrupt + fly, mission + " --dry-run --quiet --log " + (dir / "log.jsonl").string());
+      "sh -c '( i=0; while [ ! -e " + log + ".tmp ] && [ $i -lt 2000 ]; do sleep 0.005; " +
+          "i=$((i+1)); done; kill -INT $$ ) & exec " + fly + " " + mission +
+          " --dry-run --quiet --log " + log + "'",
+      "");
   EXPECT_EQ(flown.exit_code, 130) << flown.output;
   EXPECT_NE(flown.output.find("vantage-fly: interrupted"), std::string::npos) << flown.output;
   std::vector<std::string> left;
