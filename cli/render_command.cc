@@ -7,12 +7,12 @@
 
 #include "cli/commands.h"
 #include "core/common/errors.h"
+#include "core/render/render.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
 #include "formats/mission_check.h"
 #include "formats/mission_diff.h"
 #include "formats/mission_json.h"
-#include "core/render/render.h"
 #include "formats/sha256.h"
 
 namespace vantage {

@@ -20,7 +20,6 @@
 #include "core/common/interrupt.h"
 #include "core/flight/flight_log.h"
 #include "core/flight/mpc_controller.h"
-#include "core/flight/mpc_controller.h"
 #include "core/flight/occupancy_map.h"
 #include "core/render/render.h"
 #include "core/sim/coverage.h"
@@ -190,7 +189,7 @@ int RunSim(const SimArgs& args) {
   options.vehicle = scenario.vehicle;
   options.view_angle_adaptation = !args.no_view_adapt;
   if (!args.mpc_solver.empty() && !ParseMpcSolver(args.mpc_solver, &options.executor.mpc.solver)) {
-    throw InputError("", "--mpc-solver must be ceres or structured");
+    throw InputError("", "--mpc-solver must be ceres | structured");
   }
   options.dynamic_avoidance = !args.no_dynamic_avoidance;
   options.max_time_s = args.max_time_s;

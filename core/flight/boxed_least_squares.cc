@@ -120,9 +120,14 @@ BoxedLeastSquaresSummary SolveBoxedLeastSquares(const Eigen::MatrixXd& upper,
   Eigen::MatrixXd damped(n, n);
   Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> cholesky(n);
   Point candidate;
+  // Shrinks the trust region after a step that is not taken; false once it is too small to go on.
   auto reject = [&]() {
     radius /= decrease_factor;
     decrease_factor *= 2.0;
+    if (radius >= kMinRadius) return true;
+    summary.termination = BoxedLeastSquaresTermination::kConverged;
+    summary.message = "trust region too small";
+    return false;
   };
   while (summary.iterations < options.max_iterations) {
     ++summary.iterations;
@@ -136,15 +141,13 @@ BoxedLeastSquaresSummary SolveBoxedLeastSquares(const Eigen::MatrixXd& upper,
     }
     cholesky.compute(damped);
     if (cholesky.info() != Eigen::Success) {
-      reject();
-      if (radius < kMinRadius) break;
+      if (!reject()) break;
       continue;
     }
     candidate.x = clamp(current.x - cholesky.solve(gradient));
     const Eigen::VectorXd step = candidate.x - current.x;
     if (!step.allFinite()) {
-      reject();
-      if (radius < kMinRadius) break;
+      if (!reject()) break;
       continue;
     }
     if (step.norm() <=
@@ -154,8 +157,7 @@ BoxedLeastSquaresSummary SolveBoxedLeastSquares(const Eigen::MatrixXd& upper,
       break;
     }
     if (!evaluate(&candidate)) {
-      reject();
-      if (radius < kMinRadius) break;
+      if (!reject()) break;
       continue;
     }
     const double cost_change = current.half_cost - candidate.half_cost;
@@ -185,13 +187,8 @@ BoxedLeastSquaresSummary SolveBoxedLeastSquares(const Eigen::MatrixXd& upper,
         summary.message = "gradient tolerance";
         break;
       }
-    } else {
-      reject();
-      if (radius < kMinRadius) {
-        summary.termination = BoxedLeastSquaresTermination::kConverged;
-        summary.message = "trust region too small";
-        break;
-      }
+    } else if (!reject()) {
+      break;
     }
   }
   *x = current.x;

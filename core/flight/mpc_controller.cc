@@ -13,6 +13,7 @@
 #include <ceres/ceres.h>
 
 #include "core/common/angles.h"
+#include "core/common/enum_names.h"
 #include "core/flight/boxed_least_squares.h"
 
 namespace vantage {
@@ -506,13 +507,8 @@ const char* MpcSolverName(MpcSolver solver) {
 }
 
 bool ParseMpcSolver(const std::string& name, MpcSolver* solver) {
-  for (MpcSolver s : {MpcSolver::kStructured, MpcSolver::kCeres}) {
-    if (name == MpcSolverName(s)) {
-      *solver = s;
-      return true;
-    }
-  }
-  return false;
+  constexpr MpcSolver kAll[] = {MpcSolver::kCeres, MpcSolver::kStructured};
+  return ParseByName(name, kAll, MpcSolverName, solver);
 }
 
 Status MpcControllerOptions::Validate() const {

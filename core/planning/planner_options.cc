@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/common/angles.h"
+#include "core/common/enum_names.h"
 
 namespace vantage {
 
@@ -12,27 +13,6 @@ namespace {
 
 constexpr TargetSurfaces kAllTargetSurfaces[] = {TargetSurfaces::kVertical, TargetSurfaces::kAll};
 constexpr CostModel kAllCostModels[] = {CostModel::kGeodesic, CostModel::kStraightLine};
-
-// The value of `values` whose name_of() is `name`.
-template <typename Enum, size_t N>
-bool ParseByName(const std::string& name, const Enum (&values)[N], const char* (*name_of)(Enum),
-                 Enum* out) {
-  for (Enum value : values) {
-    if (name == name_of(value)) {
-      *out = value;
-      return true;
-    }
-  }
-  return false;
-}
-
-// "a | b | c".
-template <typename Enum, size_t N>
-std::string JoinNames(const Enum (&values)[N], const char* (*name_of)(Enum)) {
-  std::string out;
-  for (Enum value : values) out += (out.empty() ? "" : " | ") + std::string(name_of(value));
-  return out;
-}
 
 }  // namespace
 

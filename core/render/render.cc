@@ -12,7 +12,6 @@
 #include <map>
 #include <sstream>
 
-
 namespace vantage {
 namespace {
 

@@ -15,11 +15,11 @@
 #include <vector>
 
 #include "core/common/angles.h"
+#include "core/render/render.h"
 #include "core/sim/coverage.h"
 #include "core/sim/lidar.h"
 #include "core/sim/world.h"
 #include "formats/map_reader.h"
-#include "core/render/render.h"
 #include "formats/picture_files.h"
 #include "formats/scenario_json.h"
 
