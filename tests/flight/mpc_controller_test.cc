@@ -650,6 +650,7 @@ SolverComparison CompareSolvers(bool with_walls, bool with_people, int problems)
   double log_ratio_sum = 0.0;
   for (int i = 0; i < problems; ++i) {
     MpcControllerOptions structured_options = TestOptions();
+    structured_options.solver = MpcSolver::kStructured;
     MpcControllerOptions ceres_options = TestOptions();
     ceres_options.solver = MpcSolver::kCeres;
     MpcController structured(structured_options);
