@@ -55,6 +55,7 @@ struct SimArgs {
   std::string output_dir;
   std::optional<uint64_t> seed;
   bool no_view_adapt = false;
+  bool people_trails = false;
   std::string mpc_solver;
   bool no_dynamic_avoidance = false;
   double max_time_s = 0.0;
@@ -188,6 +189,7 @@ int RunSim(const SimArgs& args) {
   options.perception = scenario.perception;
   options.vehicle = scenario.vehicle;
   options.view_angle_adaptation = !args.no_view_adapt;
+  options.executor.give_way.trails = args.people_trails;
   if (!args.mpc_solver.empty() && !ParseMpcSolver(args.mpc_solver, &options.executor.mpc.solver)) {
     throw InputError("", "--mpc-solver must be ceres | structured");
   }
@@ -410,6 +412,9 @@ CommandRunner AddSimCommand(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Seed of every noise source (default: the scenario's)");
   cmd->add_flag("--no-view-adapt", args->no_view_adapt,
                 "Disable the executor's view-angle adaptation (fly the nominal yaws)");
+  cmd->add_flag("--people-trails", args->people_trails,
+                "Keep hover spots and refuges off the recent trails of people about (opt-in; "
+                "docs/flight-control.md, \"Trails\")");
   cmd->add_option("--mpc-solver", args->mpc_solver,
                   "ceres | structured (the MPC's own Levenberg-Marquardt solver, faster, "
                   "opt-in; docs/flight-control.md); default " +

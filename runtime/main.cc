@@ -41,6 +41,7 @@ struct FlyArgs {
   double max_time_s = 0.0;
   bool quiet = false;
   bool no_return = false;
+  bool people_trails = false;
   // A real vehicle (issue 14).
   std::string connect;
   std::string sensors;
@@ -146,6 +147,7 @@ int Fly(const FlyArgs& args) {
   // Simulated time: the result must not depend on CPU speed. On a real vehicle the solvers'
   // wall-clock caps apply.
   options.deterministic = args.dry_run;
+  options.give_way.trails = args.people_trails;
   const Status valid = options.Validate();
   if (!valid.ok()) throw InputError("", "executor options: " + valid.message());
 
@@ -430,6 +432,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-time-s", args.max_time_s,
                  "Stop after this much flight time, seconds (default from the mission)");
   app.add_flag("--no-return", args.no_return, "Land after the last viewpoint instead of returning");
+  app.add_flag("--people-trails", args.people_trails,
+               "Keep hover spots and refuges off the recent trails of people about (opt-in; "
+               "docs/flight-control.md, \"Trails\")");
   app.add_flag("--quiet", args.quiet, "Print nothing but errors");
   app.set_version_flag("--version", std::string("vantage-fly ") + VANTAGE_VERSION);
   try {

@@ -66,6 +66,12 @@ Status GiveWayOptions::Validate() const {
   }
   if (!positive(guard_restore_gain_hz)) return bad("guard_restore_gain_hz", "must be > 0");
   if (!positive(guard_aside_gain_hz)) return bad("guard_aside_gain_hz", "must be > 0");
+  if (!(std::isfinite(trail_distance_m) && trail_distance_m >= 0.0)) {
+    return bad("trail_distance_m", "must be >= 0");
+  }
+  if (!(std::isfinite(trail_range_m) && trail_range_m >= 0.0)) {
+    return bad("trail_range_m", "must be >= 0");
+  }
   if (!positive(person_max_speed_mps)) return bad("person_max_speed_mps", "must be > 0");
   if (!(std::isfinite(evasion_speed_mps) && evasion_speed_mps > person_max_speed_mps)) {
     return bad("evasion_speed_mps",
@@ -204,12 +210,19 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   // The strongest stepping aside: kept first when the speed is capped.
   Eigen::Vector3d aside_dir = Eigen::Vector3d::Zero();
   double aside_speed = 0.0;
-  // Per track: the drone steps aside from them (decided in the first pass), so the barrier
-  // keeps guard_clearance_m from them rather than the margin too.
-  std::vector<char> stepping_aside(tracks.size(), 0);
-  // Two passes, so that a change for one person is checked against the others; the second
-  // applies the barriers only, so that stepping aside from one person never closes on another.
-  for (int pass = 0; pass < 2; ++pass) {
+  // Per track, decided in the first pass: the side the drone steps to and how fast.
+  std::vector<Eigen::Vector3d> side_of(tracks.size(), Eigen::Vector3d::Zero());
+  std::vector<double> aside_of(tracks.size(), 0.0);
+  // While the drone steps out of a walker's way, it keeps only guard_clearance_m from
+  // everyone: the margin is for a person who may start walking at it, the walker is one who
+  // does, and the margin of a person standing beside the walker's path must not hold the drone
+  // in it.
+  bool any_aside = false;
+  // Pass 0 decides who the drone steps aside from (and to which side); pass 1 applies the
+  // barriers and the stepping aside; pass 2 applies the barriers only, so that a change for
+  // one person is checked against the others and stepping aside from one never closes on
+  // another.
+  for (int pass = 0; pass < 3; ++pass) {
     for (size_t k = 0; k < tracks.size(); ++k) {
       const DynamicObstacleTrack& track = tracks[k];
       if (!track.center_W.allFinite() || !track.half_size_m.allFinite() ||
@@ -268,16 +281,25 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
           }
         }
       }
-      // The barrier. While the drone steps out of the person's way it need not also keep the
+      if (pass == 0) {
+        side_of[k] = side;
+        aside_of[k] = aside_want;
+        if (aside_want > 0.0) any_aside = true;
+        continue;
+      }
+      if (pass == 1) {
+        side = side_of[k];
+        aside_want = aside_of[k];
+      }
+      // The barrier. While the drone steps out of someone's way it need not also keep the
       // margin ahead of them, only guard_clearance_m: backing away ahead of a person leads to
-      // the end of their walk, a wall where they turn round.
-      if (pass == 0) stepping_aside[k] = aside_want > 0.0 ? 1 : 0;
+      // the end of their walk, a wall where they turn round (see any_aside for the others).
       // Nor from a person walking away from it: the margin is for one who may turn toward
       // the drone, and fades out as they walk away faster (gone at kAwayNoMarginMps).
       const double walking_away = std::max(0.0, track.velocity_W.dot(n));
       const double margin_m =
           options.guard_margin_m * std::max(0.0, 1.0 - walking_away / kAwayNoMarginMps);
-      const double keep_m = options.guard_clearance_m + (stepping_aside[k] != 0 ? 0.0 : margin_m);
+      const double keep_m = options.guard_clearance_m + (any_aside ? 0.0 : margin_m);
       const double slack = clearance - keep_m;
       const double cap =
           slack >= 0.0 ? std::sqrt(2.0 * decel * slack) : options.guard_restore_gain_hz * slack;
@@ -494,8 +516,8 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool ev
                           const Eigen::Vector3d& start_W,
                           const std::vector<DynamicObstacleTrack>& tracks,
                           const DistanceField& field, double clearance_m,
-                          const Eigen::Vector3d& bounds_min_W,
-                          const Eigen::Vector3d& bounds_max_W) {
+                          const Eigen::Vector3d& bounds_min_W, const Eigen::Vector3d& bounds_max_W,
+                          const std::vector<PersonTrail>* trails) {
   RefugeSearch result;
   struct Swept {
     const DynamicObstacleTrack* track;
@@ -539,7 +561,8 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool ev
     for (const Swept& s : swept) {
       if (DistanceToPath(*s.track, s.sweep, p) < options.refuge_distance_m) return false;
     }
-    return true;
+    return trails == nullptr || !options.trails || options.trail_range_m <= 0.0 ||
+           DistanceToNearbyTrails(*trails, p, options.trail_range_m) >= options.refuge_distance_m;
   };
   if (is_refuge(start_W)) {
     result.status = Status::Ok();
@@ -688,16 +711,31 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool ev
 
 }  // namespace
 
+double DistanceToNearbyTrails(const std::vector<PersonTrail>& trails, const Eigen::Vector3d& p_W,
+                              double range_m) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const PersonTrail& trail : trails) {
+    if (!trail.now.center_W.allFinite() || (trail.now.center_W - p_W).head<2>().norm() > range_m) {
+      continue;
+    }
+    for (const Eigen::Vector3d& c : trail.points_W) {
+      best = std::min(best, DistanceToTrackColumn(trail.now, c, p_W));
+    }
+  }
+  return best;
+}
+
 RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
                         const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
                         double clearance_m, const Eigen::Vector3d& bounds_min_W,
-                        const Eigen::Vector3d& bounds_max_W) {
+                        const Eigen::Vector3d& bounds_max_W,
+                        const std::vector<PersonTrail>& trails) {
   RefugeSearch result = SearchRefuge(options, options.sweep_s, false, start_W, tracks, field,
-                                     clearance_m, bounds_min_W, bounds_max_W);
+                                     clearance_m, bounds_min_W, bounds_max_W, &trails);
   if (result.status.ok()) return result;
   const int searched = result.cells_searched;
   result = SearchRefuge(options, options.retreat_sweep_s, true, start_W, tracks, field, clearance_m,
-                        bounds_min_W, bounds_max_W);
+                        bounds_min_W, bounds_max_W, nullptr);
   result.retreat = result.status.ok() && !result.already_safe && !result.evade;
   result.cells_searched += searched;
   return result;

@@ -137,6 +137,20 @@ struct GiveWayOptions {
   /// distance field shows room there. Backing away alone loses to a person faster than the
   /// drone, and to a wall behind it. Default 2 Hz.
   double guard_aside_gain_hz = 2.0;
+  /// People's trails (TrackMemoryOptions::trail_s), opt-in (`trails`, default false;
+  /// `vantage sim --people-trails`): a person still within `trail_range_m` of a place may come
+  /// back along the way they walked. A viewpoint whose hover spot is nearer than
+  /// `trail_distance_m` (from the drone's centre to the footprint, as a column) to such a
+  /// trail is not flown to: it is put off to the end at once, and given up if it is still on
+  /// one then; and a refuge keeps refuge_distance_m from the trails. Before, a person walking
+  /// a loop round a small room had the drone hover, and find refuges, on the loop (generated
+  /// offices 6 and 14: every contact). Off by default because it gives up viewpoints that
+  /// people merely walk past in the open (the column hall with people: coverage 0.94 instead
+  /// of 1.00; docs/results.md). Defaults 0.8 m (trigger_distance_m) and 6 m
+  /// (search_radius_m).
+  bool trails = false;
+  double trail_distance_m = 0.8;
+  double trail_range_m = 6.0;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -240,6 +254,17 @@ int BrakingRestViolation(const GiveWayOptions& options, const Eigen::Vector3d& p
                          const Eigen::Vector3d& v_W, double max_decel_mps2,
                          const std::vector<DynamicObstacleTrack>& tracks);
 
+/// Where a remembered person is now and where they walked recently (TrackMemory's trail).
+struct PersonTrail {
+  DynamicObstacleTrack now;               ///< The person as predicted now.
+  std::vector<Eigen::Vector3d> points_W;  ///< Their centres over the trail, oldest first.
+};
+
+/// Distance from p_W to the nearest footprint (as a column; DistanceToTrackColumn) placed at
+/// a trail point of a person now within range_m of p_W; infinity when there is none.
+double DistanceToNearbyTrails(const std::vector<PersonTrail>& trails, const Eigen::Vector3d& p_W,
+                              double range_m);
+
 /// Result of FindRefuge.
 struct RefugeSearch {
   /// OK when a refuge was found (or the start already is one); kNotFound otherwise.
@@ -264,10 +289,12 @@ struct RefugeSearch {
 /// reached without meeting a moving track on the way (see refuge_speed_mps), and at
 /// least refuge_distance_m from every moving track's path over sweep_s (else, as a retreat,
 /// over retreat_sweep_s; else, as an evasion, the reachable cell with the latest time to
-/// contact, when it beats the start by evade_gain_s).
+/// contact, when it beats the start by evade_gain_s). A refuge (not a retreat or an evasion)
+/// also keeps refuge_distance_m from the `trails` of the people within trail_range_m of it.
 RefugeSearch FindRefuge(const GiveWayOptions& options, const Eigen::Vector3d& start_W,
                         const std::vector<DynamicObstacleTrack>& tracks, const DistanceField& field,
                         double clearance_m, const Eigen::Vector3d& bounds_min_W,
-                        const Eigen::Vector3d& bounds_max_W);
+                        const Eigen::Vector3d& bounds_max_W,
+                        const std::vector<PersonTrail>& trails = {});
 
 }  // namespace vantage

@@ -281,6 +281,7 @@ MissionExecutor::MissionExecutor(const MissionExecutorOptions& options, const Mi
       std::max(options_.bspline.safety_distance_m, lim.clearance_m());
   options_.mpc.max_speed_mps = lim.max_speed_mps;
   options_.mpc.max_accel_mps2 = lim.max_accel_mps2;
+  options_.mpc.brake_accel_mps2 = EvasionAccelLimitMps2(options_.give_way, lim.max_accel_mps2);
   options_.mpc.collision_distance_m = lim.drone_radius_m;
   options_.mpc.static_safety_distance_m = lim.clearance_m();
   options_.replan.collision_distance_m = lim.drone_radius_m + 0.1;
@@ -359,12 +360,14 @@ FlightSetpoint MissionExecutor::Brake(double t_s, const VehicleState& state) con
   const Eigen::Vector3d dir = state.v_W / speed;
   sp.p_W = state.p_W;
   sp.v_W = dir * std::min(speed, mission_.limits.max_speed_mps);
-  // Faster than the cruise: braking from the people guard's evasion, at its deceleration.
-  const double cruise_mps2 = mission_.limits.max_accel_mps2;
-  const bool from_evasion = AfterEvasion(t_s) && speed > mission_.limits.max_speed_mps;
-  sp.a_W =
-      -dir * (from_evasion ? EvasionAccelLimitMps2(options_.give_way, cruise_mps2) : cruise_mps2);
+  // Braking is the last resort: at the airframe's deceleration (the evasion's), not the
+  // cruise's, so that it stops short of what it was heading for.
+  sp.a_W = -dir * BrakeDecelMps2();
   return sp;
+}
+
+double MissionExecutor::BrakeDecelMps2() const {
+  return EvasionAccelLimitMps2(options_.give_way, mission_.limits.max_accel_mps2);
 }
 
 bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) const {
@@ -384,7 +387,17 @@ bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) 
     *why = Fmt("setpoint speed %.3f m/s above the limit", sp.v_W.norm());
     return false;
   }
-  if (sp.a_W.cwiseAbs().maxCoeff() > max_accel * options_.limit_tolerance) {
+  // Braking (the part of the acceleration against the setpoint's velocity) may use the
+  // airframe's deceleration; everything else stays within the limit.
+  const double speed = sp.v_W.norm();
+  const Eigen::Vector3d dir =
+      speed > 1e-9 ? Eigen::Vector3d(sp.v_W / speed) : Eigen::Vector3d::Zero();
+  const double decel = std::max(0.0, -sp.a_W.dot(dir));
+  const Eigen::Vector3d a_rest = sp.a_W + decel * dir;
+  const bool within = sp.a_W.cwiseAbs().maxCoeff() <= max_accel * options_.limit_tolerance;
+  const bool braking = a_rest.cwiseAbs().maxCoeff() <= max_accel * options_.limit_tolerance &&
+                       decel <= std::max(max_accel, BrakeDecelMps2()) * options_.limit_tolerance;
+  if (!within && !braking) {
     *why = Fmt("setpoint acceleration %.3f m/s^2 above the limit", sp.a_W.cwiseAbs().maxCoeff());
     return false;
   }
@@ -808,6 +821,12 @@ void MissionExecutor::BeginNextViewpoint(double t_s, const VehicleState& state) 
       continue;
     }
     goal_ = goal;
+    if (!GoalOffTrails(t_s)) {
+      // On the route of a person who is about: waiting does not help while they walk it, so
+      // the viewpoint is put off to the end at once (and, on the second round, given up).
+      SkipViewpoint(t_s, OnRouteReason(), true);
+      continue;
+    }
     new_voxels_seen_ = map_->NewOccupiedCount();
     SetPhase(t_s, ExecutorPhase::kTransit);
     leg_start_s_ = t_s;
@@ -946,6 +965,27 @@ std::vector<DynamicObstacleTrack> MissionExecutor::TracksAt(double t_s) const {
   return tracks_.At(t_s, map_.get(), false);
 }
 
+std::vector<PersonTrail> MissionExecutor::TrailsAt(double t_s) const {
+  std::vector<PersonTrail> trails;
+  if (!options_.give_way.trails || options_.give_way.trail_range_m <= 0.0) return trails;
+  const std::vector<DynamicObstacleTrack> now = tracks_.At(t_s, map_.get(), false);
+  size_t i = 0;
+  for (const auto& [id, m] : tracks_.tracks()) {  // At() lists them in the same order.
+    if (i >= now.size()) break;
+    trails.push_back({now[i++], m.trail_W});
+  }
+  return trails;
+}
+
+bool MissionExecutor::GoalOffTrails(double t_s) const {
+  const GiveWayOptions& o = options_.give_way;
+  if (!o.enabled || !o.trails || o.trail_range_m <= 0.0 || !goal_.viewpoint.is_valid() ||
+      tracks_.size() == 0) {
+    return true;
+  }
+  return DistanceToNearbyTrails(TrailsAt(t_s), goal_.p_W, o.trail_range_m) >= o.trail_distance_m;
+}
+
 double MissionExecutor::StoppingDistance(const VehicleState& state) const {
   const double v = state.v_W.head<2>().norm();
   return std::isfinite(v) ? v * v / (2.0 * mission_.limits.max_accel_mps2) : 0.0;
@@ -984,7 +1024,7 @@ bool MissionExecutor::WayOnIsClear(double t_s, const VehicleState& state,
   UniformBSpline resume;
   std::string failure;
   if (!PlanTrajectory(t_s, state, goal_, &resume, &failure)) return true;  // Replanned later.
-  return LegIsClear(resume, tracks);
+  return LegIsClear(resume, tracks) && GoalOffTrails(t_s);
 }
 
 bool MissionExecutor::LegIsClear(const UniformBSpline& leg,
@@ -1065,6 +1105,11 @@ bool MissionExecutor::ReserveLeg(double t_s, const VehicleState& state) {
 // else the reachable place farthest in time from contact); the leg resumes once they have
 // gone by and the whole way on is clear, and the viewpoint is skipped (to be tried again at
 // the end) when that takes longer than give_way.max_wait_s.
+const char* MissionExecutor::OnRouteReason() const {
+  return revisiting_ ? "blocked by people: on the route of a person who stayed about"
+                     : "deferred: on the route of a person about";
+}
+
 void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state,
                                    const std::vector<DynamicObstacleTrack>& tracks) {
   const GiveWayOptions& o = options_.give_way;
@@ -1143,7 +1188,7 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state,
     if (!c.conflict || c.track_index < 0) return;
     const RefugeSearch refuge =
         FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
-                   mission_.bounds_min_W, mission_.bounds_max_W);
+                   mission_.bounds_min_W, mission_.bounds_max_W, TrailsAt(t_s));
     if (refuge.status.ok() && !refuge.already_safe && PlanRefuge(t_s, state, refuge, nullptr)) {
       give_way_track_id_ = tracks[c.track_index].track_id;
       give_way_refuge_W_ = refuge.p_W;
@@ -1159,8 +1204,9 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state,
   const GiveWayConflict c =
       FindGiveWayConflict(o, vehicle_at, tracks, map_.get(), 0.0, StoppingDistance(state));
   if (!c.conflict) return;
-  const RefugeSearch refuge = FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(),
-                                         mission_.bounds_min_W, mission_.bounds_max_W);
+  const RefugeSearch refuge =
+      FindRefuge(o, state.p_W, tracks, *map_, mission_.limits.clearance_m(), mission_.bounds_min_W,
+                 mission_.bounds_max_W, TrailsAt(t_s));
   if (refuge.status.ok() && refuge.already_safe) return;  // The MPC and governor hold back.
   std::string failure = refuge.status.ok() ? "" : refuge.status.message();
   if (failure.empty() && !PlanRefuge(t_s, state, refuge, &failure) && failure.empty()) {

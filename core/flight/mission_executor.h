@@ -314,6 +314,9 @@ class MissionExecutor {
   FlightSetpoint Track(double t_s, const VehicleState& state, const char** source);
   FlightSetpoint Hover(double t_s, const Eigen::Vector3d& p_W, double yaw_rad) const;
   FlightSetpoint Brake(double t_s, const VehicleState& state) const;
+  // The airframe's braking deceleration: the people guard's evasion limit (or the cruise's,
+  // where that is higher) [m/s^2].
+  double BrakeDecelMps2() const;
   bool CheckSetpoint(const FlightSetpoint& sp, std::string* why) const;
   FlightSetpoint Finish(double t_s, const VehicleState& state, FlightSetpoint sp,
                         const char* source);
@@ -342,6 +345,13 @@ class MissionExecutor {
   // Whether `leg` (from its start) is clear of every person over give_way.resume_horizon_s,
   // judged as strictly as the checks in flight at cruise speed.
   bool LegIsClear(const UniformBSpline& leg, const std::vector<DynamicObstacleTrack>& tracks) const;
+  // The remembered people with their recent trails (TrackMemory), as predicted at t_s.
+  std::vector<PersonTrail> TrailsAt(double t_s) const;
+  // Whether the goal is off the trails of the people about (give_way.trail_distance_m); always
+  // for goals that are not viewpoints (take-off, home, landing): those are waited for.
+  bool GoalOffTrails(double t_s) const;
+  // The skip reason of a viewpoint on such a route, in this round.
+  const char* OnRouteReason() const;
   // Starts a wait at `p_W` with no particular person (a leg's start, a peek), released by the
   // whole-leg check from `release_s` on.
   void BeginWait(double t_s, const Eigen::Vector3d& p_W, double release_s,

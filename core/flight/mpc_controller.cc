@@ -518,6 +518,9 @@ Status MpcControllerOptions::Validate() const {
   if (!(step_s > 0.0 && step_s <= 1.0)) return Status::InvalidArgument("step_s must be in (0, 1]");
   if (!(max_accel_mps2 > 0.0)) return Status::InvalidArgument("max_accel_mps2 must be > 0");
   if (!(max_speed_mps > 0.0)) return Status::InvalidArgument("max_speed_mps must be > 0");
+  if (!(brake_accel_mps2 >= 0.0) || !std::isfinite(brake_accel_mps2)) {
+    return Status::InvalidArgument("brake_accel_mps2 must be finite and >= 0");
+  }
   const std::pair<const char*, double> weights[] = {{"weight_position", weight_position},
                                                     {"weight_velocity", weight_velocity},
                                                     {"weight_accel", weight_accel},
@@ -615,16 +618,17 @@ void MpcController::SetPlan(double t_s, const Eigen::Vector3d& p0, const Eigen::
 
 void MpcController::Brake(double t_s, const KinematicState& state,
                           const std::vector<double>& yaws) {
-  // Decelerate along the velocity at the acceleration limit until stopped: the norm stays
-  // within max_accel_mps2, hence every axis within its bound.
+  // Decelerate along the velocity at the braking deceleration until stopped (the norm stays
+  // within it): the airframe's, which may exceed the cruise's max_accel_mps2.
   const double dt = options_.step_s;
+  const double decel = std::max(options_.brake_accel_mps2, options_.max_accel_mps2);
   std::vector<Eigen::Vector3d> controls;
   controls.reserve(options_.horizon_steps);
   Eigen::Vector3d v = state.v_W;
   for (int k = 0; k < options_.horizon_steps; ++k) {
     const double speed = v.norm();
     Eigen::Vector3d a = Eigen::Vector3d::Zero();
-    if (speed > 1e-9) a = -v / speed * std::min(options_.max_accel_mps2, speed / dt);
+    if (speed > 1e-9) a = -v / speed * std::min(decel, speed / dt);
     controls.push_back(a);
     v += dt * a;
   }

@@ -54,6 +54,11 @@ struct MpcControllerOptions {
   /// Acceleration bound per axis |a_x|, |a_y|, |a_z| <= this, m/s^2; Ceres parameter bounds.
   /// Default 2.0 m/s^2.
   double max_accel_mps2 = 2.0;
+  /// Deceleration of the braking fallback (a solve that fails, times out or ends in an
+  /// obstacle), m/s^2: the airframe's, not the cruise's, since braking is the last resort and
+  /// must stop short of the wall it was heading for. Never less than max_accel_mps2 is used;
+  /// 0 (the default) means max_accel_mps2. The executor sets its evasion deceleration.
+  double brake_accel_mps2 = 0.0;
   /// Speed limit (norm), m/s; hinge penalty. Default 1.5 m/s.
   double max_speed_mps = 1.5;
   /// Tracking weight on position error, 1/m^2. Default 10.

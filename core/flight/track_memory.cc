@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
+#include <vector>
 
 namespace vantage {
 namespace {
@@ -48,6 +50,8 @@ Status TrackMemoryOptions::Validate() const {
     return bad("reidentify_distance_m", "must be >= 0");
   }
   if (!positive(prediction_step_s)) return bad("prediction_step_s", "must be > 0");
+  if (!(std::isfinite(trail_s) && trail_s >= 0.0)) return bad("trail_s", "must be >= 0");
+  if (!positive(trail_step_s)) return bad("trail_step_s", "must be > 0");
   return Status::Ok();
 }
 
@@ -108,7 +112,9 @@ void TrackMemory::Update(
     const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& line_of_sight,
     const DistanceField* field) {
   if (!std::isfinite(t_s)) return;
-  // Coasting tracks that a reported one (under another id) is close to: the same person.
+  // Coasting tracks that a reported one (under another id) is close to: the same person, whose
+  // trail the new id takes over.
+  std::map<int, RememberedTrack> inherited;
   for (const DynamicObstacleTrack& r : reported) {
     if (tracks_.count(r.track_id) != 0) continue;
     for (auto it = tracks_.begin(); it != tracks_.end();) {
@@ -120,18 +126,55 @@ void TrackMemory::Update(
         same =
             (c.center_W - r.center_W).head<2>().norm() <= options_.reidentify_distance_m + growth_m;
       }
+      if (same) {
+        RememberedTrack& heir = inherited[r.track_id];
+        heir.trail_W.insert(heir.trail_W.end(), it->second.trail_W.begin(),
+                            it->second.trail_W.end());
+        heir.trail_t_s.insert(heir.trail_t_s.end(), it->second.trail_t_s.begin(),
+                              it->second.trail_t_s.end());
+      }
       it = same ? tracks_.erase(it) : std::next(it);
     }
   }
+  // Appends a reported centre to a trail (every trail_step_s) and forgets what is older than
+  // trail_s.
+  auto extend_trail = [&](RememberedTrack* m, const Eigen::Vector3d& c) {
+    if (options_.trail_s <= 0.0) return;
+    if (m->trail_t_s.empty() || t_s - m->trail_t_s.back() >= options_.trail_step_s - 1e-9) {
+      m->trail_W.push_back(c);
+      m->trail_t_s.push_back(t_s);
+    }
+    size_t old = 0;
+    while (old < m->trail_t_s.size() && m->trail_t_s[old] < t_s - options_.trail_s) ++old;
+    if (old > 0) {
+      m->trail_W.erase(m->trail_W.begin(), m->trail_W.begin() + static_cast<std::ptrdiff_t>(old));
+      m->trail_t_s.erase(m->trail_t_s.begin(),
+                         m->trail_t_s.begin() + static_cast<std::ptrdiff_t>(old));
+    }
+  };
   std::map<int, bool> in_report;
   for (const DynamicObstacleTrack& r : reported) {
     in_report[r.track_id] = true;
     auto it = tracks_.find(r.track_id);
     if (it == tracks_.end()) {
       RememberedTrack m;
+      auto heir = inherited.find(r.track_id);
+      if (heir != inherited.end()) {
+        // Merged trails stay in time order.
+        std::vector<size_t> order(heir->second.trail_t_s.size());
+        for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+          return heir->second.trail_t_s[a] < heir->second.trail_t_s[b];
+        });
+        for (size_t i : order) {
+          m.trail_W.push_back(heir->second.trail_W[i]);
+          m.trail_t_s.push_back(heir->second.trail_t_s[i]);
+        }
+      }
       m.last = r;
       m.filtered_velocity_W = r.velocity_W;
       m.last_seen_s = t_s;
+      extend_trail(&m, r.center_W);
       tracks_[r.track_id] = m;
       continue;
     }
@@ -143,6 +186,7 @@ void TrackMemory::Update(
     m.last = r;
     m.last_seen_s = t_s;
     m.coasting = false;
+    extend_trail(&m, r.center_W);
   }
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     if (in_report.count(it->first) != 0) {

@@ -38,6 +38,13 @@ struct TrackMemoryOptions {
   /// Coasting predictions turn back where the footprint would enter a wall (at most four
   /// times, then they stand); they are evaluated at this step, seconds. Default 0.25 s.
   double prediction_step_s = 0.25;
+  /// Each remembered person's trail: where they were reported over the last `trail_s`,
+  /// one point every `trail_step_s`. People walk routes (up and down a corridor, round a
+  /// room), and one who is still about may come back along theirs: giving way keeps hover
+  /// spots and refuges off the trails (GiveWayOptions::trail_distance_m). Defaults 60 s and
+  /// 0.5 s; trail_s = 0 keeps none.
+  double trail_s = 60.0;
+  double trail_step_s = 0.5;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -49,6 +56,9 @@ struct RememberedTrack {
   Eigen::Vector3d filtered_velocity_W = Eigen::Vector3d::Zero();
   double last_seen_s = 0.0;  ///< Time of that report.
   bool coasting = false;     ///< Not in the latest report.
+  /// Reported centres over the last trail_s, oldest first, with their times.
+  std::vector<Eigen::Vector3d> trail_W;
+  std::vector<double> trail_t_s;
 };
 
 /// The executor's tracks of moving obstacles: the latest report, plus the coasting ones.

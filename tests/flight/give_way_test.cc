@@ -1,6 +1,7 @@
 #include "core/flight/give_way.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -135,6 +136,41 @@ TEST(GiveWayTest, TheRefugeIsInTheAlcoveOffThePersonsWay) {
   EXPECT_EQ(r.path_W.front(), drone);
   EXPECT_EQ(r.path_W.back(), r.p_W);
   for (const Eigen::Vector3d& p : r.path_W) EXPECT_GE(field.Distance(p, nullptr), 0.45 - 1e-9);
+}
+
+// People walk routes: a person who has just been in the alcove (their trail leads into it and
+// back) may walk in again, so the alcove is no refuge from them while they are about.
+TEST(GiveWayTest, AnAlcoveOnAPersonsTrailIsNoRefuge) {
+  const BoxField field = Corridor(true);
+  GiveWayOptions options;
+  options.trails = true;
+  const Eigen::Vector3d drone(5.0, 0.0, 1.2);
+  const DynamicObstacleTrack person = Person(11.0, 0.0, -0.5, 0.0);
+  PersonTrail trail;
+  trail.now = person;
+  for (double y = 0.0; y <= 2.0 + 1e-9; y += 0.25) trail.points_W.emplace_back(6.75, y, 0.9);
+  for (double x = 6.75; x <= 11.0 + 1e-9; x += 0.25) trail.points_W.emplace_back(x, 0.0, 0.9);
+  // The trail is within reach of the alcove: 4.25 m from the person now.
+  EXPECT_LT(DistanceToNearbyTrails({trail}, Eigen::Vector3d(6.75, 1.8, 1.2), 6.0), 0.01);
+  EXPECT_TRUE(std::isinf(DistanceToNearbyTrails({trail}, Eigen::Vector3d(6.75, 1.8, 1.2), 4.0)));
+  const RefugeSearch r =
+      FindRefuge(options, drone, {person}, field, 0.45, kBoundsMin, kBoundsMax, {trail});
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  // Not in the alcove: only the retreat search is left, and it finds the drone safe where it
+  // is for retreat_sweep_s.
+  EXPECT_LT(r.p_W.y(), 0.7);
+  EXPECT_TRUE(r.retreat || r.already_safe);
+  // With the trail out of range (trail_range_m smaller than the person's distance), or trails
+  // off (the default), the alcove is the refuge again.
+  options.trail_range_m = 3.0;
+  const RefugeSearch near =
+      FindRefuge(options, drone, {person}, field, 0.45, kBoundsMin, kBoundsMax, {trail});
+  ASSERT_TRUE(near.status.ok());
+  EXPECT_GT(near.p_W.y(), 0.7);
+  const RefugeSearch off =
+      FindRefuge(GiveWayOptions(), drone, {person}, field, 0.45, kBoundsMin, kBoundsMax, {trail});
+  ASSERT_TRUE(off.status.ok());
+  EXPECT_GT(off.p_W.y(), 0.7);
 }
 
 TEST(GiveWayTest, AnAlcoveThePersonReachesFirstIsNoRefuge) {
@@ -295,6 +331,34 @@ TEST(GiveWayTest, TheGuardStepsAsideFromAPersonWalkingAtTheDrone) {
     GuardSetpointFromPeople(o, q, people, nullptr, 0.3, 0.5, 1.0, 1.0, &pp, &vv, &aa);
     EXPECT_NEAR(vv.y(), 0.0, 1e-12);
   }
+}
+
+// A person standing beside the walker's path must not hold the drone in it: while it steps
+// aside from someone walking at it, the drone keeps only guard_clearance_m from everyone (the
+// margin is for a person who may start walking at it). Before, the standing person's margin
+// backed the drone into the walker's band (generated office 1001, t = 508 s: a contact).
+TEST(GiveWayTest, AStandingPersonBesideTheWayDoesNotHoldTheDroneInAWalkersPath) {
+  const GiveWayOptions o;
+  DynamicObstacleTrack standing = Person(0.3, 1.9, 0.0, 0.0);
+  standing.track_id = 8;
+  const std::vector<DynamicObstacleTrack> people = {standing, Person(1.5, 0.0, -1.2, 0.0)};
+  const Eigen::Vector3d p(0.0, 0.2, 1.0);
+  // 1.15 m of clearance from the standing person: inside guard_clearance_m + guard_margin_m.
+  const double c = (1.9 - 0.25) - 0.2 - 0.3;
+  ASSERT_LT(c, o.guard_clearance_m + o.guard_margin_m);
+  Eigen::Vector3d sp_p = p, sp_v(0.3, 0.0, 0.0), sp_a = Eigen::Vector3d::Zero();
+  const PeopleGuardResult g =
+      GuardSetpointFromPeople(o, p, people, nullptr, 0.3, 0.5, 1.0, 1.0, &sp_p, &sp_v, &sp_a);
+  ASSERT_TRUE(g.active);
+  EXPECT_TRUE(g.evading);
+  EXPECT_GT(sp_v.y(), 0.5);  // Out of the walker's band, toward the standing person...
+  // ...no faster than the barrier with guard_clearance_m allows.
+  EXPECT_LE(sp_v.y(), std::sqrt(2.0 * o.guard_decel_mps2 * (c - o.guard_clearance_m)) + 1e-9);
+  EXPECT_LE(sp_v.norm(), o.evasion_speed_mps + 1e-9);
+  // Without the walker, the standing person's margin holds as before: the drone backs away.
+  Eigen::Vector3d pp = p, vv = Eigen::Vector3d::Zero(), aa = Eigen::Vector3d::Zero();
+  GuardSetpointFromPeople(o, p, {standing}, nullptr, 0.3, 0.5, 1.0, 1.0, &pp, &vv, &aa);
+  EXPECT_LT(vv.y(), 0.0);
 }
 
 // With a wall right behind it, the drone backs away along the wall: the part of "straight

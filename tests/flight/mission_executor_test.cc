@@ -284,8 +284,18 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
     const double a_lim = world.people.empty()
                              ? lim.max_accel_mps2
                              : std::max(lim.max_accel_mps2, options.give_way.evasion_accel_mps2);
-    if (sp.v_W.norm() > v_lim * options.limit_tolerance + 1e-9 ||
-        sp.a_W.cwiseAbs().maxCoeff() > a_lim * options.limit_tolerance + 1e-9 ||
+    // Braking (the part of the acceleration against the setpoint's velocity) may always use
+    // the airframe's deceleration, the evasion's; the rest stays within a_lim.
+    const double brake_lim = std::max(lim.max_accel_mps2, options.give_way.evasion_accel_mps2);
+    const double speed = sp.v_W.norm();
+    const Eigen::Vector3d dir =
+        speed > 1e-9 ? Eigen::Vector3d(sp.v_W / speed) : Eigen::Vector3d::Zero();
+    const double decel = std::max(0.0, -sp.a_W.dot(dir));
+    const bool accel_ok =
+        sp.a_W.cwiseAbs().maxCoeff() <= a_lim * options.limit_tolerance + 1e-9 ||
+        ((sp.a_W + decel * dir).cwiseAbs().maxCoeff() <= a_lim * options.limit_tolerance + 1e-9 &&
+         decel <= brake_lim * options.limit_tolerance + 1e-9);
+    if (speed > v_lim * options.limit_tolerance + 1e-9 || !accel_ok ||
         std::abs(sp.yaw_rate_radps) > lim.max_yaw_rate_radps + 1e-9) {
       result.within_limits = false;
     }
@@ -357,6 +367,46 @@ TEST(MissionExecutorTest, FliesAClearCorridorAndCapturesEveryViewpoint) {
   EXPECT_LT((r.final_p_W - mission.viewpoints.back().p_W).norm(), 0.2);
   EXPECT_NE(r.log.find("\"event\":\"captured\""), std::string::npos);
   EXPECT_NE(r.log.find("\"type\":\"camera\""), std::string::npos);
+}
+
+// A person paces up and down x = 6 .. 10, 0.3 m north of the corridor's centre line, at 1 m/s
+// for the whole flight. The viewpoint on their route is put off, then given up with a reason (waiting
+// does not help: they keep walking it); the ones off it are captured, and the drone never
+// comes near the person. (Before people's trails, the executor flew to the viewpoint on the
+// route whenever the constant-velocity prediction showed it clear for a moment.)
+TEST(MissionExecutorTest, PutsOffAndGivesUpAViewpointOnTheRouteOfAPersonWhoStaysAbout) {
+  World world;
+  world.reference = CorridorWalls();
+  for (int k = 0; k < 40; ++k) {
+    Person leg;
+    const bool east = k % 2 == 0;
+    leg.start_W = Eigen::Vector3d(east ? 6.0 : 10.0, 0.3, 0.9);
+    leg.velocity_W = Eigen::Vector3d(east ? 1.0 : -1.0, 0.0, 0.0);
+    leg.t_begin_s = 4.0 * k;
+    leg.t_end_s = 4.0 * (k + 1) - 1e-6;
+    world.people.push_back(leg);
+  }
+  // The second viewpoint is on their route.
+  const Mission mission = CorridorMission({{3.0, 0.0, 1.2}, {8.0, 0.3, 1.2}, {1.5, 0.0, 1.2}},
+                                          {kPi / 2, -kPi / 2, kPi / 2});
+  MissionExecutorOptions trails = TestOptions();
+  trails.give_way.trails = true;
+  const RunResult r = Fly(world, mission, trails, 150.0);
+  ExpectSafe(r, mission.limits.drone_radius_m);
+  EXPECT_GT(r.min_person_distance_m, mission.limits.drone_radius_m + 0.3);
+  EXPECT_EQ(r.summary.phase, ExecutorPhase::kDone);
+  ASSERT_EQ(r.summary.viewpoints.size(), 3u);
+  EXPECT_EQ(r.summary.viewpoints[0].outcome, ViewpointOutcome::kVisited);
+  EXPECT_EQ(r.summary.viewpoints[1].outcome, ViewpointOutcome::kSkipped);
+  EXPECT_EQ(r.summary.viewpoints[1].reason,
+            "blocked by people: on the route of a person who stayed about");
+  EXPECT_EQ(r.summary.viewpoints[2].outcome, ViewpointOutcome::kVisited)
+      << r.summary.viewpoints[2].reason;
+  EXPECT_NE(r.log.find("deferred: on the route of a person about"), std::string::npos);
+  // With trails off (the default), the same flight goes to the viewpoint on the route.
+  const RunResult r_off = Fly(world, mission, TestOptions(), 150.0);
+  EXPECT_EQ(r_off.log.find("on the route of a person"), std::string::npos);
+  EXPECT_GT(r.min_person_distance_m, r_off.min_person_distance_m);
 }
 
 TEST(MissionExecutorTest, AdaptsTheViewAngleWhenABoxBlocksTheLineOfSight) {

@@ -514,6 +514,36 @@ TEST(MpcControllerTest, TimeoutBrakesWithoutAPreviousPlanAndKeepsAClearOne) {
   EXPECT_TRUE(AllFinite(mpc.Sample(0.25)));
 }
 
+TEST(MpcControllerTest, BrakesAtTheBrakeDecelerationAndStopsShorter) {
+  // The braking fallback uses brake_accel_mps2 (the airframe's), not the cruise's bound:
+  // from 1.5 m/s it stops in v^2 / (2 a) = 0.45 m at 2.5 m/s^2 instead of 1.125 m at 1 m/s^2.
+  for (const double brake : {0.0, 2.5}) {
+    MpcControllerOptions options = TestOptions();
+    options.max_accel_mps2 = 1.0;
+    options.brake_accel_mps2 = brake;
+    options.max_solver_time_s = 1e-9;  // Always runs out: the fallback brakes.
+    MpcController mpc(options);
+    KinematicState state;
+    state.p_W = Eigen::Vector3d(0.0, 0.0, 1.0);
+    state.v_W = Eigen::Vector3d(1.5, 0.0, 0.0);
+    const MpcSummary s =
+        mpc.Solve(0.0, state, LineReference(0.0, options, state.p_W, 1.0), nullptr, {});
+    ASSERT_EQ(s.outcome, MpcOutcome::kBraking);
+    const double decel = brake > 0.0 ? brake : options.max_accel_mps2;
+    EXPECT_NEAR(mpc.Sample(0.05).a_W.x(), -decel, 1e-9) << brake;
+    for (double t = 0.0; t <= 3.0; t += 0.02) {
+      EXPECT_LE(mpc.Sample(t).a_W.norm(), decel + 1e-9);
+    }
+    const MpcSetpoint rest = mpc.Sample(3.0);
+    EXPECT_LT(rest.v_W.norm(), 1e-9);
+    // The discrete braking stops within one step's travel of the continuous distance.
+    EXPECT_NEAR(rest.p_W.x(), 1.5 * 1.5 / (2.0 * decel), 1.5 * options.step_s) << brake;
+  }
+  MpcControllerOptions bad = TestOptions();
+  bad.brake_accel_mps2 = -1.0;
+  EXPECT_NE(bad.Validate().message().find("brake_accel_mps2"), std::string::npos);
+}
+
 TEST(MpcControllerTest, SolverFailureFromANanFieldBrakesWithoutNan) {
   MpcControllerOptions options = TestOptions();
   MpcController mpc(options);

@@ -151,6 +151,41 @@ TEST(TrackMemoryTest, FilteredVelocitiesAreLowPassed) {
   EXPECT_NEAR(filtered[0].velocity_W.y(), 0.5 * (1.0 - std::exp(-0.1)), 1e-9);
 }
 
+TEST(TrackMemoryTest, TheTrailKeepsWhereAPersonWalkedOverTrailSeconds) {
+  const BoxField field = Corridor();
+  TrackMemoryOptions options;
+  options.trail_s = 10.0;
+  options.trail_step_s = 0.5;
+  TrackMemory memory(options);
+  // Reports at 10 Hz of a person walking +x at 0.25 m/s for 20 s.
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 0.1 * k;
+    Report(&memory, field, t, {Person(3, 0.5 + 0.25 * t, 0.0, 0.25, 0.0)}, {0.0, 0.0, 1.0});
+  }
+  const RememberedTrack& m = memory.tracks().at(3);
+  ASSERT_EQ(m.trail_W.size(), m.trail_t_s.size());
+  // One point every 0.5 s over the last 10 s: t = 10.0, 10.5, ..., 20.0.
+  ASSERT_EQ(m.trail_W.size(), 21u);
+  EXPECT_NEAR(m.trail_t_s.front(), 10.0, 1e-9);
+  EXPECT_NEAR(m.trail_t_s.back(), 20.0, 1e-9);
+  EXPECT_NEAR(m.trail_W.front().x(), 3.0, 1e-9);
+  EXPECT_NEAR(m.trail_W.back().x(), 5.5, 1e-9);
+  // A person seen again under a new id keeps their trail (less what has grown too old).
+  Report(&memory, field, 20.1, {}, {-30.0, 0.0, 1.0});  // Out of sight range: coasting.
+  Report(&memory, field, 20.6, {Person(8, 5.65, 0.0, 0.25, 0.0)}, {0.0, 0.0, 1.0});
+  ASSERT_EQ(memory.tracks().count(3), 0u);
+  const RememberedTrack& heir = memory.tracks().at(8);
+  ASSERT_EQ(heir.trail_W.size(), 20u);  // t = 11.0 .. 20.0, then 20.6.
+  EXPECT_NEAR(heir.trail_t_s.front(), 11.0, 1e-9);
+  EXPECT_NEAR(heir.trail_W.front().x(), 3.25, 1e-9);
+  EXPECT_NEAR(heir.trail_W.back().x(), 5.65, 1e-9);
+  // trail_s = 0 keeps none.
+  options.trail_s = 0.0;
+  TrackMemory none(options);
+  Report(&none, field, 0.0, {Person(3, 0.5, 0.0, 0.5, 0.0)}, {0.0, 0.0, 1.0});
+  EXPECT_TRUE(none.tracks().at(3).trail_W.empty());
+}
+
 TEST(TrackMemoryTest, ValidateNamesTheBrokenField) {
   EXPECT_TRUE(TrackMemoryOptions().Validate().ok());
   TrackMemoryOptions o;
@@ -165,6 +200,12 @@ TEST(TrackMemoryTest, ValidateNamesTheBrokenField) {
   o = TrackMemoryOptions();
   o.prediction_step_s = 0.0;
   EXPECT_NE(o.Validate().message().find("prediction_step_s"), std::string::npos);
+  o = TrackMemoryOptions();
+  o.trail_s = -1.0;
+  EXPECT_NE(o.Validate().message().find("trail_s"), std::string::npos);
+  o = TrackMemoryOptions();
+  o.trail_step_s = 0.0;
+  EXPECT_NE(o.Validate().message().find("trail_step_s"), std::string::npos);
 }
 
 }  // namespace
