@@ -370,8 +370,8 @@ TEST(MissionExecutorTest, FliesAClearCorridorAndCapturesEveryViewpoint) {
 }
 
 // A person paces up and down x = 6 .. 10, 0.3 m north of the corridor's centre line, at 1 m/s
-// for the whole flight. The viewpoint on their route is put off, then given up with a reason (waiting
-// does not help: they keep walking it); the ones off it are captured, and the drone never
+// for the whole flight. The viewpoint on their route is put off, then given up with a reason
+// (waiting does not help: they keep walking it); the ones off it are captured, and the drone never
 // comes near the person. (Before people's trails, the executor flew to the viewpoint on the
 // route whenever the constant-velocity prediction showed it clear for a moment.)
 TEST(MissionExecutorTest, PutsOffAndGivesUpAViewpointOnTheRouteOfAPersonWhoStaysAbout) {
@@ -1027,6 +1027,12 @@ TEST(VantageFlyTest, DryRunFliesATinyMissionEndToEnd) {
       RunFly("'" + dir + "/mission.json' --dry-run --quiet --log '" + dir + "/again.jsonl'", dir),
       0);
   EXPECT_EQ(WithoutTimings(log), WithoutTimings(ReadFileToString(dir + "/again.jsonl")));
+  // --people-trails is accepted; with nobody about it flies the same.
+  ASSERT_EQ(RunFly("'" + dir + "/mission.json' --dry-run --quiet --people-trails --log '" + dir +
+                       "/trails.jsonl'",
+                   dir),
+            0);
+  EXPECT_EQ(WithoutTimings(log), WithoutTimings(ReadFileToString(dir + "/trails.jsonl")));
 }
 
 TEST(VantageFlyTest, RejectsAReferenceMapWithTheWrongHash) {
