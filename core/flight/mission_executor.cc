@@ -370,6 +370,18 @@ double MissionExecutor::BrakeDecelMps2() const {
   return EvasionAccelLimitMps2(options_.give_way, mission_.limits.max_accel_mps2);
 }
 
+bool SetpointAccelerationWithin(const FlightSetpoint& sp, double max_accel_mps2,
+                                double brake_decel_mps2, double tolerance) {
+  const double limit = max_accel_mps2 * tolerance;
+  if (sp.a_W.cwiseAbs().maxCoeff() <= limit) return true;
+  const double speed = sp.v_W.norm();
+  if (!(speed > 1e-9)) return false;
+  const Eigen::Vector3d dir = sp.v_W / speed;
+  const double decel = std::max(0.0, -sp.a_W.dot(dir));
+  return (sp.a_W + decel * dir).cwiseAbs().maxCoeff() <= limit &&
+         decel <= std::max(max_accel_mps2, brake_decel_mps2) * tolerance;
+}
+
 bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) const {
   const VehicleLimits& lim = mission_.limits;
   if (!sp.p_W.allFinite() || !sp.v_W.allFinite() || !sp.a_W.allFinite() ||
@@ -387,17 +399,8 @@ bool MissionExecutor::CheckSetpoint(const FlightSetpoint& sp, std::string* why) 
     *why = Fmt("setpoint speed %.3f m/s above the limit", sp.v_W.norm());
     return false;
   }
-  // Braking (the part of the acceleration against the setpoint's velocity) may use the
-  // airframe's deceleration; everything else stays within the limit.
-  const double speed = sp.v_W.norm();
-  const Eigen::Vector3d dir =
-      speed > 1e-9 ? Eigen::Vector3d(sp.v_W / speed) : Eigen::Vector3d::Zero();
-  const double decel = std::max(0.0, -sp.a_W.dot(dir));
-  const Eigen::Vector3d a_rest = sp.a_W + decel * dir;
-  const bool within = sp.a_W.cwiseAbs().maxCoeff() <= max_accel * options_.limit_tolerance;
-  const bool braking = a_rest.cwiseAbs().maxCoeff() <= max_accel * options_.limit_tolerance &&
-                       decel <= std::max(max_accel, BrakeDecelMps2()) * options_.limit_tolerance;
-  if (!within && !braking) {
+  // Braking may use the airframe's deceleration; everything else stays within the limit.
+  if (!SetpointAccelerationWithin(sp, max_accel, BrakeDecelMps2(), options_.limit_tolerance)) {
     *why = Fmt("setpoint acceleration %.3f m/s^2 above the limit", sp.a_W.cwiseAbs().maxCoeff());
     return false;
   }

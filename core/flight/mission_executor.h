@@ -143,6 +143,12 @@ enum class ViewpointOutcome { kPending, kVisited, kAdapted, kRelocated, kSkipped
 
 const char* ViewpointOutcomeName(ViewpointOutcome outcome);
 
+/// Whether a setpoint's acceleration is within limits: every axis within max_accel_mps2, or,
+/// for braking, the part against the setpoint's velocity within max(max_accel_mps2,
+/// brake_decel_mps2) and every axis of the rest within max_accel_mps2 (all times `tolerance`).
+bool SetpointAccelerationWithin(const FlightSetpoint& sp, double max_accel_mps2,
+                                double brake_decel_mps2, double tolerance);
+
 struct ViewpointRecord {
   ViewpointId id;
   ViewpointOutcome outcome = ViewpointOutcome::kPending;

@@ -284,18 +284,10 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
     const double a_lim = world.people.empty()
                              ? lim.max_accel_mps2
                              : std::max(lim.max_accel_mps2, options.give_way.evasion_accel_mps2);
-    // Braking (the part of the acceleration against the setpoint's velocity) may always use
-    // the airframe's deceleration, the evasion's; the rest stays within a_lim.
-    const double brake_lim = std::max(lim.max_accel_mps2, options.give_way.evasion_accel_mps2);
-    const double speed = sp.v_W.norm();
-    const Eigen::Vector3d dir =
-        speed > 1e-9 ? Eigen::Vector3d(sp.v_W / speed) : Eigen::Vector3d::Zero();
-    const double decel = std::max(0.0, -sp.a_W.dot(dir));
-    const bool accel_ok =
-        sp.a_W.cwiseAbs().maxCoeff() <= a_lim * options.limit_tolerance + 1e-9 ||
-        ((sp.a_W + decel * dir).cwiseAbs().maxCoeff() <= a_lim * options.limit_tolerance + 1e-9 &&
-         decel <= brake_lim * options.limit_tolerance + 1e-9);
-    if (speed > v_lim * options.limit_tolerance + 1e-9 || !accel_ok ||
+    // Braking may always use the airframe's deceleration, the evasion's (the executor's rule).
+    const bool accel_ok = SetpointAccelerationWithin(sp, a_lim, options.give_way.evasion_accel_mps2,
+                                                     options.limit_tolerance + 1e-9);
+    if (sp.v_W.norm() > v_lim * options.limit_tolerance + 1e-9 || !accel_ok ||
         std::abs(sp.yaw_rate_radps) > lim.max_yaw_rate_radps + 1e-9) {
       result.within_limits = false;
     }
