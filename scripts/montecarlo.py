@@ -3,9 +3,10 @@
 
   run    plans and flies the worlds of one shard: for each (kind, seed) it generates the world
          (`vantage scenario generate`), plans it with default options from the scenario's start,
-         and flies it three times: the static world (no obstacles), the world with its boxes and
-         people (Vantage as designed) and the same with --no-view-adapt. One result.json per
-         world; an interrupted run resumes where it stopped.
+         and flies it: the static world (no obstacles), the world with its boxes and people
+         (Vantage as designed) and the same with --no-view-adapt; a world with boxes also with
+         its boxes alone, with and without --no-view-adapt (the paired test of Alg. 2). One
+         result.json per world; an interrupted run resumes where it stopped.
   merge  merges the result files of one or more run folders (shards) into one results.json,
          refusing duplicate worlds and mixed tool versions or settings.
   table  writes the per-world table, the totals and the targets of issue 12 as Markdown.
@@ -40,6 +41,10 @@ FLIGHTS = (
     ("static", "static", []),
     ("obstacles", "obstacles", []),
     ("no_view_adapt", "obstacles", ["--no-view-adapt"]),
+    # Only for a world with boxes: its boxes without its people, so that the paired difference
+    # measures the view-angle adaptation rather than the chaos of giving way to people.
+    ("boxes", "boxes", []),
+    ("boxes_no_view_adapt", "boxes", ["--no-view-adapt"]),
 )
 # What a result depends on besides the world: shards and resumed runs must agree on these.
 SETTINGS_KEYS = ("tool_version", "source_commit", "max_time_factor", "max_time_s")
@@ -318,6 +323,15 @@ def static_variant(scenario):
     return s
 
 
+def boxes_variant(scenario):
+    """The same world with its boxes and without its people (the paired test of Alg. 2)."""
+    s = json.loads(json.dumps(scenario))
+    s["dynamic_obstacles"] = []
+    if "name" in s:
+        s["name"] = s["name"] + "_boxes"
+    return s
+
+
 def flight_time_limit_s(estimate_s, factor):
     """The --max-time of every flight of a world: 120 s (take-off, landing, slack on tiny
     missions) plus factor x the plan's flight-time estimate."""
@@ -505,7 +519,18 @@ class WorldTask:
                 if not os.path.isabs(ref):
                     derived["reference_map"] = os.path.normpath(os.path.join(world_dir, ref))
                 write_json_atomically(static, derived)
-        return {"static": static, "obstacles": obstacles}
+        paths = {"static": static, "obstacles": obstacles}
+        scenario = read_json(obstacles)
+        if scenario.get("static_obstacles"):
+            boxes = os.path.join(self.dir, "boxes.scenario.json")
+            if not os.path.isfile(boxes):
+                derived = boxes_variant(scenario)
+                ref = scenario["reference_map"]
+                if not os.path.isabs(ref):
+                    derived["reference_map"] = os.path.normpath(os.path.join(world_dir, ref))
+                write_json_atomically(boxes, derived)
+            paths["boxes"] = boxes
+        return paths
 
     def run(self):
         os.makedirs(os.path.join(self.dir, "logs"), exist_ok=True)
@@ -591,6 +616,8 @@ class WorldTask:
                 "predicted_coverage": stats.get("predicted_coverage"), "max_time_s": limit_s}
         flights = {}
         for name, variant, flags in FLIGHTS:
+            if variant not in paths:
+                continue  # The boxes flights of a world without boxes.
             out = os.path.join(self.dir, "flights", name)
             report_path = os.path.join(out, "report.json")
             if not os.path.isfile(report_path):
@@ -924,7 +951,7 @@ def summarize(results):
         "time_ratio": [r["world"]["id"] for r in flown
                        if time_ratio(r) is not None and time_ratio(r) > TARGET_TIME_RATIO],
         "time_out": [r["world"]["id"] for r in flown if obs(r).get("timed_out")],
-        "adapt_losses": [r["world"]["id"] for r in flown if r["world"].get("static_boxes", 0) > 0
+        "adapt_losses": [r["world"]["id"] for r in flown if adapt_difference(r) is not None
                          and round(adapt_difference(r), TIE_DECIMALS) < 0],
     }
     s["kinds"] = []
@@ -941,10 +968,15 @@ def summarize(results):
             "time_ratio": math.fsum(ratios_k) / len(ratios_k) if ratios_k else None,
             "person_clearance_m": min(person_k) if person_k else None,
         })
-    diffs = [adapt_difference(r) for r in flown if r["world"].get("static_boxes", 0) > 0]
+    diffs = [d for d in (adapt_difference(r) for r in flown) if d is not None]
     s["boxes_n"] = len(diffs)
     s["adapt_mean"], s["adapt_low"], s["adapt_high"] = mean_t_interval(diffs)
     s["adapt_wins"], s["adapt_ties"], s["adapt_losses"] = wins_ties_losses(diffs)
+    diffs = [adapt_difference_people(r) for r in flown if r["world"].get("static_boxes", 0) > 0]
+    s["people_boxes_n"] = len(diffs)
+    s["adapt_people_mean"], s["adapt_people_low"], s["adapt_people_high"] = mean_t_interval(diffs)
+    s["adapt_people_wins"], s["adapt_people_ties"], s["adapt_people_losses"] = wins_ties_losses(
+        diffs)
     return s
 
 
@@ -957,6 +989,15 @@ def time_ratio(r):
 
 
 def adapt_difference(r):
+    """Alg. 2's paired coverage difference: the boxes-only flights (None when not flown)."""
+    f = r["flights"]
+    if "boxes" not in f or "boxes_no_view_adapt" not in f:
+        return None
+    return f["boxes"]["coverage"] - f["boxes_no_view_adapt"]["coverage"]
+
+
+def adapt_difference_people(r):
+    """The same difference in the flights with people (giving way adds much noise to it)."""
     return r["flights"]["obstacles"]["coverage"] - r["flights"]["no_view_adapt"]["coverage"]
 
 
@@ -1061,8 +1102,9 @@ def targets(s):
                  verdict(s["time_outs"] == 0)))
     if s["boxes_n"] >= 2:
         ok = s["adapt_low"] > 0
-        rows.append(("View-angle adaptation beats --no-view-adapt on worlds with boxes (95 % "
-                     "interval of the paired coverage difference above 0)",
+        rows.append(("View-angle adaptation beats --no-view-adapt on worlds with boxes (their "
+                     "boxes without their people; 95 % interval of the paired coverage "
+                     "difference above 0)",
                      "mean %s, 95 %% CI [%s, %s] on %d worlds; %d wins, %d ties, %d losses" %
                      (fmt(s["adapt_mean"], 5), fmt(s["adapt_low"], 5), fmt(s["adapt_high"], 5),
                       s["boxes_n"], s["adapt_wins"], s["adapt_ties"], s["adapt_losses"]) +
@@ -1117,11 +1159,16 @@ def render_table(results):
     add("| mean flight time ratio (with people / static) | %s |" % fmt(s["mean_time_ratio"], 3))
     add("| minimum clearance to people [m] | %s |" % fmt(s["min_person_clearance_m"], 3))
     add("| minimum clearance to boxes [m] | %s |" % fmt(s["min_box_clearance_m"], 3))
-    add("| adapt − no-adapt coverage on worlds with boxes: mean, 95 %% t-interval | %s [%s, %s] "
+    add("| adapt − no-adapt coverage, boxes without people: mean, 95 %% t-interval | %s [%s, %s] "
         "(n = %d) |" % (fmt(s["adapt_mean"], 5), fmt(s["adapt_low"], 5), fmt(s["adapt_high"], 5),
                         s["boxes_n"]))
-    add("| adapt vs no-adapt: wins / ties / losses | %d / %d / %d |" %
+    add("| adapt vs no-adapt, boxes without people: wins / ties / losses | %d / %d / %d |" %
         (s["adapt_wins"], s["adapt_ties"], s["adapt_losses"]))
+    add("| adapt − no-adapt coverage, boxes and people: mean, 95 %% t-interval | %s [%s, %s] "
+        "(n = %d) |" % (fmt(s["adapt_people_mean"], 5), fmt(s["adapt_people_low"], 5),
+                        fmt(s["adapt_people_high"], 5), s["people_boxes_n"]))
+    add("| adapt vs no-adapt, boxes and people: wins / ties / losses | %d / %d / %d |" %
+        (s["adapt_people_wins"], s["adapt_people_ties"], s["adapt_people_losses"]))
     add("")
     add("### By kind")
     add("")
@@ -1138,28 +1185,34 @@ def render_table(results):
     add("### Per world")
     add("")
     add("Coverage *static* is the world without obstacles; *people* the world with its boxes and "
-        "people (Vantage as designed); *no-adapt* the same with `--no-view-adapt`. Collisions "
+        "people (Vantage as designed); *no-adapt* the same with `--no-view-adapt`; *boxes* and "
+        "*boxes no-adapt* the world with its boxes and without its people, with and without "
+        "`--no-view-adapt` (worlds with boxes only). Collisions "
         "and clearances are of the flight with people; collisions as total (person/box/wall). "
         "Time ratio = flight time with people / static flight time.")
     add("")
     add("| world | kind | seed | boxes | people | viewpoints | coverage static | coverage people "
-        "| coverage no-adapt | collisions | min clearance people [m] | min clearance boxes [m] "
+        "| coverage no-adapt | coverage boxes | coverage boxes no-adapt | collisions "
+        "| min clearance people [m] | min clearance boxes [m] "
         "| min clearance walls [m] | flight static [s] | flight people [s] | time ratio "
         "| give-way [s] | skipped | outcome |")
-    add("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|")
+    add("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
+        "|---:|---|---|")
     for r in results["worlds"]:
         w = r["world"]
         if r.get("error"):
-            add("| %s | %s | %d | | | | failed at %s: %s | | | | | | | | | | | | failed |" %
+            add("| %s | %s | %d | | | | failed at %s: %s | | | | | | | | | | | | | | failed |" %
                 (w["id"], w["kind"], w["seed"], r["error"]["step"],
                  r["error"]["message"].replace("|", "/")))
             continue
         st, ob, na = (r["flights"][k] for k in ("static", "obstacles", "no_view_adapt"))
+        bx, bn = (r["flights"].get(k, {}) for k in ("boxes", "boxes_no_view_adapt"))
         add("| %s | %s | %d | %d | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s "
-            "| %s | %s | %s |" % (
+            "| %s | %s | %s | %s | %s |" % (
                 w["id"], w["kind"], w["seed"], w.get("static_boxes", 0), w.get("people", 0),
                 (r.get("plan") or {}).get("viewpoints", "–"), fmt(st["coverage"], 4),
-                fmt(ob["coverage"], 4), fmt(na["coverage"], 4), collisions_cell(ob),
+                fmt(ob["coverage"], 4), fmt(na["coverage"], 4), fmt(bx.get("coverage"), 4),
+                fmt(bn.get("coverage"), 4), collisions_cell(ob),
                 fmt(ob.get("min_clearance_person_m"), 3), fmt(ob.get("min_clearance_box_m"), 3),
                 fmt(ob.get("min_clearance_wall_m"), 3), fmt(st["flight_time_s"], 1),
                 fmt(ob["flight_time_s"], 1), fmt(time_ratio(r), 3), fmt(ob["give_way_s"], 1),

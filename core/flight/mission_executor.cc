@@ -300,7 +300,10 @@ MissionExecutor::MissionExecutor(const MissionExecutorOptions& options, const Mi
     if (!samples.empty()) {
       auto planner =
           std::make_unique<ViewAnglePlanner>(options_.view_angle, mission_.camera, samples);
-      if (planner->status().ok()) view_angle_ = std::move(planner);
+      if (planner->status().ok()) {
+        planner->RegisterViewpoints(*map_, mission_.viewpoints);
+        view_angle_ = std::move(planner);
+      }
     }
   }
   summary_.viewpoints_total = static_cast<int>(mission_.viewpoints.size());
@@ -740,7 +743,11 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
   }
   if (view_angle_ != nullptr) {
     const double t0 = NowMs();
-    const ViewAngleSummary s = view_angle_->SelectYaw(*map_, goal->p_W, vp.yaw_rad);
+    // The yaw already chosen for this viewpoint is the incumbent (hysteresis).
+    const double incumbent =
+        goal_.viewpoint == vp.id ? goal_.yaw_rad : ViewAnglePlanner::kNoIncumbent;
+    const ViewAngleSummary s =
+        view_angle_->SelectYaw(*map_, goal->p_W, vp.yaw_rad, vp.id, incumbent);
     const double ms = NowMs() - t0;
     view_angle_ms_.push_back(ms);
     if (log_ != nullptr) log_->WriteTiming(t_s, "view_angle", ms);
@@ -767,6 +774,7 @@ void MissionExecutor::SkipViewpoint(double t_s, const std::string& reason, bool 
   record.outcome = ViewpointOutcome::kSkipped;
   record.reason = reason;
   ++summary_.viewpoints_skipped;
+  if (view_angle_ != nullptr) view_angle_->MarkViewpointDone(record.id);
   ++outcome_events_;
   Event(t_s, FlightEventType::kSkipped, record.id, reason);
   if (blocked_by_people) {
@@ -960,8 +968,8 @@ void MissionExecutor::LogCamera(double t_s, const VehicleState& state) {
   if (log_ != nullptr) {
     log_->WriteCamera(t_s, state.p_W, state.yaw_rad, mission_.camera.pitch_rad, id, capturing);
   }
-  if (capturing && view_angle_ != nullptr)
-    view_angle_->MarkScanned(*map_, state.p_W, state.yaw_rad);
+  // Every frame counts, in transit too: the report's coverage counts every frame as well.
+  if (view_angle_ != nullptr) view_angle_->MarkScanned(*map_, state.p_W, state.yaw_rad);
 }
 
 std::vector<DynamicObstacleTrack> MissionExecutor::TracksAt(double t_s) const {
@@ -1877,6 +1885,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
         if (record.outcome == ViewpointOutcome::kRelocated) ++summary_.viewpoints_relocated;
         Event(t_s, FlightEventType::kCaptured, record.id,
               std::to_string(capture_frames_) + " frames");
+        if (view_angle_ != nullptr) view_angle_->MarkViewpointDone(record.id);
         if (revisiting_) ++summary_.viewpoints_revisited;
         deferrals_in_row_ = 0;
         AdvanceViewpoint();

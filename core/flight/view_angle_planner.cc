@@ -33,6 +33,10 @@ Status ViewAnglePlannerOptions::Validate() const {
   if (!(occluded_weight >= 0.0)) return Bad("occluded_weight", "must be >= 0");
   if (!(unobserved_weight >= 0.0)) return Bad("unobserved_weight", "must be >= 0");
   if (!(scanned_weight >= 0.0)) return Bad("scanned_weight", "must be >= 0");
+  if (!(pending_weight >= 0.0)) return Bad("pending_weight", "must be >= 0");
+  if (!(switch_gain >= 0.0 && switch_gain < 1e6)) return Bad("switch_gain", "must be in [0, 1e6)");
+  if (!(min_switch_gain >= 0.0 && min_switch_gain < 1e12))
+    return Bad("min_switch_gain", "must be in [0, 1e12)");
   if (!(scanned_fraction > 0.0 && scanned_fraction <= 1.0))
     return Bad("scanned_fraction", "must be in (0, 1]");
   if (!(blocked_clearance_m >= 0.0)) return Bad("blocked_clearance_m", "must be >= 0");
@@ -97,21 +101,68 @@ bool ViewAnglePlanner::IsScanned(const Cell& cell) const {
   return cell.scanned >= options_.scanned_fraction * static_cast<double>(cell.samples.size());
 }
 
-double ViewAnglePlanner::Weight(const Cell& cell) const {
-  if (IsScanned(cell)) return options_.scanned_weight;
+double ViewAnglePlanner::UnscannedWeight(const Cell& cell, bool own) const {
+  if (cell.pending - (own ? 1 : 0) > 0) return options_.pending_weight;
   if (cell.occluded) return options_.occluded_weight;
   return options_.unobserved_weight;
+}
+
+double ViewAnglePlanner::Weight(const Cell& cell) const {
+  if (IsScanned(cell)) return options_.scanned_weight;
+  return UnscannedWeight(cell);
+}
+
+void ViewAnglePlanner::Retire(RegisteredViewpoint* v) {
+  if (v->retired) return;
+  v->retired = true;
+  for (int c : v->cells) --cells_[c].pending;
+}
+
+void ViewAnglePlanner::RegisterViewpoints(const OccupancyMap& map,
+                                          const std::vector<Viewpoint>& viewpoints) {
+  if (!status_.ok()) return;
+  for (RegisteredViewpoint& v : viewpoints_) Retire(&v);
+  viewpoints_.clear();
+  const double reach = camera_.max_range_m;
+  for (const Viewpoint& v : viewpoints) {
+    if (!v.p_W.allFinite() || !std::isfinite(v.yaw_rad)) continue;
+    RegisteredViewpoint r;
+    r.id = v.id;
+    for (int c = 0; c < static_cast<int>(cells_.size()); ++c) {
+      const Cell& cell = cells_[c];
+      if ((cell.centroid_W - v.p_W).squaredNorm() > reach * reach) continue;
+      if (CheckView(camera_, v.p_W, v.yaw_rad, cell.centroid_W, cell.normal_W) !=
+          ViewCheck::kVisible) {
+        continue;
+      }
+      if (LineOfSight(map, v.p_W, cell) == Sight::kReferenceOccluder) continue;
+      r.cells.push_back(c);
+      ++cells_[c].pending;
+    }
+    viewpoints_.push_back(std::move(r));
+  }
+}
+
+void ViewAnglePlanner::MarkViewpointDone(ViewpointId id) {
+  for (RegisteredViewpoint& v : viewpoints_) {
+    if (v.id == id) Retire(&v);
+  }
 }
 
 ViewAnglePlanner::Sight ViewAnglePlanner::LineOfSight(const OccupancyMap& map,
                                                       const Eigen::Vector3d& p_W,
                                                       const Cell& cell) const {
-  const RayHit hit = map.CastRay(p_W, cell.centroid_W);
+  return LineOfSightTo(map, p_W, cell.centroid_W, cell.normal_W);
+}
+
+ViewAnglePlanner::Sight ViewAnglePlanner::LineOfSightTo(const OccupancyMap& map,
+                                                        const Eigen::Vector3d& p_W,
+                                                        const Eigen::Vector3d& q_W,
+                                                        const Eigen::Vector3d& n_W) const {
+  const RayHit hit = map.CastRay(p_W, q_W);
   if (!hit.hit) return Sight::kClear;
-  // Occupied voxels at or behind the cell's surface plane are the surface itself.
-  if ((hit.p_W - cell.centroid_W).dot(cell.normal_W) <= options_.surface_tolerance_m) {
-    return Sight::kClear;
-  }
+  // Occupied voxels at or behind the surface plane are the surface itself.
+  if ((hit.p_W - q_W).dot(n_W) <= options_.surface_tolerance_m) return Sight::kClear;
   return hit.in_reference ? Sight::kReferenceOccluder : Sight::kNewOccluder;
 }
 
@@ -137,10 +188,12 @@ int ViewAnglePlanner::MarkScanned(const OccupancyMap& map, const Eigen::Vector3d
         break;
       }
     }
-    if (!any_in_view || LineOfSight(map, p_W, cell) != Sight::kClear) continue;
+    if (!any_in_view) continue;
+    // One ray per sample: a cell half hidden behind an obstacle's edge is half scanned.
     for (int m : cell.samples) {
       if (!sample_scanned_[m] &&
-          SeesPoint(camera_, p_W, yaw_rad, samples_[m].p_W, samples_[m].n_W)) {
+          SeesPoint(camera_, p_W, yaw_rad, samples_[m].p_W, samples_[m].n_W) &&
+          LineOfSightTo(map, p_W, samples_[m].p_W, samples_[m].n_W) == Sight::kClear) {
         sample_scanned_[m] = true;
         ++cell.scanned;
         ++newly;
@@ -195,13 +248,16 @@ std::vector<BlockedViewpoint> ViewAnglePlanner::UpdateBlockedViewpoints(
         ++result.occluded_cells;
       }
     }
+    // A blocked viewpoint is no longer counted on for the cells it was meant to see.
+    MarkViewpointDone(v.id);
     blocked.push_back(result);
   }
   return blocked;
 }
 
 ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eigen::Vector3d& p_W,
-                                             double nominal_yaw_rad) const {
+                                             double nominal_yaw_rad, ViewpointId viewpoint,
+                                             double incumbent_yaw_rad) const {
   ViewAngleSummary summary;
   summary.yaw_rad = std::isfinite(nominal_yaw_rad) ? WrapAngle(nominal_yaw_rad) : 0.0;
   if (!status_.ok()) {
@@ -212,13 +268,26 @@ ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eige
     summary.status = Status::InvalidArgument("view_angle position or nominal yaw is not finite");
     return summary;
   }
+  const double nominal = summary.yaw_rad;
+  const double incumbent =
+      std::isfinite(incumbent_yaw_rad) ? WrapAngle(incumbent_yaw_rad) : nominal;
   const int n = options_.num_yaws;
   summary.candidate_scores.assign(n, 0.0);
   std::vector<double> yaws(n);
   for (int k = 0; k < n; ++k) yaws[k] = WrapAngle(2.0 * kPi * k / n);
 
+  // The cells the viewpoint being resolved is still counted on for.
+  std::vector<char> own(cells_.size(), 0);
+  if (viewpoint.is_valid()) {
+    for (const RegisteredViewpoint& v : viewpoints_) {
+      if (v.id != viewpoint || v.retired) continue;
+      for (int c : v.cells) own[c] = 1;
+    }
+  }
+
   const double reach = camera_.max_range_m;
-  for (const Cell& cell : cells_) {
+  for (size_t c = 0; c < cells_.size(); ++c) {
+    const Cell& cell = cells_[c];
     if (IsScanned(cell)) {
       ++summary.scanned_cells;
     } else if (cell.occluded) {
@@ -229,43 +298,63 @@ ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eige
     ++summary.rays_cast;
     if (LineOfSight(map, p_W, cell) != Sight::kClear) continue;
     ++summary.visible_cells;
-    const double value = Weight(cell) * static_cast<double>(cell.samples.size());
+    // The cell's unscanned samples that are in sight from here (one ray each): what a view
+    // of the cell would add.
+    const int scanned = cell.scanned;
+    int unscanned = 0;
+    for (int m : cell.samples) {
+      if (sample_scanned_[m]) continue;
+      ++summary.rays_cast;
+      if (LineOfSightTo(map, p_W, samples_[m].p_W, samples_[m].n_W) == Sight::kClear) ++unscanned;
+    }
+    const double value = UnscannedWeight(cell, own[c] != 0) * static_cast<double>(unscanned) +
+                         options_.scanned_weight * static_cast<double>(scanned);
     for (int k = 0; k < n; ++k) {
       if (CheckView(camera_, p_W, yaws[k], cell.centroid_W, cell.normal_W) == ViewCheck::kVisible) {
         summary.candidate_scores[k] += value;
       }
     }
-    if (CheckView(camera_, p_W, summary.yaw_rad, cell.centroid_W, cell.normal_W) ==
-        ViewCheck::kVisible) {
+    if (CheckView(camera_, p_W, nominal, cell.centroid_W, cell.normal_W) == ViewCheck::kVisible) {
       summary.nominal_score += value;
+    }
+    if (CheckView(camera_, p_W, incumbent, cell.centroid_W, cell.normal_W) == ViewCheck::kVisible) {
+      summary.incumbent_score += value;
     }
   }
 
-  // The nominal yaw stands unless a candidate scores strictly higher; among equal candidates
-  // the one closest to the nominal yaw wins, then the lower index.
-  const double nominal = summary.yaw_rad;
-  double best = summary.nominal_score;
+  // The best candidate; among equal ones the closest to the nominal yaw, then the lower index.
+  int best_k = -1;
+  double best = 0.0;
   double best_offset = 0.0;
-  bool nominal_chosen = true;
   for (int k = 0; k < n; ++k) {
     const double s = summary.candidate_scores[k];
     const double offset = std::abs(WrapAngle(yaws[k] - nominal));
-    const bool better = s > best + kScoreEpsilon;
-    const bool tie_closer =
-        !nominal_chosen && std::abs(s - best) <= kScoreEpsilon && offset < best_offset - 1e-12;
-    if (better || tie_closer) {
+    if (best_k < 0 || s > best + kScoreEpsilon ||
+        (std::abs(s - best) <= kScoreEpsilon && offset < best_offset - 1e-12)) {
+      best_k = k;
       best = s;
       best_offset = offset;
-      nominal_chosen = false;
-      summary.yaw_rad = yaws[k];
     }
   }
-  summary.score = best;
+  // The incumbent stands unless the best candidate beats it by the switch gain.
+  summary.yaw_rad = incumbent;
+  summary.score = summary.incumbent_score;
+  const double margin =
+      std::max(options_.switch_gain * summary.incumbent_score, options_.min_switch_gain);
+  if (best_k >= 0 && best > summary.incumbent_score + margin + kScoreEpsilon) {
+    summary.yaw_rad = yaws[best_k];
+    summary.score = best;
+  }
   return summary;
 }
 
 int ViewAnglePlanner::scanned_sample_count() const {
   return static_cast<int>(std::count(sample_scanned_.begin(), sample_scanned_.end(), true));
+}
+
+int ViewAnglePlanner::pending_cell_count() const {
+  return static_cast<int>(
+      std::count_if(cells_.begin(), cells_.end(), [](const Cell& c) { return c.pending > 0; }));
 }
 
 int ViewAnglePlanner::occluded_cell_count() const {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,9 +32,24 @@ struct ViewAnglePlannerOptions {
   double occluded_weight = 4.0;
   /// Weight of a cell neither occluded nor scanned. Default 1.
   double unobserved_weight = 1.0;
-  /// Weight of a cell already scanned. Default 0.1.
+  /// Weight of a sample already scanned. Default 0.1.
   double scanned_weight = 0.1;
-  /// A cell counts as scanned once this fraction of its samples has been seen. Default 0.5.
+  /// Weight of a sample not yet scanned that a viewpoint still to come nominally sees (see
+  /// RegisterViewpoints): the global planner already counts on that viewpoint for it, so
+  /// turning the camera to it now gains little. Takes precedence over `occluded_weight`.
+  /// Default 0.1.
+  double pending_weight = 0.1;
+  /// The incumbent yaw (the goal's current yaw, at first the nominal one) stands unless a
+  /// candidate scores more than (1 + switch_gain) times as much: hysteresis, so that a goal
+  /// does not flip between two yaws of nearly equal score as the map changes. Default 0.1.
+  double switch_gain = 0.1;
+  /// ... and by at least this much in absolute terms (weighted samples: 8 is two occluded
+  /// samples, or eight unobserved ones, about 0.5 m² at the executor's 0.25 m sample
+  /// spacing), so that the camera is not turned away from the view the global planner chose
+  /// for a handful of samples. Default 8.
+  double min_switch_gain = 8.0;
+  /// A cell counts as scanned once this fraction of its samples has been seen (the counts of
+  /// ViewAngleSummary and CellWeightAt; the scoring itself is per sample). Default 0.5.
   double scanned_fraction = 0.5;
   /// A viewpoint closer than this to a new (not in the reference) occupied voxel centre is
   /// blocked, metres. Default 0.5 m (the default drone radius plus safety margin).
@@ -69,15 +85,17 @@ struct BlockedViewpoint {
 /// What one view-angle selection did.
 struct ViewAngleSummary {
   Status status;
-  /// Chosen heading, radians, in (-pi, pi]. The nominal yaw when no candidate beats it.
+  /// Chosen heading, radians, in (-pi, pi]. The incumbent yaw when no candidate beats it by
+  /// the switch gain.
   double yaw_rad = 0.0;
-  /// Weighted visibility score of the chosen yaw and of the nominal yaw.
+  /// Weighted visibility score of the chosen yaw, of the nominal yaw and of the incumbent yaw.
   double score = 0.0;
   double nominal_score = 0.0;
+  double incumbent_score = 0.0;
   /// Score of each candidate yaw k, at yaw 2 pi k / num_yaws.
   std::vector<double> candidate_scores;
   /// Ray casts on the occupancy map: one per cell that some yaw could see (range, incidence,
-  /// vertical FoV), shared by all yaws.
+  /// vertical FoV), shared by all yaws, and one per unscanned sample of a visible cell.
   int rays_cast = 0;
   /// Of those, cells with a clear line of sight.
   int visible_cells = 0;
@@ -88,15 +106,17 @@ struct ViewAngleSummary {
 
 /// Adaptive view angle (Alg. 2): keeps a grid of the reference surface with its scan state,
 /// marks the cells that blocked viewpoints should have seen as occluded, and picks the yaw
-/// that maximises the weighted visible surface from the current position.
+/// that maximises the weighted surface it would newly see from the current position.
 ///
 /// Cells are keyed by floor(p / cell_size_m) and by the dominant axis and sign of the sample
 /// normal (so the two faces of a thin wall never share a cell), stored in a deterministic
-/// order. Line of sight is one ray per cell, to its centroid. A cell's weight is `scanned_weight`
-/// once it is scanned (this takes precedence over occlusion, so that recovered cells stop
-/// attracting the camera), else `occluded_weight` when occluded, else `unobserved_weight`. The
-/// score of a yaw is the sum over cells that pass CheckView (centroid, mean normal) and have a
-/// clear ray of weight * sample_count.
+/// order. Line of sight is one ray per cell, to its centroid, and one per sample where a sample
+/// is scanned or counted as a gain. Each sample of a cell is
+/// weighted: `scanned_weight` once scanned; else `pending_weight` when a viewpoint still to
+/// come (other than the one being resolved) nominally sees the cell; else `occluded_weight`
+/// when the cell is occluded; else `unobserved_weight`. The score of a yaw is the sum of the
+/// sample weights over the cells that pass CheckView (centroid, mean normal) and have a clear
+/// ray: what the camera would add there, not what it would see again.
 class ViewAnglePlanner {
  public:
   /// Invalid options, camera or samples (non-finite, zero normal) leave the planner empty and
@@ -107,7 +127,7 @@ class ViewAnglePlanner {
   const Status& status() const { return status_; }
 
   /// Marks as scanned the samples that a camera at p_W with heading yaw_rad sees (CheckView
-  /// per sample, line of sight per cell on `map`). Returns the number of newly scanned samples.
+  /// and line of sight on `map`, both per sample). Returns the number of newly scanned samples.
   int MarkScanned(const OccupancyMap& map, const Eigen::Vector3d& p_W, double yaw_rad);
 
   /// Checks each viewpoint against the map (Alg. 2, IdentifyBlockedViewpoints) and marks the
@@ -117,15 +137,35 @@ class ViewAnglePlanner {
   std::vector<BlockedViewpoint> UpdateBlockedViewpoints(const OccupancyMap& map,
                                                         const std::vector<Viewpoint>& viewpoints);
 
-  /// Scores the candidate yaws from p_W and returns the argmax (ties go to the candidate
-  /// closest to the nominal yaw; the nominal yaw wins unless a candidate scores higher).
+  /// Records the mission's viewpoints and, for each, the cells it nominally sees on `map`
+  /// (CheckView at its pose, line of sight not cut by a reference voxel). Until a viewpoint is
+  /// retired (MarkViewpointDone, or found blocked by UpdateBlockedViewpoints) its cells weigh
+  /// `pending_weight`. Without this call no cell is pending. Viewpoints with a non-finite pose
+  /// are ignored.
+  void RegisterViewpoints(const OccupancyMap& map, const std::vector<Viewpoint>& viewpoints);
+
+  /// Retires a registered viewpoint (captured or given up): its cells are no longer counted on.
+  /// Unknown or already retired ids are ignored.
+  void MarkViewpointDone(ViewpointId id);
+
+  /// Scores the candidate yaws from p_W and returns the argmax. `viewpoint` is the viewpoint
+  /// being resolved: its own cells are not pending (they are what is at stake). The incumbent
+  /// yaw (`incumbent_yaw_rad`; the nominal yaw when it is NaN) stands unless a candidate scores
+  /// more than (1 + switch_gain) times as much and at least min_switch_gain more; among the
+  /// best candidates the one closest to the nominal yaw wins, then the lower index.
   ViewAngleSummary SelectYaw(const OccupancyMap& map, const Eigen::Vector3d& p_W,
-                             double nominal_yaw_rad) const;
+                             double nominal_yaw_rad, ViewpointId viewpoint = ViewpointId(),
+                             double incumbent_yaw_rad = kNoIncumbent) const;
+
+  /// The `incumbent_yaw_rad` of SelectYaw that means "the nominal yaw".
+  static constexpr double kNoIncumbent = std::numeric_limits<double>::quiet_NaN();
 
   int cell_count() const { return static_cast<int>(cells_.size()); }
   int sample_count() const { return static_cast<int>(sample_cell_.size()); }
   int scanned_sample_count() const;
   int occluded_cell_count() const;
+  /// Cells that some registered, not retired viewpoint nominally sees.
+  int pending_cell_count() const;
   /// Largest weight of the cells holding p_W (one per normal direction), or 0 when no sample
   /// is in that cell. Linear in the number of cells; for tests and logs.
   double CellWeightAt(const Eigen::Vector3d& p_W) const;
@@ -139,14 +179,30 @@ class ViewAnglePlanner {
     std::vector<int> samples;
     int scanned = 0;
     bool occluded = false;
+    /// Registered, not retired viewpoints that nominally see this cell.
+    int pending = 0;
+  };
+
+  struct RegisteredViewpoint {
+    ViewpointId id;
+    std::vector<int> cells;  // Nominally seen, ascending.
+    bool retired = false;
   };
 
   /// What the ray from a camera to a cell centroid meets first.
   enum class Sight { kClear, kReferenceOccluder, kNewOccluder };
 
+  /// Weight of the cell's samples that are not scanned yet; `own` says that the viewpoint
+  /// being resolved is one of the cell's pending viewers.
+  double UnscannedWeight(const Cell& cell, bool own = false) const;
+  /// The weight CellWeightAt reports: scanned_weight for a scanned cell, else UnscannedWeight.
   double Weight(const Cell& cell) const;
+  void Retire(RegisteredViewpoint* v);
   bool IsScanned(const Cell& cell) const;
   Sight LineOfSight(const OccupancyMap& map, const Eigen::Vector3d& p_W, const Cell& cell) const;
+  /// What the ray from p_W to the surface point q_W (normal n_W) meets first.
+  Sight LineOfSightTo(const OccupancyMap& map, const Eigen::Vector3d& p_W,
+                      const Eigen::Vector3d& q_W, const Eigen::Vector3d& n_W) const;
   /// CheckView of the cell's centroid and normal for a camera turned straight at it: the
   /// yaw-independent part of visibility (range, incidence, vertical FoV).
   bool CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Cell& cell) const;
@@ -157,7 +213,8 @@ class ViewAnglePlanner {
   std::vector<SurfaceSample> samples_;
   std::vector<int> sample_cell_;
   std::vector<bool> sample_scanned_;
-  std::vector<Cell> cells_;  // Sorted by index (x, then y, then z).
+  std::vector<Cell> cells_;                      // Sorted by index (x, then y, then z).
+  std::vector<RegisteredViewpoint> viewpoints_;  // In registration order.
 };
 
 }  // namespace vantage

@@ -77,6 +77,12 @@ TEST(ViewAnglePlannerOptionsTest, DefaultsAreValidAndValidateNamesField) {
   const Status status = options.Validate();
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find("scanned_fraction"), std::string::npos);
+  options = ViewAnglePlannerOptions();
+  options.switch_gain = -0.1;
+  EXPECT_NE(options.Validate().message().find("switch_gain"), std::string::npos);
+  options = ViewAnglePlannerOptions();
+  options.pending_weight = std::nan("");
+  EXPECT_NE(options.Validate().message().find("pending_weight"), std::string::npos);
 }
 
 TEST(ViewAnglePlannerTest, RejectsZeroNormal) {
@@ -183,6 +189,93 @@ TEST(ViewAnglePlannerTest, ScannedSurfaceWeighsLessAndTurnsTheCameraAway) {
   ASSERT_TRUE(summary.status.ok());
   EXPECT_LT(AngleBetween(summary.yaw_rad, kPi / 2), kPi / 4);
   EXPECT_GT(summary.scanned_cells, 0);
+}
+
+TEST(ViewAnglePlannerTest, SurfaceAViewpointStillToComeSeesDoesNotPullTheCameraAway) {
+  auto map = RoomMap();
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const Eigen::Vector3d p_r(-2.2, 2.2, 1.5);
+  // The -x wall is done from here; without other viewpoints the camera turns to the +y wall
+  // (ScannedSurfaceWeighsLessAndTurnsTheCameraAway).
+  planner.MarkScanned(*map, p_r, kPi);
+  // A viewpoint still to come faces the +y wall from nearby: that wall is counted on.
+  planner.RegisterViewpoints(*map, {MakeViewpoint(1, p_r, kPi),
+                                    MakeViewpoint(2, Eigen::Vector3d(-1.5, 1.8, 1.5), kPi / 2)});
+  EXPECT_GT(planner.pending_cell_count(), 0);
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(-1.5, kHalf, 1.5)), 0.1);
+  const ViewAngleSummary counted_on = planner.SelectYaw(*map, p_r, kPi, ViewpointId(1));
+  ASSERT_TRUE(counted_on.status.ok()) << counted_on.status.ToString();
+  // The -x wall is scanned and the +y wall is counted on: the camera looks elsewhere (the
+  // surface nobody is counted on for), not at the +y wall.
+  EXPECT_GT(AngleBetween(counted_on.yaw_rad, kPi / 2), kPi / 4) << counted_on.yaw_rad;
+  // The viewpoint's own cells are not pending for itself: its nominal view scores as
+  // unobserved surface.
+  planner.MarkViewpointDone(ViewpointId(2));
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(-1.5, kHalf, 1.5)), 1.0);
+  // A fresh planner: viewpoint 1 faces -x; viewpoint 2 will do the +y wall. The incumbent
+  // (nominal) yaw is kept although the +y wall alone would score as much without viewpoint 2.
+  ViewAnglePlanner fresh(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  fresh.RegisterViewpoints(*map, {MakeViewpoint(1, p_r, kPi),
+                                  MakeViewpoint(2, Eigen::Vector3d(-1.5, 1.8, 1.5), kPi / 2)});
+  const ViewAngleSummary own = fresh.SelectYaw(*map, p_r, kPi, ViewpointId(1));
+  ASSERT_TRUE(own.status.ok());
+  EXPECT_LT(AngleBetween(own.yaw_rad, kPi), kPi / 4) << own.yaw_rad;
+  EXPECT_GT(own.nominal_score, 0.0);
+}
+
+TEST(ViewAnglePlannerTest, ABlockedViewpointIsNoLongerCountedOn) {
+  auto map = RoomMap();
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const Viewpoint behind_box = MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2);
+  planner.RegisterViewpoints(*map, {behind_box});
+  const Eigen::Vector3d patch(0.1, kHalf, 1.5);
+  ASSERT_DOUBLE_EQ(planner.CellWeightAt(patch), 0.1);  // Pending: viewpoint 3 will see it.
+  AddUnforeseenBox(map.get());
+  ASSERT_EQ(planner.UpdateBlockedViewpoints(*map, {behind_box}).size(), 1u);
+  // Viewpoint 3 cannot see the patch any more: it is occluded, worth 4, not pending.
+  EXPECT_DOUBLE_EQ(planner.CellWeightAt(patch), 4.0);
+  EXPECT_EQ(planner.pending_cell_count(), 0);
+}
+
+TEST(ViewAnglePlannerTest, TheIncumbentYawStandsUnlessBeatenByTheSwitchGain) {
+  auto map = RoomMap();
+  AddUnforeseenBox(map.get());
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  planner.UpdateBlockedViewpoints(*map,
+                                  {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)});
+  const Eigen::Vector3d p_r(-2.2, 2.2, 1.5);
+  const ViewAngleSummary first = planner.SelectYaw(*map, p_r, kPi);
+  ASSERT_TRUE(first.status.ok());
+  ASSERT_GT(AngleBetween(first.yaw_rad, kPi), 0.1);
+  // A yaw that scores less than the best, but within the switch gain: as the incumbent it
+  // stands.
+  double near_best = std::nan("");
+  for (int k = 0; k < 72; ++k) {
+    const double score = first.candidate_scores[k];
+    if (score < first.score - 1e-9 && 1.1 * score > first.score + 1e-9) {
+      near_best = WrapAngle(2.0 * kPi * k / 72.0);
+      break;
+    }
+  }
+  ASSERT_TRUE(std::isfinite(near_best));
+  const ViewAngleSummary again = planner.SelectYaw(*map, p_r, kPi, ViewpointId(), near_best);
+  ASSERT_TRUE(again.status.ok());
+  ASSERT_GT(again.incumbent_score * 1.1, first.score);
+  EXPECT_NEAR(AngleBetween(again.yaw_rad, near_best), 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(again.score, again.incumbent_score);
+  // Without hysteresis the best candidate wins again.
+  ViewAnglePlannerOptions no_hysteresis;
+  no_hysteresis.switch_gain = 0.0;
+  no_hysteresis.min_switch_gain = 0.0;
+  ViewAnglePlanner eager(no_hysteresis, CameraModel(), RoomSamples());
+  eager.UpdateBlockedViewpoints(*map, {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)});
+  const ViewAngleSummary switched = eager.SelectYaw(*map, p_r, kPi, ViewpointId(), near_best);
+  if (switched.score > switched.incumbent_score + 1e-9) {
+    EXPECT_NEAR(AngleBetween(switched.yaw_rad, first.yaw_rad), 0.0, 1e-9);
+  }
+  // An incumbent facing the bare -x wall is beaten by far.
+  const ViewAngleSummary away = planner.SelectYaw(*map, p_r, kPi, ViewpointId(), -kPi / 2);
+  EXPECT_NEAR(AngleBetween(away.yaw_rad, first.yaw_rad), 0.0, 1e-9);
 }
 
 TEST(ViewAnglePlannerTest, ScanningRecoversOccludedCells) {

@@ -75,9 +75,14 @@ def main(args):
             os.kill(os.getpid(), signal.SIGKILL)
         with open(option(args, "--scenario")) as f:
             scenario = json.load(f)
-        static = not scenario["dynamic_obstacles"]
+        static = not scenario["dynamic_obstacles"]  # No people (the static or boxes flights).
         adapt = "--no-view-adapt" not in args
-        name = "static" if static else ("obstacles" if adapt else "no_view_adapt")
+        if static and scenario["static_obstacles"]:
+            name = "boxes" if adapt else "boxes_no_view_adapt"
+        elif static:
+            name = "static"
+        else:
+            name = "obstacles" if adapt else "no_view_adapt"
         log("sim " + name)
         seed = scenario["seed"]
         out = option(args, "-o")
@@ -88,7 +93,9 @@ def main(args):
             "format": "vantage.sim_report", "version": 1,
             "tool_version": os.environ.get("FAKE_VANTAGE_VERSION", "vantage 0.1.0"),
             "seed": seed,
-            "coverage": 1.0 if static else (0.98 if adapt else 0.97) - 0.001 * seed,
+            "coverage": (1.0 if name == "static" else
+                         (0.995 if adapt else 0.994) - 0.001 * seed if name.startswith("boxes")
+                         else (0.98 if adapt else 0.97) - 0.001 * seed),
             "outcome": "collision" if collisions else (
                 "completed_with_skips" if skipped else "completed"),
             "timed_out": False, "collisions": collisions,

@@ -235,7 +235,8 @@ class OrchestrationTest(unittest.TestCase):
 
     def test_interrupted_run_resumes_without_redoing_finished_cells(self):
         out = os.path.join(self.tmp, "run")
-        env = dict(self.env, FAKE_VANTAGE_KILL_SIM="5")  # Dies in the second world's 2nd flight.
+        # office-000004 has boxes (five flights): dies in the second world's 2nd flight.
+        env = dict(self.env, FAKE_VANTAGE_KILL_SIM="7")
         r = self.run_shard(out, "0/1", env=env, jobs="1")
         self.assertEqual(r.returncode, 130, r.stderr)
         done = [w for w in os.listdir(os.path.join(out, "worlds"))
@@ -249,14 +250,17 @@ class OrchestrationTest(unittest.TestCase):
         r = self.run_shard(out, "0/1", jobs="1")
         self.assertEqual(r.returncode, 0, r.stderr)
         after = self.calls()[len(before):]
-        # office-000004 is not touched again; office-000005 only flies its two missing flights.
+        # office-000004 is not touched again; office-000005 only flies its missing flights,
+        # among them the boxes-only pair (it has boxes).
         self.assertEqual(after.count("plan"), 2)  # The two tunnels.
-        self.assertEqual(after[:2], ["sim obstacles", "sim no_view_adapt"])
+        self.assertEqual(after[:4], ["sim obstacles", "sim no_view_adapt", "sim boxes",
+                                     "sim boxes_no_view_adapt"])
         self.assertNotIn("generate office 4", after)
         self.assertNotIn("generate office 5", after)
         # The resumed world's cost still lists the steps of the first run.
         cost = load(os.path.join(partial, "cost.json"))
-        self.assertEqual(sorted(cost["steps"]), ["generate", "plan", "sim_no_view_adapt",
+        self.assertEqual(sorted(cost["steps"]), ["generate", "plan", "sim_boxes",
+                                                 "sim_boxes_no_view_adapt", "sim_no_view_adapt",
                                                  "sim_obstacles", "sim_static"])
         self.assertEqual(cost["steps"]["sim_static"]["real_time_factor"], 10.0)
         # A third run has nothing to do.
@@ -299,6 +303,18 @@ class OrchestrationTest(unittest.TestCase):
         self.assertIn("2/6, ≤ 0.", text)
         self.assertIn("**missed**: collisions in 2 worlds", text)
         self.assertIn("- office-000004: 4: leg timed out", text)
+        # Alg. 2's paired test uses the boxes-only flights of the four worlds with boxes
+        # (seeds 4 and 5); seed 6 has none and flies neither.
+        self.assertIn("| adapt vs no-adapt, boxes without people: wins / ties / losses "
+                      "| 4 / 0 / 0 |", text)
+        self.assertIn("| adapt vs no-adapt, boxes and people: wins / ties / losses | 4 / 0 / 0 |",
+                      text)
+        self.assertIn("on 4 worlds; 4 wins, 0 ties, 0 losses | **met**", text)
+        self.assertFalse(os.path.exists(os.path.join(a, "worlds", "office-000006", "flights",
+                                                     "boxes")))
+        boxes = load(os.path.join(b, "worlds", "office-000005", "boxes.scenario.json"))
+        self.assertEqual(boxes["dynamic_obstacles"], [])
+        self.assertEqual(len(boxes["static_obstacles"]), 2)
         # Deterministic: the same results give the same bytes.
         md2 = os.path.join(self.tmp, "table2.md")
         self.script("table", results, "--markdown", md2)
