@@ -883,6 +883,29 @@ bool OccupancyMap::InReference(const Eigen::Vector3d& p_W) const {
   return impl_->reference_keys.count(key) > 0;
 }
 
+bool OccupancyMap::ReferenceWithin(const Eigen::Vector3d& p_W, double radius_m) const {
+  if (!p_W.allFinite() || !(radius_m > 0.0) || !std::isfinite(radius_m)) return false;
+  const octomap::OcTree& tree = *impl_->tree;
+  octomap::OcTreeKey center;
+  if (!tree.coordToKeyChecked(ToOcto(p_W), center)) return false;
+  const double r_sq = radius_m * radius_m;
+  const int k = static_cast<int>(std::ceil(radius_m / tree.getResolution()));
+  for (int dx = -k; dx <= k; ++dx) {
+    for (int dy = -k; dy <= k; ++dy) {
+      for (int dz = -k; dz <= k; ++dz) {
+        const int x = center[0] + dx, y = center[1] + dy, z = center[2] + dz;
+        if (x < 0 || y < 0 || z < 0 || x > 0xFFFF || y > 0xFFFF || z > 0xFFFF) continue;
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(x),
+                                     static_cast<octomap::key_type>(y),
+                                     static_cast<octomap::key_type>(z));
+        if (impl_->reference_keys.count(key) == 0) continue;
+        if ((ToEigen(tree.keyToCoord(key)) - p_W).squaredNorm() <= r_sq) return true;
+      }
+    }
+  }
+  return false;
+}
+
 std::vector<Eigen::Vector3d> OccupancyMap::NewOccupiedVoxels() const {
   std::vector<octomap::OcTreeKey> keys(impl_->new_keys.begin(), impl_->new_keys.end());
   std::sort(keys.begin(), keys.end(), KeyLess);

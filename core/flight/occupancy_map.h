@@ -188,6 +188,10 @@ class OccupancyMap final : public DistanceField {
   /// Whether the voxel holding p_W was occupied in the reference map.
   bool InReference(const Eigen::Vector3d& p_W) const;
 
+  /// Whether some voxel occupied in the reference map has its centre within radius_m of p_W
+  /// (a cube of keys around p_W; false for a non-finite p_W or radius_m <= 0).
+  bool ReferenceWithin(const Eigen::Vector3d& p_W, double radius_m) const;
+
   /// Centres of the voxels that are occupied now but were not in the reference, sorted by
   /// key (deterministic).
   std::vector<Eigen::Vector3d> NewOccupiedVoxels() const;

@@ -43,6 +43,8 @@ Status ViewAnglePlannerOptions::Validate() const {
   if (!(blocked_view_fraction > 0.0 && blocked_view_fraction <= 1.0))
     return Bad("blocked_view_fraction", "must be in (0, 1]");
   if (!(surface_tolerance_m >= 0.0)) return Bad("surface_tolerance_m", "must be >= 0");
+  if (!(reference_tolerance_m >= 0.0 && reference_tolerance_m <= 5.0))
+    return Bad("reference_tolerance_m", "must be in [0, 5]");
   return Status::Ok();
 }
 
@@ -163,7 +165,10 @@ ViewAnglePlanner::Sight ViewAnglePlanner::LineOfSightTo(const OccupancyMap& map,
   if (!hit.hit) return Sight::kClear;
   // Occupied voxels at or behind the surface plane are the surface itself.
   if ((hit.p_W - q_W).dot(n_W) <= options_.surface_tolerance_m) return Sight::kClear;
-  return hit.in_reference ? Sight::kReferenceOccluder : Sight::kNewOccluder;
+  if (hit.in_reference || map.ReferenceWithin(hit.p_W, options_.reference_tolerance_m)) {
+    return Sight::kReferenceOccluder;
+  }
+  return Sight::kNewOccluder;
 }
 
 bool ViewAnglePlanner::CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Cell& cell) const {

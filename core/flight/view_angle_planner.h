@@ -61,6 +61,11 @@ struct ViewAnglePlannerOptions {
   /// plane (along the cell normal) is the target's own surface, not an occluder, metres.
   /// Default 0.2 m (two voxels of the default map).
   double surface_tolerance_m = 0.2;
+  /// A new occupied voxel whose centre is within this of a reference voxel's centre is the
+  /// reference structure as the LiDAR sees it (a curved wall voxelised a little differently),
+  /// not an unforeseen occluder, metres. Default 0.2 m (two voxels of the default map). A box
+  /// standing against a wall has its back in this band and its front face outside it.
+  double reference_tolerance_m = 0.2;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;

@@ -288,6 +288,17 @@ TEST(OccupancyMapTest, RescanOfClampedSpaceCountsUpdatesButChangesNothing) {
   }
 }
 
+TEST(OccupancyMapTest, ReferenceWithinLooksAroundAPointForReferenceVoxels) {
+  auto map = MapWithReference(WallPoints(3.0));  // Wall voxels centred at x = 3.05.
+  ASSERT_NE(map, nullptr);
+  EXPECT_TRUE(map->ReferenceWithin(Eigen::Vector3d(3.0, 0.0, 1.0), 0.1));
+  EXPECT_TRUE(map->ReferenceWithin(Eigen::Vector3d(2.9, 0.0, 1.0), 0.2));
+  EXPECT_FALSE(map->ReferenceWithin(Eigen::Vector3d(2.5, 0.0, 1.0), 0.2));
+  EXPECT_TRUE(map->ReferenceWithin(Eigen::Vector3d(2.5, 0.0, 1.0), 0.6));
+  EXPECT_FALSE(map->ReferenceWithin(Eigen::Vector3d(3.0, 0.0, 1.0), 0.0));
+  EXPECT_FALSE(map->ReferenceWithin(Eigen::Vector3d(NAN, 0.0, 1.0), 0.2));
+}
+
 TEST(OccupancyMapTest, ReferencePointsAreOccupiedFromTakeOff) {
   auto map = MapWithReference(WallPoints(3.0));
   ASSERT_NE(map, nullptr);

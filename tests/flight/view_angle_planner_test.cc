@@ -129,6 +129,41 @@ TEST(ViewAnglePlannerTest, ViewpointBehindNewBoxHasItsLineOfSightCut) {
   EXPECT_DOUBLE_EQ(planner.CellWeightAt(Eigen::Vector3d(-kHalf, -2.0, 1.5)), 1.0);
 }
 
+TEST(ViewAnglePlannerTest, NewVoxelsHuggingTheReferenceDoNotCutTheLineOfSight) {
+  // The room with a 2 m wide reference pillar in front of the +y wall (y in [1.8, 2.2]).
+  std::vector<Eigen::Vector3d> points = RoomReference();
+  for (double x = -1.0; x <= 1.0 + 1e-9; x += 0.05) {
+    for (double y = 1.8; y <= 2.2 + 1e-9; y += 0.05) {
+      for (double z = 0.05; z < 3.0; z += 0.05) points.push_back(Eigen::Vector3d(x, y, z));
+    }
+  }
+  std::unique_ptr<OccupancyMap> map;
+  ASSERT_TRUE(OccupancyMap::CreateFromPoints(OccupancyMapOptions(), points, &map).ok());
+  // The LiDAR sees the pillar's face one voxel nearer than the reference has it.
+  std::vector<Eigen::Vector3d> points_S;
+  const Eigen::Vector3d sensor_W(0.0, 0.0, 1.5);
+  for (double x = -1.0; x <= 1.0 + 1e-9; x += 0.04) {
+    for (double z = 0.2; z <= 2.8 + 1e-9; z += 0.04) {
+      points_S.push_back(Eigen::Vector3d(x, 1.68, z) - sensor_W);
+    }
+  }
+  Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
+  T_WS.translation() = sensor_W;
+  for (int i = 0; i < 2; ++i) map->InsertScan(points_S, T_WS, {});
+  ASSERT_GT(map->NewOccupiedCount(), 0);
+  const Viewpoint facing_pillar = MakeViewpoint(5, Eigen::Vector3d(0.0, 0.3, 1.5), kPi / 2);
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  EXPECT_TRUE(planner.UpdateBlockedViewpoints(*map, {facing_pillar}).empty());
+  EXPECT_EQ(planner.occluded_cell_count(), 0);
+  // Without the tolerance the same voxels count as an unforeseen occluder.
+  ViewAnglePlannerOptions strict;
+  strict.reference_tolerance_m = 0.0;
+  ViewAnglePlanner strict_planner(strict, CameraModel(), RoomSamples());
+  const auto blocked = strict_planner.UpdateBlockedViewpoints(*map, {facing_pillar});
+  ASSERT_EQ(blocked.size(), 1u);
+  EXPECT_EQ(blocked[0].reason, BlockReason::kLineOfSightCut);
+}
+
 TEST(ViewAnglePlannerTest, ViewpointInsideNewObstacleIsBlocked) {
   auto map = RoomMap();
   AddUnforeseenBox(map.get());
