@@ -1113,7 +1113,7 @@ def targets(s):
                      verdict(ok)))
     else:
         rows.append(("View-angle adaptation beats --no-view-adapt on worlds with boxes",
-                     "%d worlds with boxes" % s["boxes_n"],
+                     "%d worlds flown with their boxes alone" % s["boxes_n"],
                      "**not shown**: an interval needs at least two worlds with boxes"))
     return rows
 
