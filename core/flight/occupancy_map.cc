@@ -35,6 +35,26 @@ bool KeyLess(const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
   return a[2] < b[2];
 }
 
+// Whether `pred` holds for some key in the cube of half-width k keys around `center` (keys
+// outside the octree's key range are skipped).
+template <typename Pred>
+bool AnyKeyInCube(const octomap::OcTreeKey& center, int k, Pred pred) {
+  for (int dx = -k; dx <= k; ++dx) {
+    for (int dy = -k; dy <= k; ++dy) {
+      for (int dz = -k; dz <= k; ++dz) {
+        const int x = center[0] + dx, y = center[1] + dy, z = center[2] + dz;
+        if (x < 0 || y < 0 || z < 0 || x > 0xFFFF || y > 0xFFFF || z > 0xFFFF) continue;
+        if (pred(octomap::OcTreeKey(static_cast<octomap::key_type>(x),
+                                    static_cast<octomap::key_type>(y),
+                                    static_cast<octomap::key_type>(z)))) {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
 bool InBox(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
 }
@@ -890,20 +910,10 @@ bool OccupancyMap::ReferenceWithin(const Eigen::Vector3d& p_W, double radius_m) 
   if (!tree.coordToKeyChecked(ToOcto(p_W), center)) return false;
   const double r_sq = radius_m * radius_m;
   const int k = static_cast<int>(std::ceil(radius_m / tree.getResolution()));
-  for (int dx = -k; dx <= k; ++dx) {
-    for (int dy = -k; dy <= k; ++dy) {
-      for (int dz = -k; dz <= k; ++dz) {
-        const int x = center[0] + dx, y = center[1] + dy, z = center[2] + dz;
-        if (x < 0 || y < 0 || z < 0 || x > 0xFFFF || y > 0xFFFF || z > 0xFFFF) continue;
-        const octomap::OcTreeKey key(static_cast<octomap::key_type>(x),
-                                     static_cast<octomap::key_type>(y),
-                                     static_cast<octomap::key_type>(z));
-        if (impl_->reference_keys.count(key) == 0) continue;
-        if ((ToEigen(tree.keyToCoord(key)) - p_W).squaredNorm() <= r_sq) return true;
-      }
-    }
-  }
-  return false;
+  return AnyKeyInCube(center, k, [&](const octomap::OcTreeKey& key) {
+    return impl_->reference_keys.count(key) != 0 &&
+           (ToEigen(tree.keyToCoord(key)) - p_W).squaredNorm() <= r_sq;
+  });
 }
 
 std::vector<Eigen::Vector3d> OccupancyMap::NewOccupiedVoxels() const {
@@ -944,20 +954,9 @@ bool OccupancyMap::NewOccupiedWithin(const Eigen::Vector3d& p_W, double radius_m
     }
     return false;
   }
-  const int k = static_cast<int>(reach);
-  for (int dx = -k; dx <= k; ++dx) {
-    for (int dy = -k; dy <= k; ++dy) {
-      for (int dz = -k; dz <= k; ++dz) {
-        const int x = center[0] + dx, y = center[1] + dy, z = center[2] + dz;
-        if (x < 0 || y < 0 || z < 0 || x > 0xFFFF || y > 0xFFFF || z > 0xFFFF) continue;
-        const octomap::OcTreeKey key(static_cast<octomap::key_type>(x),
-                                     static_cast<octomap::key_type>(y),
-                                     static_cast<octomap::key_type>(z));
-        if (impl_->new_keys.count(key) != 0 && near(key)) return true;
-      }
-    }
-  }
-  return false;
+  return AnyKeyInCube(center, static_cast<int>(reach), [&](const octomap::OcTreeKey& key) {
+    return impl_->new_keys.count(key) != 0 && near(key);
+  });
 }
 
 bool OccupancyMap::InShadow(const Eigen::Vector3d& p_W) const {

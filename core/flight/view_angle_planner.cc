@@ -185,15 +185,6 @@ int ViewAnglePlanner::MarkScanned(const OccupancyMap& map, const Eigen::Vector3d
   int newly = 0;
   for (Cell& cell : cells_) {
     if ((cell.centroid_W - p_W).squaredNorm() > reach * reach) continue;
-    bool any_in_view = false;
-    for (int m : cell.samples) {
-      if (!sample_scanned_[m] &&
-          SeesPoint(camera_, p_W, yaw_rad, samples_[m].p_W, samples_[m].n_W)) {
-        any_in_view = true;
-        break;
-      }
-    }
-    if (!any_in_view) continue;
     // One ray per sample: a cell half hidden behind an obstacle's edge is half scanned.
     for (int m : cell.samples) {
       if (!sample_scanned_[m] &&

@@ -44,20 +44,23 @@ std::unique_ptr<OccupancyMap> RoomMap() {
   return map;
 }
 
-// Scans the front face (y = 2) of an unforeseen box x in [-0.5, 0.5], z in [0.5, 2.5] from the
-// room centre until it is occupied.
-void AddUnforeseenBox(OccupancyMap* map) {
+// Scans the face y = y_m, x in [x0, x1], z in [z0, z1] (a 4 cm grid) twice from the room
+// centre, so that its voxels become occupied.
+void ScanFace(OccupancyMap* map, double x0, double x1, double y_m, double z0, double z1) {
   std::vector<Eigen::Vector3d> points_S;
   const Eigen::Vector3d sensor_W(0.0, 0.0, 1.5);
-  for (double x = -0.5; x <= 0.5 + 1e-9; x += 0.04) {
-    for (double z = 0.5; z <= 2.5 + 1e-9; z += 0.04) {
-      points_S.push_back(Eigen::Vector3d(x, 2.0, z) - sensor_W);
+  for (double x = x0; x <= x1 + 1e-9; x += 0.04) {
+    for (double z = z0; z <= z1 + 1e-9; z += 0.04) {
+      points_S.push_back(Eigen::Vector3d(x, y_m, z) - sensor_W);
     }
   }
   Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
   T_WS.translation() = sensor_W;
   for (int i = 0; i < 2; ++i) map->InsertScan(points_S, T_WS, {});
 }
+
+// The front face (y = 2) of an unforeseen box x in [-0.5, 0.5], z in [0.5, 2.5].
+void AddUnforeseenBox(OccupancyMap* map) { ScanFace(map, -0.5, 0.5, 2.0, 0.5, 2.5); }
 
 Viewpoint MakeViewpoint(int id, const Eigen::Vector3d& p_W, double yaw_rad) {
   Viewpoint v;
@@ -140,16 +143,7 @@ TEST(ViewAnglePlannerTest, NewVoxelsHuggingTheReferenceDoNotCutTheLineOfSight) {
   std::unique_ptr<OccupancyMap> map;
   ASSERT_TRUE(OccupancyMap::CreateFromPoints(OccupancyMapOptions(), points, &map).ok());
   // The LiDAR sees the pillar's face one voxel nearer than the reference has it.
-  std::vector<Eigen::Vector3d> points_S;
-  const Eigen::Vector3d sensor_W(0.0, 0.0, 1.5);
-  for (double x = -1.0; x <= 1.0 + 1e-9; x += 0.04) {
-    for (double z = 0.2; z <= 2.8 + 1e-9; z += 0.04) {
-      points_S.push_back(Eigen::Vector3d(x, 1.68, z) - sensor_W);
-    }
-  }
-  Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
-  T_WS.translation() = sensor_W;
-  for (int i = 0; i < 2; ++i) map->InsertScan(points_S, T_WS, {});
+  ScanFace(map.get(), -1.0, 1.0, 1.68, 0.2, 2.8);
   ASSERT_GT(map->NewOccupiedCount(), 0);
   const Viewpoint facing_pillar = MakeViewpoint(5, Eigen::Vector3d(0.0, 0.3, 1.5), kPi / 2);
   ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
