@@ -10,6 +10,7 @@
 #include "cli/review_commands.h"
 #include "core/common/angles.h"
 #include "core/common/errors.h"
+#include "core/common/help_text.h"
 #include "formats/atomic_file.h"
 #include "formats/mission_diff.h"
 #include "formats/mission_json.h"
@@ -87,9 +88,11 @@ CommandRunner AddDiffCommand(CLI::App& app) {
                 "Take git's seven external-diff arguments (for diff.vantage.command); exits 0 "
                 "unless an error");
   cmd->add_option("--position-tolerance", args->position_tolerance_m,
-                  "Metres within which a viewpoint has not moved (default 0.01)");
-  cmd->add_option("--yaw-tolerance-deg", args->yaw_tolerance_deg,
-                  "Degrees within which a heading has not changed (default 1)");
+                  WithDefault("Metres within which a viewpoint has not moved",
+                              DiffArgs().position_tolerance_m));
+  cmd->add_option(
+      "--yaw-tolerance-deg", args->yaw_tolerance_deg,
+      WithDefault("Degrees within which a heading has not changed", DiffArgs().yaw_tolerance_deg));
   return [cmd, args]() -> int { return cmd->parsed() ? RunDiff(*args) : -1; };
 }
 

@@ -11,6 +11,7 @@
 #include "cli/terminal_progress.h"
 #include "core/common/angles.h"
 #include "core/common/errors.h"
+#include "core/common/help_text.h"
 #include "core/planning/global_planner.h"
 #include "core/planning/planner_options.h"
 #include "formats/atomic_file.h"
@@ -36,7 +37,7 @@ struct PlanArgs {
   std::string preset = "default";
   bool quiet = false;
   bool no_octomap = false;
-  double map_scale = 1.0;
+  double map_scale = MapReadOptions().scale_to_m;
   // Options given on the command line override the config file; unset ones leave it alone.
   std::vector<double> start;
   std::optional<double> start_yaw_deg, standoff, overlap, hfov_deg, vfov_deg, min_range, max_range,
@@ -48,13 +49,6 @@ struct PlanArgs {
   std::string targets, cost;
   bool return_to_start = false, no_repair = false, no_reorder = false;
 };
-
-// "text (default v)" with v in the shortest form that reads back as itself to 6 digits.
-std::string Def(const std::string& text, double value, const char* note = "") {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%g", value);
-  return text + " (default " + buffer + note + ")";
-}
 
 PlannerOptions BuildOptions(const PlanArgs& a) {
   PlannerOptions o;
@@ -250,42 +244,44 @@ CommandRunner AddPlanCommand(CLI::App& app) {
   // Defaults in the help come from a default-constructed PlannerOptions, so they cannot drift.
   const PlannerOptions d;
   cmd->add_option("--start-yaw-deg", args->start_yaw_deg,
-                  Def("Take-off heading [deg]", d.start_yaw_rad / kDegToRad));
+                  WithDefault("Take-off heading [deg]", d.start_yaw_rad / kDegToRad));
   cmd->add_flag("--return-to-start", args->return_to_start, "End with a leg back to the start");
   cmd->add_option("--standoff", args->standoff,
-                  Def("Viewpoint distance from the surface [m]", d.standoff_m));
+                  WithDefault("Viewpoint distance from the surface [m]", d.standoff_m));
   cmd->add_option("--overlap", args->overlap,
-                  Def("Footprint overlap between neighbours [0-1)", d.overlap));
-  cmd->add_option(
-      "--hfov-deg", args->hfov_deg,
-      Def("Camera horizontal field of view [deg]", d.camera.horizontal_fov_rad / kDegToRad));
+                  WithDefault("Footprint overlap between neighbours [0-1)", d.overlap));
+  cmd->add_option("--hfov-deg", args->hfov_deg,
+                  WithDefault("Camera horizontal field of view [deg]",
+                              d.camera.horizontal_fov_rad / kDegToRad));
   cmd->add_option(
       "--vfov-deg", args->vfov_deg,
-      Def("Camera vertical field of view [deg]", d.camera.vertical_fov_rad / kDegToRad));
+      WithDefault("Camera vertical field of view [deg]", d.camera.vertical_fov_rad / kDegToRad));
   cmd->add_option("--min-range", args->min_range,
-                  Def("Camera minimum range [m]", d.camera.min_range_m));
+                  WithDefault("Camera minimum range [m]", d.camera.min_range_m));
   cmd->add_option("--max-range", args->max_range,
-                  Def("Camera maximum useful range [m]", d.camera.max_range_m));
-  cmd->add_option("--pitch-deg", args->pitch_deg,
-                  Def("Camera mount pitch, up positive [deg]", d.camera.pitch_rad / kDegToRad));
+                  WithDefault("Camera maximum useful range [m]", d.camera.max_range_m));
+  cmd->add_option(
+      "--pitch-deg", args->pitch_deg,
+      WithDefault("Camera mount pitch, up positive [deg]", d.camera.pitch_rad / kDegToRad));
   cmd->add_option("--max-incidence-deg", args->max_incidence_deg,
-                  Def("Largest incidence angle that counts as seen [deg]",
-                      d.camera.max_incidence_rad / kDegToRad));
+                  WithDefault("Largest incidence angle that counts as seen [deg]",
+                              d.camera.max_incidence_rad / kDegToRad));
   cmd->add_option("--drone-radius", args->drone_radius,
-                  Def("Vehicle radius [m]", d.limits.drone_radius_m));
+                  WithDefault("Vehicle radius [m]", d.limits.drone_radius_m));
   cmd->add_option("--safety-margin", args->safety_margin,
-                  Def("Clearance beyond the radius [m]", d.limits.safety_margin_m));
-  cmd->add_option("--max-speed", args->max_speed,
-                  Def("Cruise speed for costs and estimates [m/s]", d.limits.max_speed_mps));
+                  WithDefault("Clearance beyond the radius [m]", d.limits.safety_margin_m));
+  cmd->add_option(
+      "--max-speed", args->max_speed,
+      WithDefault("Cruise speed for costs and estimates [m/s]", d.limits.max_speed_mps));
   cmd->add_option("--max-yaw-rate-deg", args->max_yaw_rate_deg,
-                  Def("Yaw rate limit [deg/s]", d.limits.max_yaw_rate_radps / kDegToRad));
+                  WithDefault("Yaw rate limit [deg/s]", d.limits.max_yaw_rate_radps / kDegToRad));
   cmd->add_option("--sample-spacing", args->sample_spacing,
-                  Def("Surface sample spacing [m]", d.sample_spacing_m));
+                  WithDefault("Surface sample spacing [m]", d.sample_spacing_m));
   cmd->add_option("--grid-resolution", args->grid_resolution,
-                  Def("Free-space grid resolution [m]", d.grid_resolution_m));
+                  WithDefault("Free-space grid resolution [m]", d.grid_resolution_m));
   cmd->add_option("--bounds-margin", args->bounds_margin,
-                  Def("Pad the flight volume around the map's box horizontally [m]",
-                      d.bounds_margin_m, ", indoor"));
+                  WithDefault("Pad the flight volume around the map's box horizontally [m]",
+                              d.bounds_margin_m, ", indoor"));
   cmd->add_option("--targets", args->targets,
                   "vertical (walls) | all (needs a pitched camera); default " +
                       std::string(TargetSurfacesName(d.targets)));
@@ -300,17 +296,17 @@ CommandRunner AddPlanCommand(CLI::App& app) {
                   "geodesic (collision-free paths) | straight_line (walls ignored); default " +
                       std::string(CostModelName(d.cost_model)));
   cmd->add_option("--tsp-trials", args->tsp_trials,
-                  Def("TSP iterated-search trials", d.tsp_trials));
-  cmd->add_option("--seed", args->seed, Def("TSP seed", static_cast<double>(d.tsp_seed)));
+                  WithDefault("TSP iterated-search trials", d.tsp_trials));
+  cmd->add_option("--seed", args->seed, WithDefault("TSP seed", static_cast<double>(d.tsp_seed)));
   cmd->add_option("--tau-max", args->tau_max,
-                  Def("MergeOutlier maximum threshold", d.merge_tau_max));
+                  WithDefault("MergeOutlier maximum threshold", d.merge_tau_max));
   cmd->add_flag("--no-repair", args->no_repair, "Do not add viewpoints for uncovered surface");
   cmd->add_flag("--no-reorder", args->no_reorder, "Skip LocalReorder");
   cmd->add_flag("--no-octomap", args->no_octomap,
                 "Do not write the reference OctoMap beside the mission");
   cmd->add_option("--map-scale", args->map_scale,
-                  "Multiply map coordinates by this (0.001 for a map in "
-                  "millimetres) (default 1)");
+                  WithDefault("Multiply map coordinates by this (0.001 for a map in millimetres)",
+                              MapReadOptions().scale_to_m));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   return [cmd, args]() -> int { return cmd->parsed() ? RunPlan(*args) : -1; };
 }

@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "core/common/errors.h"
+#include "core/common/help_text.h"
 #include "core/render/render.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
@@ -23,7 +24,7 @@ struct RenderArgs {
   std::string map_path;
   std::string output_path;
   std::string diff_path;
-  double pixels_per_m = 40.0;
+  double pixels_per_m = RenderOptions().pixels_per_m;
 };
 
 std::string Note(const char* format, double a, double b) {
@@ -142,7 +143,7 @@ CommandRunner AddRenderCommand(CLI::App& app) {
                   "Draw the changes from this mission (the old one) to MISSION: unchanged "
                   "viewpoints grey, removed red, added green, moved as orange arrows");
   cmd->add_option("--pixels-per-m", args->pixels_per_m,
-                  "Scale (default 40; large maps shrink to fit)");
+                  WithDefault("Scale", RenderOptions().pixels_per_m, "; large maps shrink to fit"));
   return [cmd, args]() -> int { return cmd->parsed() ? RunRender(*args) : -1; };
 }
 

@@ -10,6 +10,7 @@
 
 #include "cli/commands.h"
 #include "core/common/errors.h"
+#include "core/common/help_text.h"
 #include "core/sim/world_generator.h"
 #include "formats/atomic_file.h"
 #include "formats/ply_writer.h"
@@ -32,7 +33,7 @@ struct GenerateArgs {
   std::optional<int> boxes;
   std::optional<int> people;
   std::optional<double> size_m;
-  int max_attempts = 64;
+  int max_attempts = WorldGeneratorOptions().max_attempts;
   bool quiet = false;
 };
 
@@ -133,7 +134,8 @@ CommandRunner AddScenarioCommand(CLI::App& app) {
   gen->add_option("--size-m", args->size_m,
                   "Main size [m]: office length 15-40, tunnel axis length 15-60, hall length "
                   "12-40 (default: drawn)");
-  gen->add_option("--max-draws", args->max_attempts, "Draws tried before giving up (default 64)")
+  gen->add_option("--max-draws", args->max_attempts,
+                  WithDefault("Draws tried before giving up", WorldGeneratorOptions().max_attempts))
       ->check(CLI::Range(1, 100000));
   gen->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   return [gen, args]() -> int { return gen->parsed() ? RunGenerate(*args) : -1; };

@@ -10,6 +10,7 @@
 
 #include "cli/review_commands.h"
 #include "core/common/errors.h"
+#include "core/common/help_text.h"
 #include "formats/atomic_file.h"
 #include "formats/map_reader.h"
 #include "formats/mission_check.h"
@@ -92,8 +93,10 @@ CommandRunner AddValidateCommand(CLI::App& app) {
                   "leg keeps clear of it");
   cmd->add_flag("--json", args->json, "Print the result as JSON");
   cmd->add_option("--leg-margin-fraction", args->options.leg_margin_fraction,
-                  "With --map: legs keep the drone radius plus this fraction of the safety "
-                  "margin (default 0.5: the planning grid may use the rest)");
+                  WithDefault("With --map: legs keep the drone radius plus this fraction of the "
+                              "safety margin",
+                              MissionCheckOptions().leg_margin_fraction,
+                              ": the planning grid may use the rest"));
   return [cmd, args]() -> int { return cmd->parsed() ? RunValidate(*args) : -1; };
 }
 

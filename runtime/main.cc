@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/common/errors.h"
+#include "core/common/help_text.h"
 #include "core/common/interrupt.h"
 #include "core/common/percentiles.h"
 #include "core/flight/flight_log.h"
@@ -422,13 +423,17 @@ int main(int argc, char** argv) {
                  "udpin://:<MAVLink port + 1000>)");
   app.add_option("--tlog", args.tlog_file,
                  "Write every MAVLink frame sent and received to this .tlog file");
+  // Defaults in the help come from a default-constructed FlyArgs, so they cannot drift.
+  const vantage::FlyArgs d;
   app.add_option("--max-start-distance-m", args.max_start_distance_m,
-                 "Refuse to arm when the vehicle is farther than this from the mission's start, "
-                 "metres (default 1)");
+                 vantage::WithDefault("Refuse to arm when the vehicle is farther than this from "
+                                      "the mission's start, metres",
+                                      d.max_start_distance_m));
   app.add_option("--prearm-timeout-s", args.prearm_timeout_s,
-                 "Wait this long for the autopilot, its estimate and the LiDAR before refusing, "
-                 "seconds (default 30)");
-  app.add_option("--rate-hz", args.rate_hz, "Setpoint rate, Hz (default 50)");
+                 vantage::WithDefault("Wait this long for the autopilot, its estimate and the "
+                                      "LiDAR before refusing, seconds",
+                                      d.prearm_timeout_s));
+  app.add_option("--rate-hz", args.rate_hz, vantage::WithDefault("Setpoint rate, Hz", d.rate_hz));
   app.add_option("--max-time-s", args.max_time_s,
                  "Stop after this much flight time, seconds (default from the mission)");
   app.add_flag("--no-return", args.no_return, "Land after the last viewpoint instead of returning");

@@ -174,6 +174,45 @@ TEST(PlanHelpSystemTest, ShowsThePlannersDefaultsAndNames) {
   EXPECT_NE(help.output.find("straight_line"), std::string::npos);
 }
 
+// vantage-fly's help shows the defaults it really flies with: the setpoint rate it states is
+// the one a dry run without --rate-hz writes into its flight log's header.
+TEST(FlyHelpSystemTest, ShowsTheDefaultsItFliesWith) {
+  const std::string fly = std::string(VANTAGE_BINARY_DIR) + "/runtime/vantage-fly";
+  const RunResult help = system_test::RunBinary(fly, "--help");
+  ASSERT_EQ(help.exit_code, 0) << help.output;
+  for (const char* option : {"--max-start-distance-m", "--prearm-timeout-s", "--rate-hz"}) {
+    const size_t at = help.output.find(option);
+    ASSERT_NE(at, std::string::npos) << option;
+    const size_t end = help.output.find('\n', help.output.find("FLOAT", at));
+    const size_t next = help.output.find("\n  -", at);
+    EXPECT_NE(help.output.substr(at, next - at).find("(default "), std::string::npos)
+        << option << "\n"
+        << help.output.substr(at, end - at);
+  }
+  const std::string key = "Setpoint rate, Hz (default ";
+  const size_t at = help.output.find(key);
+  ASSERT_NE(at, std::string::npos) << help.output;
+  const double shown_hz = std::atof(help.output.c_str() + at + key.size());
+  ASSERT_GT(shown_hz, 0.0);
+
+  const fs::path dir = TempDir("fly_help");
+  const std::string log = (dir / "flight.jsonl").string();
+  const RunResult flown = system_test::RunBinary(
+      fly,
+      kSource +
+          "/samples/missions/office_floor.mission.json --dry-run --quiet --max-time-s 2 --log " +
+          log);
+  ASSERT_TRUE(fs::exists(log)) << flown.output;
+  std::ifstream in(log);
+  std::string header;
+  std::getline(in, header);
+  const std::string field = "\"setpoint_rate_hz\":";
+  const size_t f = header.find(field);
+  ASSERT_NE(f, std::string::npos) << header;
+  EXPECT_DOUBLE_EQ(std::atof(header.c_str() + f + field.size()), shown_hz) << header;
+  fs::remove_all(dir);
+}
+
 TEST(RenderSystemTest, DrawsASampleMissionAsPngAndSvg) {
   const fs::path dir = TempDir("render");
   const std::string mission = kSource + "/samples/missions/office_floor.mission.json";
