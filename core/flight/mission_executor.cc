@@ -741,31 +741,33 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
     }
     record.outcome = ViewpointOutcome::kRelocated;
   }
-  if (view_angle_ != nullptr) {
-    const double t0 = NowMs();
-    // The yaw already chosen for this viewpoint is the incumbent (hysteresis).
-    const double incumbent =
-        goal_.viewpoint == vp.id ? goal_.yaw_rad : ViewAnglePlanner::kNoIncumbent;
-    const ViewAngleSummary s =
-        view_angle_->SelectYaw(*map_, goal->p_W, vp.yaw_rad, vp.id, incumbent);
-    const double ms = NowMs() - t0;
-    view_angle_ms_.push_back(ms);
-    if (log_ != nullptr) log_->WriteTiming(t_s, "view_angle", ms);
-    if (s.status.ok() && std::isfinite(s.yaw_rad)) {
-      if (std::abs(WrapAngle(s.yaw_rad - vp.yaw_rad)) > 1e-9) {
-        goal->yaw_rad = s.yaw_rad;
-        if (record.outcome != ViewpointOutcome::kRelocated) {
-          record.outcome = ViewpointOutcome::kAdapted;
-        }
-        const bool same =
-            goal_.viewpoint == vp.id && std::abs(WrapAngle(goal_.yaw_rad - s.yaw_rad)) < 1e-9;
-        if (!same)
-          Event(
-              t_s, FlightEventType::kViewAngleAdapted, vp.id,
-              Fmt("yaw %.5f rad (score %.3f, nominal %.3f)", s.yaw_rad, s.score, s.nominal_score));
-      }
-    }
+  // The capture yaw stays the nominal one: the view-angle planner adds a view after the
+  // nominal capture instead (TakeExtraView).
+  return true;
+}
+
+bool MissionExecutor::TakeExtraView(double t_s) {
+  if (view_angle_ == nullptr || extra_view_of_ == viewpoint_index_) return false;
+  ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
+  if (record.reason.empty()) return false;  // Only at blocked viewpoints (Alg. 2).
+  extra_view_of_ = viewpoint_index_;
+  const double t0 = NowMs();
+  const ViewAngleSummary s =
+      view_angle_->SelectExtraYaw(*map_, goal_.p_W, goal_.yaw_rad, record.id);
+  const double ms = NowMs() - t0;
+  view_angle_ms_.push_back(ms);
+  if (log_ != nullptr) log_->WriteTiming(t_s, "view_angle", ms);
+  if (!s.status.ok() || !std::isfinite(s.yaw_rad) ||
+      std::abs(WrapAngle(s.yaw_rad - goal_.yaw_rad)) < options_.yaw_tolerance_rad) {
+    return false;
   }
+  if (record.outcome != ViewpointOutcome::kRelocated) record.outcome = ViewpointOutcome::kAdapted;
+  Event(t_s, FlightEventType::kViewAngleAdapted, record.id,
+        Fmt("yaw %.5f rad: one more view after the nominal capture (adds %.3f, the nominal view "
+            "%.3f)",
+            s.yaw_rad, s.score, s.incumbent_score));
+  goal_.yaw_rad = s.yaw_rad;
+  SetPhase(t_s, ExecutorPhase::kAlignYaw);
   return true;
 }
 
@@ -1874,6 +1876,7 @@ FlightSetpoint MissionExecutor::Step(double t_s, const ExecutorInputs& inputs) {
       break;
     case ExecutorPhase::kCapture:
       if (t_s - phase_start_s_ >= options_.capture_hold_s && capture_frames_ > 0) {
+        if (TakeExtraView(t_s)) break;
         ViewpointRecord& record = summary_.viewpoints[viewpoint_index_];
         if (record.outcome == ViewpointOutcome::kPending)
           record.outcome = ViewpointOutcome::kVisited;

@@ -297,6 +297,10 @@ class MissionExecutor {
   };
 
   void SetPhase(double t_s, ExecutorPhase phase);
+  // After the capture at a blocked viewpoint: turns to one more view when the view-angle
+  // planner finds one that adds enough (Alg. 2); at most once per viewpoint. False when the
+  // capture is complete.
+  bool TakeExtraView(double t_s);
   void Event(double t_s, FlightEventType type, ViewpointId id, const std::string& detail);
   void BeginNextViewpoint(double t_s, const VehicleState& state);
   // Skips the current viewpoint; one that people kept blocked is tried again at the end.
@@ -380,6 +384,8 @@ class MissionExecutor {
   ExecutorPhase phase_ = ExecutorPhase::kIdle;
   int viewpoint_index_ = 0;
   Goal goal_;
+  // Index of the viewpoint whose extra view (TakeExtraView) has been considered.
+  int extra_view_of_ = -1;
   UniformBSpline trajectory_;
   double trajectory_start_s_ = 0.0;
   // Time of the last reference-governor update (see reference_slow_error_m).

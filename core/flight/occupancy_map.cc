@@ -841,7 +841,8 @@ double OccupancyMap::Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_
   return std::min(std::max(d, 0.0), cap);
 }
 
-RayHit OccupancyMap::CastRay(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const {
+RayHit OccupancyMap::CastRay(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
+                             RayBlockers blockers) const {
   RayHit result;
   const octomap::OcTree& tree = *impl_->tree;
   octomap::OcTreeKey key;
@@ -877,12 +878,20 @@ RayHit OccupancyMap::CastRay(const Eigen::Vector3d& from_W, const Eigen::Vector3
   double t_enter = 0.0;
   // A segment touches at most this many voxels; the bound guards against rounding.
   const int max_steps = static_cast<int>(3.0 * (length / res + 2.0));
+  const bool shadows_block = blockers == RayBlockers::kOccupiedOrShadow;
   for (int i = 0; i <= max_steps; ++i) {
-    if (impl_->KeyOccupied(key)) {
+    const bool occupied = impl_->KeyOccupied(key);
+    bool shadow = false;
+    if (!occupied && shadows_block) {
+      const int64_t v = impl_->VolumeIndex(key);
+      shadow = v >= 0 && (impl_->flags[v] & Impl::kShadow) != 0;
+    }
+    if (occupied || shadow) {
       result.hit = true;
       result.p_W = ToEigen(tree.keyToCoord(key));
       result.distance_m = std::min(t_enter, length);
-      result.in_reference = impl_->reference_keys.count(key) > 0;
+      result.in_reference = occupied && impl_->reference_keys.count(key) > 0;
+      result.shadow = shadow;
       return result;
     }
     if (key == end_key) break;

@@ -109,6 +109,17 @@ struct RayHit {
   double distance_m = 0.0;
   /// The hit voxel was occupied in the reference map (false for new obstacles).
   bool in_reference = false;
+  /// The hit voxel is a shadow, not an occupied voxel (only with RayBlockers::kOccupiedOrShadow).
+  bool shadow = false;
+};
+
+/// What stops a ray in OccupancyMap::CastRay().
+enum class RayBlockers {
+  /// Occupied voxels only; unknown voxels and shadows are passed through.
+  kOccupied,
+  /// Occupied voxels and shadows (see OccupancyMapOptions::shadow_depth_m): the unknown space
+  /// behind a new obstacle, which may be the obstacle itself.
+  kOccupiedOrShadow,
 };
 
 /// What one scan insertion did.
@@ -182,8 +193,10 @@ class OccupancyMap final : public DistanceField {
   double Distance(const Eigen::Vector3d& p_W, Eigen::Vector3d* grad_W) const override;
 
   /// First occupied voxel on the segment from `from_W` to `to_W` (unknown voxels are passed
-  /// through). A start inside an occupied voxel is a hit at distance 0.
-  RayHit CastRay(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const;
+  /// through; shadows too unless `blockers` says otherwise). A start inside an occupied voxel
+  /// is a hit at distance 0.
+  RayHit CastRay(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
+                 RayBlockers blockers = RayBlockers::kOccupied) const;
 
   /// Whether the voxel holding p_W was occupied in the reference map.
   bool InReference(const Eigen::Vector3d& p_W) const;

@@ -161,7 +161,8 @@ ViewAnglePlanner::Sight ViewAnglePlanner::LineOfSightTo(const OccupancyMap& map,
                                                         const Eigen::Vector3d& p_W,
                                                         const Eigen::Vector3d& q_W,
                                                         const Eigen::Vector3d& n_W) const {
-  const RayHit hit = map.CastRay(p_W, q_W);
+  const RayHit hit = map.CastRay(
+      p_W, q_W, options_.shadows_occlude ? RayBlockers::kOccupiedOrShadow : RayBlockers::kOccupied);
   if (!hit.hit) return Sight::kClear;
   // Occupied voxels at or behind the surface plane are the surface itself.
   if ((hit.p_W - q_W).dot(n_W) <= options_.surface_tolerance_m) return Sight::kClear;
@@ -254,6 +255,26 @@ std::vector<BlockedViewpoint> ViewAnglePlanner::UpdateBlockedViewpoints(
 ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eigen::Vector3d& p_W,
                                              double nominal_yaw_rad, ViewpointId viewpoint,
                                              double incumbent_yaw_rad) const {
+  return Score(map, p_W, nominal_yaw_rad, viewpoint, incumbent_yaw_rad, options_.scanned_weight,
+               options_.switch_gain, 0.0);
+}
+
+ViewAngleSummary ViewAnglePlanner::SelectExtraYaw(const OccupancyMap& map,
+                                                  const Eigen::Vector3d& p_W,
+                                                  double current_yaw_rad,
+                                                  ViewpointId viewpoint) const {
+  // Only what a view adds counts (scanned samples weigh nothing), against what the current
+  // view still adds: after its capture, next to nothing.
+  // A yaw within half the horizontal FoV of the current one mostly images the same scene
+  // again (its cells' edges count whole), so an extra view turns at least that far.
+  return Score(map, p_W, current_yaw_rad, viewpoint, current_yaw_rad, 0.0, options_.switch_gain,
+               0.5 * camera_.horizontal_fov_rad);
+}
+
+ViewAngleSummary ViewAnglePlanner::Score(const OccupancyMap& map, const Eigen::Vector3d& p_W,
+                                         double nominal_yaw_rad, ViewpointId viewpoint,
+                                         double incumbent_yaw_rad, double scanned_weight,
+                                         double switch_gain, double min_turn_rad) const {
   ViewAngleSummary summary;
   summary.yaw_rad = std::isfinite(nominal_yaw_rad) ? WrapAngle(nominal_yaw_rad) : 0.0;
   if (!status_.ok()) {
@@ -300,11 +321,17 @@ ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eige
     int unscanned = 0;
     for (int m : cell.samples) {
       if (sample_scanned_[m]) continue;
+      // A sample that no yaw from here sees (range, incidence, vertical FoV of the sample
+      // itself, not of its cell) is no gain: turning cannot scan it.
+      const Eigen::Vector3d d = samples_[m].p_W - p_W;
+      if (!SeesPoint(camera_, p_W, std::atan2(d.y(), d.x()), samples_[m].p_W, samples_[m].n_W)) {
+        continue;
+      }
       ++summary.rays_cast;
       if (LineOfSightTo(map, p_W, samples_[m].p_W, samples_[m].n_W) == Sight::kClear) ++unscanned;
     }
     const double value = UnscannedWeight(cell, own[c] != 0) * static_cast<double>(unscanned) +
-                         options_.scanned_weight * static_cast<double>(scanned);
+                         scanned_weight * static_cast<double>(scanned);
     for (int k = 0; k < n; ++k) {
       if (CheckView(camera_, p_W, yaws[k], cell.centroid_W, cell.normal_W) == ViewCheck::kVisible) {
         summary.candidate_scores[k] += value;
@@ -325,6 +352,7 @@ ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eige
   for (int k = 0; k < n; ++k) {
     const double s = summary.candidate_scores[k];
     const double offset = std::abs(WrapAngle(yaws[k] - nominal));
+    if (min_turn_rad > 0.0 && std::abs(WrapAngle(yaws[k] - incumbent)) < min_turn_rad) continue;
     if (best_k < 0 || s > best + kScoreEpsilon ||
         (std::abs(s - best) <= kScoreEpsilon && offset < best_offset - 1e-12)) {
       best_k = k;
@@ -335,8 +363,7 @@ ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eige
   // The incumbent stands unless the best candidate beats it by the switch gain.
   summary.yaw_rad = incumbent;
   summary.score = summary.incumbent_score;
-  const double margin =
-      std::max(options_.switch_gain * summary.incumbent_score, options_.min_switch_gain);
+  const double margin = std::max(switch_gain * summary.incumbent_score, options_.min_switch_gain);
   if (best_k >= 0 && best > summary.incumbent_score + margin + kScoreEpsilon) {
     summary.yaw_rad = yaws[best_k];
     summary.score = best;

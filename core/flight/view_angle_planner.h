@@ -66,6 +66,12 @@ struct ViewAnglePlannerOptions {
   /// not an unforeseen occluder, metres. Default 0.2 m (two voxels of the default map). A box
   /// standing against a wall has its back in this band and its front face outside it.
   double reference_tolerance_m = 0.2;
+  /// The camera's rays treat shadows (the unknown space behind a new obstacle's returns, see
+  /// OccupancyMapOptions::shadow_depth_m) as new occupied voxels: a LiDAR scan marks only some
+  /// voxels of a box's faces, and a ray slipping between them into the space behind is not a
+  /// view of the wall there. Without it, the wall behind a box counts as scanned, as seen and
+  /// as worth turning to. Default true.
+  bool shadows_occlude = true;
 
   /// OK, or names the first field that is out of range.
   Status Validate() const;
@@ -162,6 +168,17 @@ class ViewAnglePlanner {
                              double nominal_yaw_rad, ViewpointId viewpoint = ViewpointId(),
                              double incumbent_yaw_rad = kNoIncumbent) const;
 
+  /// After a capture at p_W with heading current_yaw_rad: the yaw of one more view there, the
+  /// candidate whose view adds the most surface not yet scanned (scanned samples weigh nothing
+  /// here) among those at least half the horizontal FoV away from the current yaw, when it
+  /// adds more than (1 + switch_gain) times what the current view still adds and at least
+  /// min_switch_gain; else current_yaw_rad. A sample counts as a gain only where some yaw from
+  /// p_W sees it (its own range, incidence and vertical FoV). The executor takes that extra view
+  /// after the nominal one at a blocked viewpoint, so that adapting never gives up the view the
+  /// global planner chose.
+  ViewAngleSummary SelectExtraYaw(const OccupancyMap& map, const Eigen::Vector3d& p_W,
+                                  double current_yaw_rad, ViewpointId viewpoint) const;
+
   /// The `incumbent_yaw_rad` of SelectYaw that means "the nominal yaw".
   static constexpr double kNoIncumbent = std::numeric_limits<double>::quiet_NaN();
 
@@ -208,6 +225,11 @@ class ViewAnglePlanner {
   /// What the ray from p_W to the surface point q_W (normal n_W) meets first.
   Sight LineOfSightTo(const OccupancyMap& map, const Eigen::Vector3d& p_W,
                       const Eigen::Vector3d& q_W, const Eigen::Vector3d& n_W) const;
+  /// SelectYaw with the weight of scanned samples and the switch gain given; candidates closer
+  /// than min_turn_rad to the incumbent yaw are not chosen (0: all may be).
+  ViewAngleSummary Score(const OccupancyMap& map, const Eigen::Vector3d& p_W,
+                         double nominal_yaw_rad, ViewpointId viewpoint, double incumbent_yaw_rad,
+                         double scanned_weight, double switch_gain, double min_turn_rad) const;
   /// CheckView of the cell's centroid and normal for a camera turned straight at it: the
   /// yaw-independent part of visibility (range, incidence, vertical FoV).
   bool CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Cell& cell) const;

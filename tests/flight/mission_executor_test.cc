@@ -417,6 +417,29 @@ TEST(MissionExecutorTest, AdaptsTheViewAngleWhenABoxBlocksTheLineOfSight) {
   EXPECT_FALSE(v.reason.empty());
   EXPECT_GT(std::abs(WrapAngle(v.yaw_rad + kPi / 2)), 0.1);
   EXPECT_NE(r.log.find("\"event\":\"view_angle_adapted\""), std::string::npos);
+  // The adapted view comes after the nominal one, which is captured as planned: capture
+  // frames of viewpoint 1 at the nominal yaw, then at the adapted yaw.
+  EXPECT_NE(r.log.find("one more view after the nominal capture"), std::string::npos);
+  int nominal_frames = 0;
+  int adapted_frames = 0;
+  std::istringstream lines(r.log);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("\"type\":\"camera\"") == std::string::npos ||
+        line.find("\"viewpoint\":1,\"capturing\":true") == std::string::npos) {
+      continue;
+    }
+    const size_t at = line.find("\"yaw\":");
+    ASSERT_NE(at, std::string::npos) << line;
+    const double yaw = std::atof(line.c_str() + at + 6);
+    if (std::abs(WrapAngle(yaw + kPi / 2)) < 0.05) {
+      ++nominal_frames;
+      EXPECT_EQ(adapted_frames, 0) << "a nominal frame after the adapted view: " << line;
+    } else if (std::abs(WrapAngle(yaw - v.yaw_rad)) < 0.05) {
+      ++adapted_frames;
+    }
+  }
+  EXPECT_GT(nominal_frames, 0);
+  EXPECT_GT(adapted_frames, 0);
 }
 
 TEST(MissionExecutorTest, RelocatesAViewpointInsideAnUnforeseenObstacle) {

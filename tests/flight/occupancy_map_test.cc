@@ -610,6 +610,29 @@ TEST(OccupancyMapTest, NewObstacleShadowsTheUnknownSpaceBehindItUntilSeen) {
   EXPECT_LT(shadows_crossed(), shadows_before / 2);
 }
 
+TEST(OccupancyMapTest, CastRayStopsAtAShadowOnlyWhenAsked) {
+  auto map = MapWithReference(WallPoints(4.0));
+  const Eigen::Isometry3d T_WS = Pose(Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
+  for (int i = 0; i < 3; ++i) map->InsertScan(ToSensor(WallWithBoxFace(), T_WS), T_WS, {});
+  // From beside the box, across the space behind its face (x = 2.55), to the wall behind it.
+  const Eigen::Vector3d from(2.55, 1.5, 0.65);
+  const Eigen::Vector3d to(2.55, -0.05, 0.65);
+  EXPECT_FALSE(map->CastRay(from, to).hit);
+  EXPECT_FALSE(map->CastRay(from, to, RayBlockers::kOccupied).hit);
+  const RayHit hit = map->CastRay(from, to, RayBlockers::kOccupiedOrShadow);
+  ASSERT_TRUE(hit.hit);
+  EXPECT_TRUE(hit.shadow);
+  EXPECT_FALSE(hit.in_reference);
+  EXPECT_TRUE(map->InShadow(hit.p_W));
+  EXPECT_LE(std::abs(hit.p_W.y()), 0.5);  // The first shadow voxel is behind the face's rim.
+  // An occupied voxel before any shadow is reported as occupied, not as a shadow.
+  const RayHit face = map->CastRay(Eigen::Vector3d(0.0, 0.0, 0.65), Eigen::Vector3d(3.9, 0.0, 0.65),
+                                   RayBlockers::kOccupiedOrShadow);
+  ASSERT_TRUE(face.hit);
+  EXPECT_FALSE(face.shadow);
+  EXPECT_NEAR(face.p_W.x(), 2.05, 1e-6);
+}
+
 TEST(OccupancyMapTest, ReferenceSurfacesCastNoShadowAndDepthZeroDisablesShadows) {
   // A scan of the reference wall alone leaves no shadow.
   auto map = MapWithReference(WallPoints(4.0));

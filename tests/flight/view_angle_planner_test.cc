@@ -1,5 +1,6 @@
 #include "core/flight/view_angle_planner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -44,11 +45,11 @@ std::unique_ptr<OccupancyMap> RoomMap() {
   return map;
 }
 
-// Scans the face y = y_m, x in [x0, x1], z in [z0, z1] (a 4 cm grid) twice from the room
-// centre, so that its voxels become occupied.
-void ScanFace(OccupancyMap* map, double x0, double x1, double y_m, double z0, double z1) {
+// Scans the face y = y_m, x in [x0, x1], z in [z0, z1] (a 4 cm grid) twice from sensor_W,
+// so that its voxels become occupied.
+void ScanFaceFrom(OccupancyMap* map, const Eigen::Vector3d& sensor_W, double x0, double x1,
+                  double y_m, double z0, double z1) {
   std::vector<Eigen::Vector3d> points_S;
-  const Eigen::Vector3d sensor_W(0.0, 0.0, 1.5);
   for (double x = x0; x <= x1 + 1e-9; x += 0.04) {
     for (double z = z0; z <= z1 + 1e-9; z += 0.04) {
       points_S.push_back(Eigen::Vector3d(x, y_m, z) - sensor_W);
@@ -57,6 +58,11 @@ void ScanFace(OccupancyMap* map, double x0, double x1, double y_m, double z0, do
   Eigen::Isometry3d T_WS = Eigen::Isometry3d::Identity();
   T_WS.translation() = sensor_W;
   for (int i = 0; i < 2; ++i) map->InsertScan(points_S, T_WS, {});
+}
+
+// The same from the room centre.
+void ScanFace(OccupancyMap* map, double x0, double x1, double y_m, double z0, double z1) {
+  ScanFaceFrom(map, Eigen::Vector3d(0.0, 0.0, 1.5), x0, x1, y_m, z0, z1);
 }
 
 // The front face (y = 2) of an unforeseen box x in [-0.5, 0.5], z in [0.5, 2.5].
@@ -315,9 +321,62 @@ TEST(ViewAnglePlannerTest, ScanningRecoversOccludedCells) {
                                   {MakeViewpoint(3, Eigen::Vector3d(0.0, 1.2, 1.5), kPi / 2)});
   const Eigen::Vector3d patch(0.1, kHalf, 1.5);
   ASSERT_DOUBLE_EQ(planner.CellWeightAt(patch), 4.0);
-  // Seen from between the box and the wall, the patch is scanned and stops attracting.
-  planner.MarkScanned(*map, Eigen::Vector3d(0.0, 2.8, 1.5), kPi / 2);
+  // Seen from between the box and the wall (where the LiDAR has looked too, clearing the
+  // shadow behind the box), the patch is scanned and stops attracting.
+  const Eigen::Vector3d between(0.0, 2.8, 1.5);
+  ScanFaceFrom(map.get(), between, -1.0, 1.0, kHalf + 0.02, 0.5, 2.5);
+  planner.MarkScanned(*map, between, kPi / 2);
   EXPECT_DOUBLE_EQ(planner.CellWeightAt(patch), 0.1);
+}
+
+TEST(ViewAnglePlannerTest, TheWallBehindABoxIsNotScannedThroughItsShadow) {
+  // A box 1 m in front of the +y wall: the LiDAR saw its front face (y = 3) only, so the
+  // space between it and the wall is a shadow. From (2, 2), beside the box, the rays to the
+  // wall behind it pass beside the face and through that shadow.
+  auto map = RoomMap();
+  ScanFace(map.get(), -0.5, 0.5, 3.0, 0.5, 2.5);
+  ASSERT_TRUE(map->InShadow(Eigen::Vector3d(0.05, 3.55, 1.55)));
+  const Eigen::Vector3d p(2.0, 2.0, 1.5);
+  const double yaw = 3.0 * kPi / 4.0;
+  const Eigen::Vector3d behind(0.1, kHalf, 1.6);  // A cell of the wall behind the box.
+  const Eigen::Vector3d beside(1.1, kHalf, 1.6);  // A cell of the wall in plain sight.
+  ViewAnglePlannerOptions through_options;
+  through_options.shadows_occlude = false;
+  ViewAnglePlanner through(through_options, CameraModel(), RoomSamples());
+  ViewAnglePlanner careful(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  ASSERT_TRUE(careful.status().ok());
+  const int seen_through = through.MarkScanned(*map, p, yaw);
+  const int seen_careful = careful.MarkScanned(*map, p, yaw);
+  EXPECT_GT(seen_careful, 0);
+  EXPECT_LT(seen_careful, seen_through);
+  // Looking through the shadow, the wall behind the box would count as scanned; it is not.
+  EXPECT_DOUBLE_EQ(through.CellWeightAt(behind), 0.1);
+  EXPECT_DOUBLE_EQ(careful.CellWeightAt(behind), 1.0);
+  // The wall in plain sight is scanned either way.
+  EXPECT_DOUBLE_EQ(through.CellWeightAt(beside), 0.1);
+  EXPECT_DOUBLE_EQ(careful.CellWeightAt(beside), 0.1);
+}
+
+// After the nominal capture, one more view only where it adds enough not yet scanned surface;
+// what the camera has already seen counts for nothing.
+TEST(ViewAnglePlannerTest, AnExtraViewIsAskedForOnlyWhereItAddsUnscannedSurface) {
+  auto map = RoomMap();
+  ViewAnglePlanner planner(ViewAnglePlannerOptions(), CameraModel(), RoomSamples());
+  const Eigen::Vector3d p(0.0, 1.2, 1.5);
+  const double nominal = kPi / 2;
+  planner.MarkScanned(*map, p, nominal);
+  const ViewAngleSummary extra = planner.SelectExtraYaw(*map, p, nominal, ViewpointId(3));
+  ASSERT_TRUE(extra.status.ok());
+  // The other walls are unscanned: another yaw adds more than the switch gain.
+  EXPECT_GE(AngleBetween(extra.yaw_rad, nominal), 0.5 * CameraModel().horizontal_fov_rad - 1e-9);
+  EXPECT_GE(extra.score, ViewAnglePlannerOptions().min_switch_gain);
+  // The nominal view adds nothing any more: only unscanned samples count.
+  EXPECT_LT(extra.incumbent_score, 1e-9);
+  // Once everything in reach has been seen, there is no extra view.
+  for (int k = 0; k < 72; ++k) planner.MarkScanned(*map, p, 2.0 * kPi * k / 72.0);
+  const ViewAngleSummary none = planner.SelectExtraYaw(*map, p, nominal, ViewpointId(3));
+  ASSERT_TRUE(none.status.ok());
+  EXPECT_NEAR(AngleBetween(none.yaw_rad, nominal), 0.0, 1e-12);
 }
 
 TEST(ViewAnglePlannerTest, WallsHideWhatIsBehindThem) {
