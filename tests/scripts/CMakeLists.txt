@@ -11,12 +11,12 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME montecarlo_script_test
     COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}
             -p "test_*.py" -v)
-  set_tests_properties(montecarlo_script_test PROPERTIES TIMEOUT 300)
+  set_tests_properties(montecarlo_script_test PROPERTIES TIMEOUT 300 LABELS "unit;script")
   if(TARGET vantage)
     add_test(NAME montecarlo_smoke_test
       COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}
               -p "test_*.py" -k SmokeTest -v)
-    set_tests_properties(montecarlo_smoke_test PROPERTIES TIMEOUT 300
+    set_tests_properties(montecarlo_smoke_test PROPERTIES TIMEOUT 300 LABELS "system;script"
       ENVIRONMENT "VANTAGE_BIN=$<TARGET_FILE:vantage>")
   endif()
 else()
