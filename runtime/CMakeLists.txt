@@ -8,7 +8,7 @@ add_library(vantage_runtime_link STATIC
   link.cc
 )
 target_link_libraries(vantage_runtime_link PUBLIC vantage_common)
-vantage_target_defaults(vantage_runtime_link)
+vantage_library(vantage_runtime_link)
 
 add_library(vantage_runtime_mavlink STATIC
   mavlink_vehicle.cc
@@ -16,7 +16,7 @@ add_library(vantage_runtime_mavlink STATIC
 )
 target_link_libraries(vantage_runtime_mavlink PUBLIC vantage_flight vantage_common
   vantage_runtime_link PRIVATE vantage_formats_mavlink vantage_formats_sensor_channel)
-vantage_target_defaults(vantage_runtime_mavlink)
+vantage_library(vantage_runtime_mavlink)
 
 add_executable(vantage-fly
   main.cc
@@ -27,3 +27,8 @@ target_link_libraries(vantage-fly PRIVATE vantage_flight vantage_formats_json va
   CLI11::CLI11)
 target_compile_definitions(vantage-fly PRIVATE VANTAGE_VERSION="${PROJECT_VERSION}")
 vantage_target_defaults(vantage-fly)
+install(TARGETS vantage-fly RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+vantage_installed_rpath(vantage-fly)
+
+# dry_run_vehicle.h belongs to vantage-fly, not to a library.
+vantage_install_headers(EXCLUDE dry_run_vehicle.h)

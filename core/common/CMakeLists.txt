@@ -9,4 +9,6 @@ add_library(vantage_common STATIC
 )
 find_package(Threads REQUIRED)
 target_link_libraries(vantage_common PUBLIC Eigen3::Eigen Threads::Threads)
-vantage_target_defaults(vantage_common)
+vantage_library(vantage_common)
+
+vantage_install_headers()

@@ -4,7 +4,7 @@ add_library(vantage_planning_options STATIC
   planner_options.cc
 )
 target_link_libraries(vantage_planning_options PUBLIC vantage_common)
-vantage_target_defaults(vantage_planning_options)
+vantage_library(vantage_planning_options)
 
 # vantage_planning: the global planner (Alg. 1). PCL and CGAL appear in .cc files only.
 add_library(vantage_planning STATIC
@@ -23,4 +23,6 @@ target_link_libraries(vantage_planning
   PRIVATE ${PCL_LIBRARIES} Threads::Threads)
 target_include_directories(vantage_planning SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vantage_planning PRIVATE ${PCL_DEFINITIONS})
-vantage_target_defaults(vantage_planning)
+vantage_library(vantage_planning)
+
+vantage_install_headers()

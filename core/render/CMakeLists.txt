@@ -9,4 +9,6 @@ add_library(vantage_render STATIC
 target_link_libraries(vantage_render
   PUBLIC vantage_sim vantage_common
   PRIVATE PNG::PNG)
-vantage_target_defaults(vantage_render)
+vantage_library(vantage_render)
+
+vantage_install_headers()

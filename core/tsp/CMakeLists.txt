@@ -7,4 +7,6 @@ add_library(vantage_tsp STATIC
   tsp_solver.cc
 )
 target_link_libraries(vantage_tsp PUBLIC vantage_common PRIVATE Threads::Threads)
-vantage_target_defaults(vantage_tsp)
+vantage_library(vantage_tsp)
+
+vantage_install_headers()
