@@ -389,8 +389,10 @@ TEST(SampleMapsTest, EveryOfficeRoomIsReachableFromTheCorridor) {
            {2.5, 2.0}, {7.5, 2.0}, {12.5, 2.0}, {3.5, 8.0}, {11.0, 8.0}}) {
     EXPECT_TRUE(reached[cell(x, y)]) << "room at " << x << ", " << y;
   }
+  // Both probes lie in the margin outside the walls, on the grid (x = 15.5 would be its 321st
+  // column, one past the end).
   EXPECT_FALSE(reached[cell(-0.5, -0.5)]);
-  EXPECT_FALSE(reached[cell(15.5, 5.0)]);
+  EXPECT_FALSE(reached[cell(15.25, 5.0)]);
 }
 
 // ---------------------------------------------------------------------------------------------
