@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses (tests/fuzz, clang-14 with ASan and UBSan) in build-fuzz/ and
+# Builds the libFuzzer harnesses (tests/fuzz, clang-14 with ASan and UBSan) in build-fuzz/ (the
+# instrumented build of scripts/configure-instrumented.sh, shared with scripts/sanitize.sh) and
 # runs each on its seed corpus, then on the kept crashers (tests/fuzz/regressions/<name>/).
 # Usage: scripts/fuzz.sh [--time SECONDS | --runs N] [harness...]
 #   --time S   fuzz each harness for S seconds (default 20, what CI runs)
@@ -19,11 +20,9 @@ while [ $# -gt 0 ]; do
     *) harnesses+=("$1"); shift ;;
   esac
 done
-bash scripts/install-deps.sh clang-14 libclang-rt-14-dev
 jobs="${VANTAGE_JOBS:-$(nproc)}"
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DVANTAGE_FUZZ=ON -DVANTAGE_BUILD_TESTS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVANTAGE_WERROR="${VANTAGE_WERROR:-OFF}" \
-  >build-fuzz-configure.log 2>&1 || { cat build-fuzz-configure.log; exit 1; }
+# The instrumented build that scripts/sanitize.sh runs the unit tests in.
+bash scripts/configure-instrumented.sh
 cmake --build build-fuzz --target vantage_fuzzers -j "$jobs"
 if [ ${#harnesses[@]} -eq 0 ]; then
   harnesses=(map_ply map_pcd map_obj map_stl map_off map_xyz map_bt mission_json scenario_json
