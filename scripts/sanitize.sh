@@ -12,7 +12,7 @@ bash scripts/configure-instrumented.sh
 cmake --build build-fuzz --target vantage_unit_tests -j "$jobs"
 # Left out by label: the node and python tests (`peer`, `script`), where no C++ of ours runs
 # but the MAVLink codec that its fuzz harness covers.
-# Left out by name, to keep the run short (about 7 of its 12.5 min at -j1, under ASan):
+# Left out by name, to keep the run short (5.5 of its 12.5 min at -j1, under ASan):
 #   - the sweeps over many seeds of the world generator, and the Embree ray caster against the
 #     reference caster on the shared maps (../shared), each 15 to 75 s here;
 #   - the two statistical comparisons of the MPC's solvers against Ceres over 300 random
