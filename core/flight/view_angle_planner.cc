@@ -172,10 +172,10 @@ ViewAnglePlanner::Sight ViewAnglePlanner::LineOfSightTo(const OccupancyMap& map,
   return Sight::kNewOccluder;
 }
 
-bool ViewAnglePlanner::CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Cell& cell) const {
-  const Eigen::Vector3d d = cell.centroid_W - p_W;
-  const double facing_yaw = std::atan2(d.y(), d.x());
-  return CheckView(camera_, p_W, facing_yaw, cell.centroid_W, cell.normal_W) == ViewCheck::kVisible;
+bool ViewAnglePlanner::CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
+                                     const Eigen::Vector3d& n_W) const {
+  const Eigen::Vector3d d = q_W - p_W;
+  return SeesPoint(camera_, p_W, std::atan2(d.y(), d.x()), q_W, n_W);
 }
 
 int ViewAnglePlanner::MarkScanned(const OccupancyMap& map, const Eigen::Vector3d& p_W,
@@ -256,7 +256,7 @@ ViewAngleSummary ViewAnglePlanner::SelectYaw(const OccupancyMap& map, const Eige
                                              double nominal_yaw_rad, ViewpointId viewpoint,
                                              double incumbent_yaw_rad) const {
   return Score(map, p_W, nominal_yaw_rad, viewpoint, incumbent_yaw_rad, options_.scanned_weight,
-               options_.switch_gain, 0.0);
+               0.0);
 }
 
 ViewAngleSummary ViewAnglePlanner::SelectExtraYaw(const OccupancyMap& map,
@@ -267,14 +267,14 @@ ViewAngleSummary ViewAnglePlanner::SelectExtraYaw(const OccupancyMap& map,
   // view still adds: after its capture, next to nothing.
   // A yaw within half the horizontal FoV of the current one mostly images the same scene
   // again (its cells' edges count whole), so an extra view turns at least that far.
-  return Score(map, p_W, current_yaw_rad, viewpoint, current_yaw_rad, 0.0, options_.switch_gain,
+  return Score(map, p_W, current_yaw_rad, viewpoint, current_yaw_rad, 0.0,
                0.5 * camera_.horizontal_fov_rad);
 }
 
 ViewAngleSummary ViewAnglePlanner::Score(const OccupancyMap& map, const Eigen::Vector3d& p_W,
                                          double nominal_yaw_rad, ViewpointId viewpoint,
                                          double incumbent_yaw_rad, double scanned_weight,
-                                         double switch_gain, double min_turn_rad) const {
+                                         double min_turn_rad) const {
   ViewAngleSummary summary;
   summary.yaw_rad = std::isfinite(nominal_yaw_rad) ? WrapAngle(nominal_yaw_rad) : 0.0;
   if (!status_.ok()) {
@@ -311,7 +311,7 @@ ViewAngleSummary ViewAnglePlanner::Score(const OccupancyMap& map, const Eigen::V
       ++summary.occluded_cells;
     }
     if ((cell.centroid_W - p_W).squaredNorm() > reach * reach) continue;
-    if (!CanSeeSomeYaw(p_W, cell)) continue;
+    if (!CanSeeSomeYaw(p_W, cell.centroid_W, cell.normal_W)) continue;
     ++summary.rays_cast;
     if (LineOfSight(map, p_W, cell) != Sight::kClear) continue;
     ++summary.visible_cells;
@@ -323,10 +323,7 @@ ViewAngleSummary ViewAnglePlanner::Score(const OccupancyMap& map, const Eigen::V
       if (sample_scanned_[m]) continue;
       // A sample that no yaw from here sees (range, incidence, vertical FoV of the sample
       // itself, not of its cell) is no gain: turning cannot scan it.
-      const Eigen::Vector3d d = samples_[m].p_W - p_W;
-      if (!SeesPoint(camera_, p_W, std::atan2(d.y(), d.x()), samples_[m].p_W, samples_[m].n_W)) {
-        continue;
-      }
+      if (!CanSeeSomeYaw(p_W, samples_[m].p_W, samples_[m].n_W)) continue;
       ++summary.rays_cast;
       if (LineOfSightTo(map, p_W, samples_[m].p_W, samples_[m].n_W) == Sight::kClear) ++unscanned;
     }
@@ -363,7 +360,8 @@ ViewAngleSummary ViewAnglePlanner::Score(const OccupancyMap& map, const Eigen::V
   // The incumbent stands unless the best candidate beats it by the switch gain.
   summary.yaw_rad = incumbent;
   summary.score = summary.incumbent_score;
-  const double margin = std::max(switch_gain * summary.incumbent_score, options_.min_switch_gain);
+  const double margin =
+      std::max(options_.switch_gain * summary.incumbent_score, options_.min_switch_gain);
   if (best_k >= 0 && best > summary.incumbent_score + margin + kScoreEpsilon) {
     summary.yaw_rad = yaws[best_k];
     summary.score = best;

@@ -225,14 +225,15 @@ class ViewAnglePlanner {
   /// What the ray from p_W to the surface point q_W (normal n_W) meets first.
   Sight LineOfSightTo(const OccupancyMap& map, const Eigen::Vector3d& p_W,
                       const Eigen::Vector3d& q_W, const Eigen::Vector3d& n_W) const;
-  /// SelectYaw with the weight of scanned samples and the switch gain given; candidates closer
-  /// than min_turn_rad to the incumbent yaw are not chosen (0: all may be).
+  /// SelectYaw with the weight of scanned samples given; candidates closer than min_turn_rad
+  /// to the incumbent yaw are not chosen (0: all may be).
   ViewAngleSummary Score(const OccupancyMap& map, const Eigen::Vector3d& p_W,
                          double nominal_yaw_rad, ViewpointId viewpoint, double incumbent_yaw_rad,
-                         double scanned_weight, double switch_gain, double min_turn_rad) const;
-  /// CheckView of the cell's centroid and normal for a camera turned straight at it: the
+                         double scanned_weight, double min_turn_rad) const;
+  /// CheckView of surface point q_W (normal n_W) for a camera at p_W turned straight at it: the
   /// yaw-independent part of visibility (range, incidence, vertical FoV).
-  bool CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Cell& cell) const;
+  bool CanSeeSomeYaw(const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
+                     const Eigen::Vector3d& n_W) const;
 
   ViewAnglePlannerOptions options_;
   CameraModel camera_;

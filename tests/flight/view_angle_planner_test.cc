@@ -1,6 +1,5 @@
 #include "core/flight/view_angle_planner.h"
 
-#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
