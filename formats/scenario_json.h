@@ -8,7 +8,7 @@
 #include "core/sim/scenario.h"
 #include "core/sim/world.h"
 #include "core/sim/world_generator.h"
-#include "formats/map_reader.h"
+#include "formats/surface_map.h"
 
 namespace vantage {
 

@@ -24,7 +24,7 @@ add_dependencies(vantage_unit_tests mavlink_peer_tool)
 add_test(NAME fly_peer_test
   COMMAND sh -c "if ! command -v node >/dev/null 2>&1; then echo 'fly_peer_test: node is not installed (Debian package nodejs)' >&2; if [ \"$CI\" = true ]; then exit 1; fi; exit 77; fi; exec node \"$0\" \"$1\" \"$2\""
           ${CMAKE_CURRENT_SOURCE_DIR}/fly_peer_test.js $<TARGET_FILE:vantage-fly>
-          ${CMAKE_SOURCE_DIR}/samples/missions/office_floor.mission.json)
+          ${PROJECT_SOURCE_DIR}/samples/missions/office_floor.mission.json)
 set_tests_properties(fly_peer_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
   LABELS "system;peer")
 # Tests are not targets: this one makes `make fly_peer_test_deps` (and `make all`) build the
