@@ -20,6 +20,9 @@ namespace {
 
 // A viewpoint position closer than drone radius + this to any obstacle is blocked, metres.
 constexpr double kPositionBlockedExtraM = 0.1;
+// A viewpoint moved off an obstacle stays at its new pose while the pose keeps the collision
+// clearance; when it has to move again, it goes where it has this much more, metres (a voxel).
+constexpr double kRelocateHysteresisM = 0.1;
 // Spacing of the surface samples generated on the mission's segments, metres.
 constexpr double kSurfaceSampleSpacingM = 0.25;
 // Largest A* grid accepted, cells (about 17 bytes a cell).
@@ -716,23 +719,48 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
     // fixed order), with full clearance, inside the fence and reachable by A*.
     const auto candidates =
         NearestFirstGrid(vp.p_W, options_.relocate_radius_m, options_.relocate_step_m);
+    // `margin_m`: extra clearance asked of a new pose beyond the collision clearance.
+    auto free_pose = [&](const Eigen::Vector3d& p, double margin_m) {
+      return InFence(p, lim.drone_radius_m) &&
+             map_->Distance(p, nullptr) >= lim.clearance_m() + margin_m &&
+             !map_->NewOccupiedWithin(p, options_.view_angle.blocked_clearance_m);
+    };
     bool found = false;
-    int astar_tries = 0;
-    for (const auto& [dist, p] : candidates) {
-      if (!InFence(p, lim.drone_radius_m)) continue;
-      if (map_->Distance(p, nullptr) < lim.clearance_m()) continue;
-      if (map_->NewOccupiedWithin(p, options_.view_angle.blocked_clearance_m)) continue;
-      if (astar_tries++ >= 5) break;
+    // Hysteresis: a pose this viewpoint was already moved to is kept while it stays free and
+    // reachable. When it does not, the next pose is, where one exists, kRelocateHysteresisM
+    // clearer than the full clearance. Re-choosing the nearest pose that just passed at every
+    // check let each scan of the obstacle (seen from a new side, its shadow growing) move the
+    // goal by a few centimetres, and the drone chased the goal until the leg timed out. The
+    // first choice keeps no margin: the nearest free pose sees most of what the viewpoint was
+    // for (asking the margin there too cost coverage on the development worlds).
+    const bool relocated_before = record.outcome == ViewpointOutcome::kRelocated &&
+                                  goal_.viewpoint == vp.id && (goal_.p_W - vp.p_W).norm() > 1e-9;
+    if (relocated_before && free_pose(goal_.p_W, 0.0)) {
       std::vector<Eigen::Vector3d> guide;
-      if (!FindGuide(state.p_W, p, &guide)) continue;
-      goal->p_W = p;
-      found = true;
-      const bool same = goal_.viewpoint == vp.id && (goal_.p_W - p).norm() < 1e-9;
-      if (!same)
-        Event(t_s, FlightEventType::kRelocated, vp.id,
-              Fmt("moved %.3f m to a free pose (clearance %.3f m)", dist,
-                  map_->Distance(p, nullptr)));
-      break;
+      if (FindGuide(state.p_W, goal_.p_W, &guide)) {
+        goal->p_W = goal_.p_W;
+        found = true;
+      }
+    }
+    const std::vector<double> margins_m = relocated_before
+                                              ? std::vector<double>{kRelocateHysteresisM, 0.0}
+                                              : std::vector<double>{0.0};
+    for (const double margin_m : margins_m) {
+      int astar_tries = 0;
+      for (const auto& [dist, p] : candidates) {
+        if (found) break;
+        if (!free_pose(p, margin_m)) continue;
+        if (astar_tries++ >= 5) break;
+        std::vector<Eigen::Vector3d> guide;
+        if (!FindGuide(state.p_W, p, &guide)) continue;
+        goal->p_W = p;
+        found = true;
+        const bool same = goal_.viewpoint == vp.id && (goal_.p_W - p).norm() < 1e-9;
+        if (!same)
+          Event(t_s, FlightEventType::kRelocated, vp.id,
+                Fmt("moved %.3f m to a free pose (clearance %.3f m)", dist,
+                    map_->Distance(p, nullptr)));
+      }
     }
     if (!found) {
       *reason = "blocked (" + why + ") and no reachable free pose within " +

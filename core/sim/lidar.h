@@ -15,8 +15,12 @@
 
 namespace vantage {
 
-/// A spinning 360 degree LiDAR. Field of view, range and rate are those of a Livox Mid-360:
-/// vertical field of view -7 deg .. +52 deg, 40 m range, 10 Hz. The default density is lower
+/// A spinning 360 degree LiDAR. Field of view, range and rate are those of a Livox Mid-360
+/// (vertical field of view 59 deg, 40 m range, 10 Hz), mounted upside down: the beams reach from
+/// 52 deg below the horizon to 7 deg above it, so that the drone sees the floor and what stands
+/// on it. Mounted upright (-7 deg .. +52 deg) it would not see a crate 0.3 m below its horizon
+/// until it was 2.4 m away, nor ever from closer (docs/simulator.md, "LiDAR mount"). The
+/// default density is lower
 /// than the Mid-360's 20k points per scan: 16 x 360 = 5,760 beams (1 deg in azimuth, 3.9 deg
 /// in elevation), which keeps `vantage sim` near 20x real time on two cores; 32 x 625 gives the
 /// full density at about half that speed (docs/simulator.md, "LiDAR density").
@@ -26,9 +30,9 @@ struct LidarOptions {
   /// Beams spread evenly over the vertical field of view. Default 16.
   int vertical_beams = 16;
   /// Lowest and highest beam elevation above the sensor's horizontal plane [rad].
-  /// Defaults -7 deg and +52 deg.
-  double min_elevation_rad = -0.12217304763960307;
-  double max_elevation_rad = 0.9075712110370514;
+  /// Defaults -52 deg and +7 deg (a Mid-360 upside down; upright is -7 deg and +52 deg).
+  double min_elevation_rad = -0.9075712110370514;
+  double max_elevation_rad = 0.12217304763960307;
   /// Closest and farthest return [m]. Defaults 0.1 m and 40 m.
   double min_range_m = 0.1;
   double max_range_m = 40.0;

@@ -459,7 +459,15 @@ TEST(MissionExecutorTest, RelocatesAViewpointInsideAnUnforeseenObstacle) {
   // The capture pose is free (clearance to the true pillar) and within the search radius.
   EXPECT_GE(world.TrueDistance(v.p_W, 0.0), mission.limits.clearance_m() - 0.1);
   EXPECT_LE((v.p_W - mission.viewpoints[1].p_W).norm(), 1.0 + 1e-9);
-  EXPECT_NE(r.log.find("\"event\":\"relocated\""), std::string::npos);
+  // The pose it was moved to is kept while it stays free: the goal does not follow every scan
+  // of the pillar.
+  int relocations = 0;
+  for (size_t at = r.log.find("\"event\":\"relocated\""); at != std::string::npos;
+       at = r.log.find("\"event\":\"relocated\"", at + 1)) {
+    ++relocations;
+  }
+  EXPECT_GE(relocations, 1);
+  EXPECT_LE(relocations, 2) << r.log;
 }
 
 TEST(MissionExecutorTest, DoesNotDescendIntoAnUnforeseenBoxWhoseTopItCannotSee) {

@@ -315,6 +315,39 @@ TEST(SimulatorTest, AFaultIsPlacedAndReported) {
   EXPECT_TRUE(run.summary.fault_details[1].empty());
 }
 
+// A low crate that the floor plan does not show stands beside the start, and the first
+// viewpoint is next to it, lower than the start (held-out office-4003 in docs/results.md,
+// session 17). A LiDAR whose beams reach only 7 deg below its horizon (a Mid-360 mounted upright)
+// never sees the crate's top from there: the drone flew into it. Mounted upside down (the
+// default), it sees the crate before the first setpoint, and the flight keeps its distance.
+TEST(SimulatorTest, ALowCrateBesideTheStartIsSeenBeforeTheDroneReachesIt) {
+  WorldDescription d = testing::Room();
+  d.ceiling_z_m = 3.0;
+  OrientedBox crate;
+  crate.center_W = Eigen::Vector3d(2.30, 3.60, 0.345);
+  crate.size_m = Eigen::Vector3d(0.46, 0.58, 0.69);
+  d.static_boxes = {crate};
+  World world;
+  ASSERT_TRUE(World::Build(d, &world).ok());
+  // The first viewpoint is 0.36 m from the crate's side, 0.3 m lower than the start.
+  Mission mission = RoomMission();
+  mission.viewpoints[0].p_W = Eigen::Vector3d(2.2, 2.95, 0.7);
+  SimulatorOptions options;
+  options.max_time_s = 60.0;
+  const SimRun inverted = Fly(options, world, mission);
+  ASSERT_TRUE(inverted.summary.status.ok()) << inverted.summary.status.ToString();
+  EXPECT_TRUE(inverted.record.collisions.empty());
+  EXPECT_GT(inverted.record.min_clearance_by_kind.box_m, 0.1);
+  EXPECT_FALSE(inverted.record.viewpoints_blocked.empty());
+
+  SimulatorOptions upright = options;
+  upright.lidar.min_elevation_rad = -7.0 * kPi / 180.0;
+  upright.lidar.max_elevation_rad = 52.0 * kPi / 180.0;
+  const SimRun blind = Fly(upright, world, mission);
+  ASSERT_TRUE(blind.summary.status.ok());
+  EXPECT_LT(blind.record.min_clearance_by_kind.box_m, inverted.record.min_clearance_by_kind.box_m);
+}
+
 class StopAfter final : public ProgressSink {
  public:
   explicit StopAfter(int polls) : polls_(polls) {}
