@@ -715,10 +715,6 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
   }
 
   if (position_blocked) {
-    // Nearest free pose: candidates on a grid around the viewpoint, nearest first (ties in a
-    // fixed order), with full clearance, inside the fence and reachable by A*.
-    const auto candidates =
-        NearestFirstGrid(vp.p_W, options_.relocate_radius_m, options_.relocate_step_m);
     // `margin_m`: extra clearance asked of a new pose beyond the collision clearance.
     auto free_pose = [&](const Eigen::Vector3d& p, double margin_m) {
       return InFence(p, lim.drone_radius_m) &&
@@ -742,26 +738,32 @@ bool MissionExecutor::ResolveBlocked(double t_s, const VehicleState& state, Goal
         found = true;
       }
     }
-    const std::vector<double> margins_m = relocated_before
-                                              ? std::vector<double>{kRelocateHysteresisM, 0.0}
-                                              : std::vector<double>{0.0};
-    for (const double margin_m : margins_m) {
+    // Nearest free pose: candidates on a grid around the viewpoint, nearest first (ties in a
+    // fixed order), with full clearance (+ `margin_m`), inside the fence and reachable by A*
+    // (at most 5 A* attempts). Only built when the kept pose will not do.
+    std::vector<std::pair<double, Eigen::Vector3d>> candidates;
+    if (!found) {
+      candidates = NearestFirstGrid(vp.p_W, options_.relocate_radius_m, options_.relocate_step_m);
+    }
+    auto relocate = [&](double margin_m) {
       int astar_tries = 0;
       for (const auto& [dist, p] : candidates) {
-        if (found) break;
         if (!free_pose(p, margin_m)) continue;
-        if (astar_tries++ >= 5) break;
+        if (astar_tries++ >= 5) return false;
         std::vector<Eigen::Vector3d> guide;
         if (!FindGuide(state.p_W, p, &guide)) continue;
         goal->p_W = p;
-        found = true;
         const bool same = goal_.viewpoint == vp.id && (goal_.p_W - p).norm() < 1e-9;
         if (!same)
           Event(t_s, FlightEventType::kRelocated, vp.id,
                 Fmt("moved %.3f m to a free pose (clearance %.3f m)", dist,
                     map_->Distance(p, nullptr)));
+        return true;
       }
-    }
+      return false;
+    };
+    if (!found && relocated_before) found = relocate(kRelocateHysteresisM);
+    if (!found) found = relocate(0.0);
     if (!found) {
       *reason = "blocked (" + why + ") and no reachable free pose within " +
                 Fmt("%.2f m", options_.relocate_radius_m);
