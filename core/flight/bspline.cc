@@ -249,8 +249,9 @@ TimeReparametrizationSummary ReparametrizeTime(const KinematicState& start,
     if (within && tight_enough) break;
     if (!(ratio > 1e-9)) break;  // A spline that does not move: nothing to scale.
     // Slowing down that no longer helps: the refit boundary states themselves break the limits
-    // (scaling on would only stretch the duration without end).
-    if (ratio > 1.0 && ratio > 0.99 * previous_ratio) break;
+    // (scaling on would only stretch the duration without end). Only between two slow-downs: a
+    // slow-down after a speed-up that overshot is the loop converging, not failing.
+    if (ratio > 1.0 && previous_ratio > 1.0 && ratio > 0.99 * previous_ratio) break;
     previous_ratio = ratio;
     // Aim slightly inside the limits so that the refit boundaries do not push us over.
     const double factor = ratio * (1.0 + 0.25 * options.tolerance);

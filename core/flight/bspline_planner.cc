@@ -15,10 +15,15 @@ namespace {
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// The feasibility hinge aims at this fraction of the limits: the term is soft, and the time
+// scaling after it cannot always take back an excess near a fixed start (it refits the start).
+constexpr double kFeasibilityMargin = 0.95;
+
 struct Weights {
   double control = 0.0;
   double smooth = 0.0;
   double static_obstacle = 0.0;
+  double feasibility = 0.0;
 };
 
 // Binomial coefficients with alternating signs: the r-th forward difference stencil.
@@ -34,7 +39,8 @@ std::vector<double> DifferenceStencil(int r) {
 
 // The residuals of Eq. 2 over the free control points of one spline, with analytic Jacobian.
 // Layout: control (3 per second difference), smooth (3 per jerk difference), static (1 per
-// collision sample). J = sum of squared residuals.
+// collision sample), feasibility (1 per velocity control point, then 1 per acceleration control
+// point, each touching a free point). J = sum of squared residuals.
 class SplineResiduals {
  public:
   SplineResiduals(const UniformBSpline& spline, const DistanceField& field,
@@ -49,6 +55,8 @@ class SplineResiduals {
         smooth_order_(std::min(3, spline.order() - 1)),
         samples_per_span_(options.collision_samples_per_span),
         safety_distance_m_(options.safety_distance_m),
+        max_speed_mps_(options.max_speed_mps),
+        max_accel_mps2_(options.max_accel_mps2),
         weights_(weights),
         control_stencil_(DifferenceStencil(2)),
         smooth_stencil_(DifferenceStencil(smooth_order_)) {
@@ -68,8 +76,17 @@ class SplineResiduals {
   int num_control_residuals() const { return 3 * (num_points_ - 2); }
   int num_smooth_residuals() const { return 3 * (num_points_ - smooth_order_); }
   int num_static_residuals() const { return (num_points_ - order_ + 1) * samples_per_span_; }
+  // Velocity control points (Q_{i+1} - Q_i) / dt and acceleration control points
+  // (Q_i - 2 Q_{i+1} + Q_{i+2}) / dt^2 that involve a free point: i from first_free_ - 1 and
+  // first_free_ - 2 up to the last free point.
+  int num_velocity_residuals() const { return num_free_ + 1; }
+  int num_accel_residuals() const { return num_free_ + 2; }
+  int num_feasibility_residuals() const { return num_velocity_residuals() + num_accel_residuals(); }
+  int num_nonlinear_residuals() const {
+    return num_static_residuals() + num_feasibility_residuals();
+  }
   int num_residuals() const {
-    return num_control_residuals() + num_smooth_residuals() + num_static_residuals();
+    return num_control_residuals() + num_smooth_residuals() + num_nonlinear_residuals();
   }
 
   // `free` holds the free points stacked x, y, z. `jacobian` (row-major, residuals x params)
@@ -109,21 +126,22 @@ class SplineResiduals {
     add_difference(smooth_stencil_, weights_.smooth);
 
     const int linear_rows = row;
-    return EvaluateStatic(free, residuals + linear_rows,
-                          jacobian ? jacobian + static_cast<size_t>(linear_rows) * num_parameters()
-                                   : nullptr) &&
+    return EvaluateNonlinear(free, residuals + linear_rows,
+                             jacobian
+                                 ? jacobian + static_cast<size_t>(linear_rows) * num_parameters()
+                                 : nullptr) &&
            r.allFinite();
   }
 
-  // Only the static rows (num_static_residuals() of them), same conventions.
-  bool EvaluateStatic(const double* free, double* residuals, double* jacobian) const {
+  // Only the static and feasibility rows (num_nonlinear_residuals() of them), same conventions.
+  bool EvaluateNonlinear(const double* free, double* residuals, double* jacobian) const {
     Eigen::Matrix3Xd q = points_;
     for (int f = 0; f < num_free_; ++f) {
       q.col(first_free_ + f) = Eigen::Vector3d(free[3 * f], free[3 * f + 1], free[3 * f + 2]);
     }
-    Eigen::Map<Eigen::VectorXd> r(residuals, num_static_residuals());
+    Eigen::Map<Eigen::VectorXd> r(residuals, num_nonlinear_residuals());
     r.setZero();
-    Eigen::Map<RowMajorMatrix> jac(jacobian, jacobian ? num_static_residuals() : 0,
+    Eigen::Map<RowMajorMatrix> jac(jacobian, jacobian ? num_nonlinear_residuals() : 0,
                                    jacobian ? num_parameters() : 0);
     if (jacobian) jac.setZero();
     const double sqrt_static = std::sqrt(weights_.static_obstacle);
@@ -146,17 +164,46 @@ class SplineResiduals {
         }
       }
     }
+    // Feasibility: a hinge on the norm of each derivative control point beyond its limit.
+    const double sqrt_feasibility = std::sqrt(weights_.feasibility);
+    auto add_hinge = [&](int first, const std::vector<double>& stencil, double scale,
+                         double limit) {
+      Eigen::Vector3d value = Eigen::Vector3d::Zero();
+      for (size_t j = 0; j < stencil.size(); ++j) value += stencil[j] * q.col(first + j);
+      value *= scale;
+      const double norm = value.norm();
+      limit *= kFeasibilityMargin;
+      if (sqrt_feasibility > 0.0 && norm > limit) {
+        r(row) = sqrt_feasibility * (norm - limit);
+        if (jacobian) {
+          const Eigen::RowVector3d unit = value.transpose() / norm;
+          for (size_t j = 0; j < stencil.size(); ++j) {
+            const int f = first + static_cast<int>(j) - first_free_;
+            if (f < 0 || f >= num_free_) continue;
+            jac.block<1, 3>(row, 3 * f) = sqrt_feasibility * scale * stencil[j] * unit;
+          }
+        }
+      }
+      ++row;
+    };
+    for (int i = first_free_ - 1; i < first_free_ + num_free_; ++i) {
+      add_hinge(i, velocity_stencil_, 1.0 / dt_, max_speed_mps_);
+    }
+    for (int i = first_free_ - 2; i < first_free_ + num_free_; ++i) {
+      add_hinge(i, control_stencil_, 1.0 / (dt_ * dt_), max_accel_mps2_);
+    }
     return r.allFinite();
   }
 
-  // Splits sum r^2 into the three groups.
+  // Splits sum r^2 into the four groups.
   void GroupCosts(const Eigen::VectorXd& r, double* control, double* smooth,
-                  double* static_obstacle) const {
+                  double* static_obstacle, double* feasibility) const {
     const int nc = num_control_residuals();
     const int ns = num_smooth_residuals();
     *control = r.head(nc).squaredNorm();
     *smooth = r.segment(nc, ns).squaredNorm();
-    *static_obstacle = r.tail(num_static_residuals()).squaredNorm();
+    *static_obstacle = r.segment(nc + ns, num_static_residuals()).squaredNorm();
+    *feasibility = r.tail(num_feasibility_residuals()).squaredNorm();
   }
 
  private:
@@ -170,9 +217,12 @@ class SplineResiduals {
   int smooth_order_;
   int samples_per_span_;
   double safety_distance_m_;
+  double max_speed_mps_;
+  double max_accel_mps2_;
   Weights weights_;
   std::vector<double> control_stencil_;
   std::vector<double> smooth_stencil_;
+  std::vector<double> velocity_stencil_ = {-1.0, 1.0};
   Eigen::MatrixXd sample_weights_;
 };
 
@@ -196,7 +246,7 @@ class CondensedSplineCost final : public ceres::CostFunction {
     upper_ = normal.llt().matrixU();
     offset_ = upper_.transpose().triangularView<Eigen::Lower>().solve(j_lin.transpose() * r0);
     constant_ = r0.squaredNorm() - offset_.squaredNorm();
-    set_num_residuals(params + residuals.num_static_residuals());
+    set_num_residuals(params + residuals.num_nonlinear_residuals());
     mutable_parameter_block_sizes()->push_back(params);
   }
 
@@ -212,8 +262,8 @@ class CondensedSplineCost final : public ceres::CostFunction {
     if (jac) {
       Eigen::Map<RowMajorMatrix>(jac, params, params) = upper_.triangularView<Eigen::Upper>();
     }
-    return residuals_.EvaluateStatic(parameters[0], residuals + params,
-                                     jac ? jac + static_cast<size_t>(params) * params : nullptr);
+    return residuals_.EvaluateNonlinear(parameters[0], residuals + params,
+                                        jac ? jac + static_cast<size_t>(params) * params : nullptr);
   }
 
  private:
@@ -224,7 +274,8 @@ class CondensedSplineCost final : public ceres::CostFunction {
 };
 
 Weights OptionWeights(const BsplinePlannerOptions& options) {
-  return Weights{options.weight_control, options.weight_smooth, options.weight_static};
+  return Weights{options.weight_control, options.weight_smooth, options.weight_static,
+                 options.weight_feasibility};
 }
 
 Eigen::VectorXd FreeVector(const UniformBSpline& spline) {
@@ -238,12 +289,12 @@ Eigen::VectorXd FreeVector(const UniformBSpline& spline) {
 // Unweighted terms (weights 1) of `spline`.
 void UnweightedTerms(const UniformBSpline& spline, const DistanceField& field,
                      const BsplinePlannerOptions& options, double* control, double* smooth,
-                     double* static_obstacle) {
-  const SplineResiduals residuals(spline, field, options, Weights{1.0, 1.0, 1.0});
+                     double* static_obstacle, double* feasibility) {
+  const SplineResiduals residuals(spline, field, options, Weights{1.0, 1.0, 1.0, 1.0});
   const Eigen::VectorXd x = FreeVector(spline);
   Eigen::VectorXd r(residuals.num_residuals());
   residuals.Evaluate(x.data(), r.data(), nullptr);
-  residuals.GroupCosts(r, control, smooth, static_obstacle);
+  residuals.GroupCosts(r, control, smooth, static_obstacle, feasibility);
 }
 
 std::vector<Eigen::Vector3d> CompleteGuide(const KinematicState& start, const KinematicState& goal,
@@ -294,6 +345,9 @@ Status BsplinePlannerOptions::Validate() const {
   if (!(weight_control >= 0.0)) return Status::InvalidArgument("weight_control must be >= 0");
   if (!(weight_smooth >= 0.0)) return Status::InvalidArgument("weight_smooth must be >= 0");
   if (!(weight_static >= 0.0)) return Status::InvalidArgument("weight_static must be >= 0");
+  if (!(weight_feasibility >= 0.0)) {
+    return Status::InvalidArgument("weight_feasibility must be >= 0");
+  }
   if (!(weight_control + weight_smooth > 0.0)) {
     return Status::InvalidArgument("weight_control + weight_smooth must be > 0");
   }
@@ -325,8 +379,22 @@ UniformBSpline BsplinePlanner::InitialSpline(const KinematicState& start,
   const std::vector<Eigen::Vector3d> guide = CompleteGuide(start, goal, guide_W);
   const double length = PolylineLength(guide);
   const double spacing = options_.control_point_spacing_m;
-  const int num_free = std::max(1, static_cast<int>(std::ceil(length / spacing)) - 1);
   const double dt = spacing / options_.max_speed_mps;
+  // Enough spans for the limits: stopping from the start speed, then flying from the stopping
+  // point to the goal rest to rest (a trapezoid at the limits), with 20 % slack. With fewer, a
+  // start moving fast or away from the goal cannot be turned round within the limits at this
+  // span, and stretching the span also stretches the start's own motion (see ReparametrizeTime).
+  const double v_max = options_.max_speed_mps;
+  const double a_max = options_.max_accel_mps2;
+  const double v0 = start.v_W.norm();
+  const Eigen::Vector3d stop_W = start.p_W + start.v_W * (0.5 * v0 / a_max);
+  const double rest = (goal.p_W - stop_W).norm();
+  const double rest_s =
+      rest >= v_max * v_max / a_max ? rest / v_max + v_max / a_max : 2.0 * std::sqrt(rest / a_max);
+  const double needed_s = 1.2 * (v0 / a_max + rest_s);
+  const int spans_needed = static_cast<int>(std::ceil(needed_s / dt));
+  const int num_free =
+      std::max({1, static_cast<int>(std::ceil(length / spacing)) - 1, spans_needed - (k - 1)});
   const int num_points = num_free + 2 * (k - 1);
   Eigen::Matrix3Xd points(3, num_points);
   points.leftCols(k - 1) = UniformBSpline::BoundaryControlPoints(k, dt, start, false);
@@ -422,10 +490,11 @@ BsplinePlanSummary BsplinePlanner::Plan(const KinematicState& start, const Kinem
   }
   spline.set_control_points_W(points);
   UnweightedTerms(spline, field, options_, &summary.cost_control, &summary.cost_smooth,
-                  &summary.cost_static);
+                  &summary.cost_static, &summary.cost_feasibility);
   summary.cost_total = options_.weight_control * summary.cost_control +
                        options_.weight_smooth * summary.cost_smooth +
-                       options_.weight_static * summary.cost_static;
+                       options_.weight_static * summary.cost_static +
+                       options_.weight_feasibility * summary.cost_feasibility;
 
   Status limits_status = Status::Ok();
   if (options_.reparametrize_time) {

@@ -30,6 +30,14 @@ struct BsplinePlannerOptions {
   /// a_static: weight of the squared hinge (safety_distance - distance) at the collision
   /// samples. Default 200.
   double weight_static = 200.0;
+  /// Weight of the feasibility term (not in the paper's Eq. 2; Fast-Planner's lambda_f): the
+  /// squared excess of each velocity control point's norm over max_speed_mps and of each
+  /// acceleration control point's norm over max_accel_mps2. By the convex hull property the
+  /// spline keeps the limits where its derivative control points do. Without it the optimizer
+  /// ignored the limits and the time scaling alone had to meet them; a start moving away from
+  /// the goal then stretched the spline without end (docs/flight-control.md, "Feasibility").
+  /// 0 turns it off. Default 10.
+  double weight_feasibility = 10.0;
   /// Distance from obstacles below which the static cost is active, metres. Default 0.7 m
   /// (drone radius 0.3 m + safety margin 0.2 m + 0.2 m optimizer slack).
   double safety_distance_m = 0.7;
@@ -55,10 +63,12 @@ struct BsplinePlanSummary {
   /// OK; kInvalidArgument (options or input); kInfeasible (the result collides or breaks the
   /// limits); kTimeout (Ceres ran out of time: the result is the best iterate, still checked).
   Status status;
-  /// The three terms of Eq. 2 (unweighted) and the weighted total, at the optimum and before.
+  /// The three terms of Eq. 2 and the feasibility term (unweighted), and the weighted total, at
+  /// the optimum and before.
   double cost_control = 0.0;
   double cost_smooth = 0.0;
   double cost_static = 0.0;
+  double cost_feasibility = 0.0;
   double cost_total = 0.0;
   double initial_cost_total = 0.0;
   /// Smallest distance-field value along the final trajectory, metres.

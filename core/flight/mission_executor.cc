@@ -220,6 +220,9 @@ Status MissionExecutorOptions::Validate() const {
     return Status::InvalidArgument("limit_tolerance must be >= 1");
   }
   if (!non_negative(land_height_m)) return Status::InvalidArgument("land_height_m must be >= 0");
+  if (!(plan_start_accel_fraction > 0.0 && plan_start_accel_fraction <= 1.0)) {
+    return Status::InvalidArgument("plan_start_accel_fraction must be in (0, 1]");
+  }
   if (!positive(reference_slow_error_m)) {
     return Status::InvalidArgument("reference_slow_error_m must be > 0");
   }
@@ -543,12 +546,12 @@ KinematicState MissionExecutor::PlanStart(const VehicleState& state) const {
   if (speed > mission_.limits.max_speed_mps) start.v_W *= mission_.limits.max_speed_mps / speed;
   if (have_setpoint_ && last_setpoint_.a_W.allFinite()) {
     // The MPC bounds each axis; the spline's limit is on the norm, so scale the norm down (a
-    // start above the limit made the time scaling run away: durations of 1e26 s).
+    // start above the limit made the time scaling run away: durations of 1e26 s), and leave
+    // the spline room to bend (plan_start_accel_fraction).
     start.a_W = last_setpoint_.a_W;
     const double accel = start.a_W.norm();
-    if (accel > mission_.limits.max_accel_mps2) {
-      start.a_W *= mission_.limits.max_accel_mps2 / accel;
-    }
+    const double accel_cap = options_.plan_start_accel_fraction * mission_.limits.max_accel_mps2;
+    if (accel > accel_cap) start.a_W *= accel_cap / accel;
   }
   return start;
 }

@@ -40,6 +40,13 @@ struct MissionExecutorOptions {
   /// reference running away. Defaults 0.3 m and 0.8 m.
   double reference_slow_error_m = 0.3;
   double reference_stop_error_m = 0.8;
+  /// The static planner starts from the vehicle's velocity and the last setpoint's
+  /// acceleration, the latter capped at this fraction of the mission's acceleration limit. At
+  /// the limit itself a spline cannot bend without breaking it, and the time scaling stretched
+  /// such plans without end (docs/flight-control.md, "Feasibility"); the MPC tracks the
+  /// reference's position and velocity, so a cut in its acceleration is harmless. In (0, 1].
+  /// Default 0.5.
+  double plan_start_accel_fraction = 0.5;
   /// Rate of the MPC solves (setpoints are sampled from its plan in between), Hz. Default 10.
   double mpc_rate_hz = 10.0;
   /// Rate of the replan / blocked-viewpoint checks, Hz. Default 5.

@@ -206,6 +206,36 @@ TEST(BsplinePlannerTest, RespectsLimitsAndKeepsAMovingStartState) {
   EXPECT_GT(summary.max_speed_mps, 0.5 * options.max_speed_mps);  // Not needlessly slow.
 }
 
+// A hop back past the start while the drone still moves (and accelerates) away from it: what a
+// give-way to a refuge behind the drone asks for. Fixed start points at a knot span stretched by
+// the time scaling used to hold the start velocity and acceleration over seconds, so the spline
+// swung out a metre the wrong way and took 15 s for 3 m (a generated office, issue 12). With the
+// feasibility term the optimizer turns the drone round within its limits at the initial span.
+TEST(BsplinePlannerTest, TurnsRoundWithinTheLimitsWhenTheStartMovesAwayFromTheGoal) {
+  AnalyticField field;
+  field.AddBox(Eigen::Vector3d(0.0, 0.0, -10.0), Eigen::Vector3d(1.0, 1.0, 1.0));  // Far away.
+  KinematicState start = At(Eigen::Vector3d(0.0, 0.0, 1.0));
+  start.v_W = Eigen::Vector3d(0.7, 0.0, 0.0);
+  start.a_W = Eigen::Vector3d(0.8, 0.1, 0.0);
+  const KinematicState goal = At(Eigen::Vector3d(-2.0, 1.0, 1.0));
+  const BsplinePlanner planner(TestOptions());  // 1 m/s, 1 m/s^2.
+  UniformBSpline trajectory;
+  const BsplinePlanSummary summary = planner.Plan(start, goal, {}, field, &trajectory);
+  ASSERT_TRUE(summary.status.ok()) << summary.status.ToString();
+  EXPECT_LT((trajectory.Velocity(0.0) - start.v_W).norm(), 1e-9);
+  EXPECT_LT((trajectory.Acceleration(0.0) - start.a_W).norm(), 1e-9);
+  EXPECT_LE(trajectory.SampledDerivativeMax(1, 101), 1.005);
+  EXPECT_LE(trajectory.SampledDerivativeMax(2, 101), 1.005);
+  // Stopping from 0.7 m/s and then flying the 2.2 m rest to rest takes about 4.1 s at these
+  // limits; the old spline took 9.6 s and swung out 1.2 m.
+  EXPECT_LT(trajectory.duration_s(), 7.0);
+  double furthest_x = 0.0;
+  for (int i = 0; i <= 200; ++i) {
+    furthest_x = std::max(furthest_x, trajectory.Position(trajectory.duration_s() * i / 200.0).x());
+  }
+  EXPECT_LT(furthest_x, 0.6);  // Braking at 1 m/s^2 from 0.7 m/s (0.8 m/s^2 on) needs ~0.4 m.
+}
+
 TEST(BsplinePlannerTest, InitialControlPointsLieOnTheGuide) {
   WallScene scene;
   BsplinePlanner planner(TestOptions());
