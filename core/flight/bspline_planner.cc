@@ -58,6 +58,7 @@ class SplineResiduals {
         max_speed_mps_(options.max_speed_mps),
         max_accel_mps2_(options.max_accel_mps2),
         weights_(weights),
+        velocity_stencil_(DifferenceStencil(1)),
         control_stencil_(DifferenceStencil(2)),
         smooth_stencil_(DifferenceStencil(smooth_order_)) {
     const Eigen::MatrixXd basis = UniformBSpline::BasisMatrix(order_);
@@ -172,7 +173,6 @@ class SplineResiduals {
       for (size_t j = 0; j < stencil.size(); ++j) value += stencil[j] * q.col(first + j);
       value *= scale;
       const double norm = value.norm();
-      limit *= kFeasibilityMargin;
       if (sqrt_feasibility > 0.0 && norm > limit) {
         r(row) = sqrt_feasibility * (norm - limit);
         if (jacobian) {
@@ -187,10 +187,10 @@ class SplineResiduals {
       ++row;
     };
     for (int i = first_free_ - 1; i < first_free_ + num_free_; ++i) {
-      add_hinge(i, velocity_stencil_, 1.0 / dt_, max_speed_mps_);
+      add_hinge(i, velocity_stencil_, 1.0 / dt_, kFeasibilityMargin * max_speed_mps_);
     }
     for (int i = first_free_ - 2; i < first_free_ + num_free_; ++i) {
-      add_hinge(i, control_stencil_, 1.0 / (dt_ * dt_), max_accel_mps2_);
+      add_hinge(i, control_stencil_, 1.0 / (dt_ * dt_), kFeasibilityMargin * max_accel_mps2_);
     }
     return r.allFinite();
   }
@@ -220,9 +220,9 @@ class SplineResiduals {
   double max_speed_mps_;
   double max_accel_mps2_;
   Weights weights_;
+  std::vector<double> velocity_stencil_;
   std::vector<double> control_stencil_;
   std::vector<double> smooth_stencil_;
-  std::vector<double> velocity_stencil_ = {-1.0, 1.0};
   Eigen::MatrixXd sample_weights_;
 };
 

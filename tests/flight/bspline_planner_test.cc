@@ -209,8 +209,9 @@ TEST(BsplinePlannerTest, RespectsLimitsAndKeepsAMovingStartState) {
 // A hop back past the start while the drone still moves (and accelerates) away from it: what a
 // give-way to a refuge behind the drone asks for. Fixed start points at a knot span stretched by
 // the time scaling used to hold the start velocity and acceleration over seconds, so the spline
-// swung out a metre the wrong way and took 15 s for 3 m (a generated office, issue 12). With the
-// feasibility term the optimizer turns the drone round within its limits at the initial span.
+// swung out 0.8 m the wrong way and took 15 s for 3 m (generated office-5002, issue 12). With the
+// feasibility term the optimizer turns the drone round within its limits at the initial span;
+// without it this case ended "rescaling did not converge".
 TEST(BsplinePlannerTest, TurnsRoundWithinTheLimitsWhenTheStartMovesAwayFromTheGoal) {
   AnalyticField field;
   field.AddBox(Eigen::Vector3d(0.0, 0.0, -10.0), Eigen::Vector3d(1.0, 1.0, 1.0));  // Far away.
@@ -227,7 +228,7 @@ TEST(BsplinePlannerTest, TurnsRoundWithinTheLimitsWhenTheStartMovesAwayFromTheGo
   EXPECT_LE(trajectory.SampledDerivativeMax(1, 101), 1.005);
   EXPECT_LE(trajectory.SampledDerivativeMax(2, 101), 1.005);
   // Stopping from 0.7 m/s and then flying the 2.2 m rest to rest takes about 4.1 s at these
-  // limits; the old spline took 9.6 s and swung out 1.2 m.
+  // limits.
   EXPECT_LT(trajectory.duration_s(), 7.0);
   double furthest_x = 0.0;
   for (int i = 0; i <= 200; ++i) {
