@@ -43,8 +43,9 @@ struct MissionExecutorOptions {
   /// The static planner starts from the vehicle's velocity and the last setpoint's
   /// acceleration, the latter capped at this fraction of the mission's acceleration limit. At
   /// the limit itself a spline cannot bend without breaking it, and the time scaling stretched
-  /// such plans without end (docs/flight-control.md, "Feasibility"); the MPC tracks the
-  /// reference's position and velocity, so a cut in its acceleration is harmless. In (0, 1].
+  /// such plans without end (docs/flight-control.md, "Feasibility"). The MPC tracks the
+  /// reference's position and velocity, so a cut in its acceleration should not reach the
+  /// vehicle as a jump (not measured separately). In (0, 1].
   /// Default 0.5.
   double plan_start_accel_fraction = 0.5;
   /// Rate of the MPC solves (setpoints are sampled from its plan in between), Hz. Default 10.
