@@ -367,6 +367,9 @@ Status BsplinePlannerOptions::Validate() const {
   if (!(max_solver_time_s > 0.0)) {
     return Status::InvalidArgument("max_solver_time_s must be > 0");
   }
+  if (!(retry_spacing_factor >= 0.0 && retry_spacing_factor < 1.0)) {
+    return Status::InvalidArgument("retry_spacing_factor must be in [0, 1)");
+  }
   return Status::Ok();
 }
 
@@ -375,10 +378,16 @@ BsplinePlanner::BsplinePlanner(const BsplinePlannerOptions& options) : options_(
 UniformBSpline BsplinePlanner::InitialSpline(const KinematicState& start,
                                              const KinematicState& goal,
                                              const std::vector<Eigen::Vector3d>& guide_W) const {
+  return InitialSplineAt(start, goal, guide_W, options_.control_point_spacing_m);
+}
+
+UniformBSpline BsplinePlanner::InitialSplineAt(const KinematicState& start,
+                                               const KinematicState& goal,
+                                               const std::vector<Eigen::Vector3d>& guide_W,
+                                               double spacing) const {
   const int k = options_.order;
   const std::vector<Eigen::Vector3d> guide = CompleteGuide(start, goal, guide_W);
   const double length = PolylineLength(guide);
-  const double spacing = options_.control_point_spacing_m;
   const double dt = spacing / options_.max_speed_mps;
   // Enough spans for the limits: stopping from the start speed, then flying from the stopping
   // point to the goal rest to rest (a trapezoid at the limits), with 20 % slack. With fewer, a
@@ -438,8 +447,31 @@ BsplinePlanSummary BsplinePlanner::Plan(const KinematicState& start, const Kinem
       return summary;
     }
   }
+  summary = PlanAt(start, goal, guide_W, field, options_.control_point_spacing_m, trajectory);
+  if (options_.retry_spacing_factor > 0.0 && !summary.status.ok() && summary.collision_free &&
+      summary.status.code() == StatusCode::kInfeasible && summary.limits_exceeded) {
+    // The time scaling did not bring the spline within the limits: plan once more with more,
+    // shorter spans. Kept when it is within the limits, or when it is at least shorter.
+    UniformBSpline retry;
+    BsplinePlanSummary second =
+        PlanAt(start, goal, guide_W, field,
+               options_.control_point_spacing_m * options_.retry_spacing_factor, &retry);
+    if (second.status.ok() || (second.collision_free && second.duration_s < summary.duration_s)) {
+      summary = second;
+      *trajectory = retry;
+    }
+    summary.retried = true;
+  }
+  summary.solve_time_ms = ElapsedMs(t0);
+  return summary;
+}
 
-  UniformBSpline spline = InitialSpline(start, goal, guide_W);
+BsplinePlanSummary BsplinePlanner::PlanAt(const KinematicState& start, const KinematicState& goal,
+                                          const std::vector<Eigen::Vector3d>& guide_W,
+                                          const DistanceField& field, double spacing_m,
+                                          UniformBSpline* trajectory) const {
+  BsplinePlanSummary summary;
+  UniformBSpline spline = InitialSplineAt(start, goal, guide_W, spacing_m);
   const int k = spline.order();
   summary.num_control_points = spline.num_control_points();
   summary.num_free_control_points = spline.num_control_points() - 2 * (k - 1);
@@ -478,7 +510,6 @@ BsplinePlanSummary BsplinePlanner::Plan(const KinematicState& start, const Kinem
   if (ceres_summary.termination_type == ceres::FAILURE || !x.allFinite()) {
     summary.status =
         Status(StatusCode::kInternal, "the optimizer failed: " + ceres_summary.message);
-    summary.solve_time_ms = ElapsedMs(t0);
     return summary;
   }
   const bool timed_out = ceres_summary.termination_type == ceres::NO_CONVERGENCE &&
@@ -527,12 +558,12 @@ BsplinePlanSummary BsplinePlanner::Plan(const KinematicState& start, const Kinem
         " s; give a guide path that avoids it");
   } else if (!limits_status.ok()) {
     summary.status = limits_status;
+    summary.limits_exceeded = true;
   } else if (timed_out) {
     summary.status = Status(StatusCode::kTimeout, "Ceres ran out of time after " +
                                                       std::to_string(summary.iterations) +
                                                       " iterations; the result is usable");
   }
-  summary.solve_time_ms = ElapsedMs(t0);
   return summary;
 }
 

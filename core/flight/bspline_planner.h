@@ -54,6 +54,14 @@ struct BsplinePlannerOptions {
   double max_solver_time_s = 0.03;
   /// Run the time reparametrization after the optimization. Default true.
   bool reparametrize_time = true;
+  /// When the time reparametrization does not bring the spline within the limits, Plan()
+  /// plans once more with the control points this many times as far apart (more, shorter
+  /// spans for the same motion) and keeps that result when it is within the limits or
+  /// shorter. The uniform scaling stretches every span alike and refits the start's fixed
+  /// points at each step; a start moving fast, or away from the goal, then came out 3-4 times
+  /// as long as needed, or not within the limits at all (docs/flight-control.md,
+  /// "Feasibility"). In (0, 1); 0 turns the retry off. Default 0.5.
+  double retry_spacing_factor = 0.5;
 
   Status Validate() const;
 };
@@ -84,6 +92,11 @@ struct BsplinePlanSummary {
   /// Sampled maxima after the reparametrization.
   double max_speed_mps = 0.0;
   double max_accel_mps2 = 0.0;
+  /// The time reparametrization left the spline beyond the limits (status kInfeasible).
+  bool limits_exceeded = false;
+  /// The first spline was beyond the limits and Plan() planned again at
+  /// retry_spacing_factor times the spacing (the summary is of the result kept).
+  bool retried = false;
 };
 
 /// Static reference planner: a uniform B-spline from the current state to the next viewpoint,
@@ -116,6 +129,12 @@ class BsplinePlanner {
                       Eigen::VectorXd* gradient) const;
 
  private:
+  UniformBSpline InitialSplineAt(const KinematicState& start, const KinematicState& goal,
+                                 const std::vector<Eigen::Vector3d>& guide_W,
+                                 double spacing_m) const;
+  BsplinePlanSummary PlanAt(const KinematicState& start, const KinematicState& goal,
+                            const std::vector<Eigen::Vector3d>& guide_W, const DistanceField& field,
+                            double spacing_m, UniformBSpline* trajectory) const;
   BsplinePlannerOptions options_;
 };
 

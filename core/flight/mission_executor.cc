@@ -36,6 +36,9 @@ constexpr double kGiveWayReleaseRetryS = 1.0;
 // The way home waits this many times give_way.max_wait_s for people before landing where the
 // drone is (a refuge).
 constexpr double kHomeWaitFactor = 4.0;
+// A plan that starts faster than this fraction of the speed limit starts with no acceleration
+// along its velocity (PlanStart).
+constexpr double kSpeedUpDropFraction = 0.9;
 // At most this many viewpoints in a row are deferred to the end because the way there was
 // not clear of people; then the drone waits for the way to the next one.
 constexpr int kMaxDeferralsInRow = 3;
@@ -552,6 +555,14 @@ KinematicState MissionExecutor::PlanStart(const VehicleState& state) const {
     const double accel = start.a_W.norm();
     const double accel_cap = options_.plan_start_accel_fraction * mission_.limits.max_accel_mps2;
     if (accel > accel_cap) start.a_W *= accel_cap / accel;
+    // Near the speed limit, the part that speeds the drone up takes the spline over the limit
+    // at its very start, which no time scaling can mend (the start is fixed): dropped.
+    const double start_speed = start.v_W.norm();
+    if (start_speed >= kSpeedUpDropFraction * mission_.limits.max_speed_mps) {
+      const Eigen::Vector3d heading = start.v_W / start_speed;
+      const double along = start.a_W.dot(heading);
+      if (along > 0.0) start.a_W -= along * heading;
+    }
   }
   return start;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -237,6 +238,88 @@ TEST(BsplinePlannerTest, TurnsRoundWithinTheLimitsWhenTheStartMovesAwayFromTheGo
   EXPECT_LT(furthest_x, 0.6);  // Braking at 1 m/s^2 from 0.7 m/s (0.8 m/s^2 on) needs ~0.4 m.
 }
 
+// A start moving fast, mostly away from a goal 0.7 m behind it (found by sampling moving starts
+// in free space). The uniform time scaling alone stretched this spline to 11.3 s, overshot by
+// 0.83 m and still ended beyond the acceleration limit; planned again with more, shorter spans
+// it stops and comes back within the limits.
+TEST(BsplinePlannerTest, PlansAgainWithShorterSpansWhenTheTimeScalingFails) {
+  AnalyticField field;
+  field.AddBox(Eigen::Vector3d(0.0, 0.0, -10.0), Eigen::Vector3d(1.0, 1.0, 1.0));  // Far away.
+  KinematicState start = At(Eigen::Vector3d(0.0, 0.0, 1.0));
+  start.v_W = Eigen::Vector3d(0.846, -0.352, 0.0);
+  start.a_W = Eigen::Vector3d(0.004, -0.018, 0.0);
+  const KinematicState goal = At(Eigen::Vector3d(-0.390, -0.568, 1.0));
+  BsplinePlannerOptions no_retry = TestOptions();  // 1 m/s, 1 m/s^2.
+  no_retry.retry_spacing_factor = 0.0;
+  UniformBSpline first;
+  const BsplinePlanSummary once = BsplinePlanner(no_retry).Plan(start, goal, {}, field, &first);
+  EXPECT_EQ(once.status.code(), StatusCode::kInfeasible);
+  EXPECT_TRUE(once.limits_exceeded);
+  EXPECT_FALSE(once.retried);
+
+  UniformBSpline trajectory;
+  const BsplinePlanSummary summary =
+      BsplinePlanner(TestOptions()).Plan(start, goal, {}, field, &trajectory);
+  ASSERT_TRUE(summary.status.ok()) << summary.status.ToString();
+  EXPECT_TRUE(summary.retried);
+  EXPECT_LT((trajectory.Velocity(0.0) - start.v_W).norm(), 1e-9);
+  EXPECT_LE(trajectory.SampledDerivativeMax(1, 101), 1.005);
+  EXPECT_LE(trajectory.SampledDerivativeMax(2, 101), 1.005);
+  // Stopping from 0.92 m/s (0.92 s, 0.42 m) and flying the 1.1 m back rest to rest (2.1 s)
+  // takes about 3 s at these limits.
+  EXPECT_LT(trajectory.duration_s(), 4.5);
+  EXPECT_LT(trajectory.duration_s(), 0.5 * first.duration_s());
+  double furthest_x = 0.0;
+  for (int i = 0; i <= 200; ++i) {
+    furthest_x = std::max(furthest_x, trajectory.Position(trajectory.duration_s() * i / 200.0).x());
+  }
+  EXPECT_LT(furthest_x, 0.6);
+}
+
+// Moving starts drawn at random in free space: speed 0-1 m/s in any direction, acceleration up
+// to 0.5 m/s^2 in any direction, a goal 0.3-3.3 m away in any direction. Counted: plans left
+// beyond the limits, and plans longer than twice the time to stop and then fly the rest at the
+// limits. On GCC 12, 2,000 such starts gave 130 and 10 without the retry, 28 and 0 with it
+// (docs/flight-control.md, "Planning again with shorter spans").
+TEST(BsplinePlannerTest, FewMovingStartsEndBeyondTheLimitsOrStretched) {
+  AnalyticField field;
+  field.AddBox(Eigen::Vector3d(0.0, 0.0, -10.0), Eigen::Vector3d(1.0, 1.0, 1.0));  // Far away.
+  auto count = [&](double retry_spacing_factor, int* beyond, int* stretched) {
+    BsplinePlannerOptions options = TestOptions();  // 1 m/s, 1 m/s^2.
+    options.retry_spacing_factor = retry_spacing_factor;
+    const BsplinePlanner planner(options);
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    *beyond = 0;
+    *stretched = 0;
+    for (int i = 0; i < 1000; ++i) {
+      KinematicState start = At(Eigen::Vector3d(0.0, 0.0, 1.0));
+      const double v_dir = 2.0 * M_PI * unit(rng), speed = unit(rng);
+      start.v_W = speed * Eigen::Vector3d(std::cos(v_dir), std::sin(v_dir), 0.0);
+      const double a_dir = 2.0 * M_PI * unit(rng);
+      const double accel = unit(rng) < 0.5 ? 0.5 : 0.5 * unit(rng);
+      start.a_W = accel * Eigen::Vector3d(std::cos(a_dir), std::sin(a_dir), 0.0);
+      const double g_dir = 2.0 * M_PI * unit(rng), distance = 0.3 + 3.0 * unit(rng);
+      const KinematicState goal =
+          At(start.p_W + distance * Eigen::Vector3d(std::cos(g_dir), std::sin(g_dir), 0.0));
+      UniformBSpline trajectory;
+      const BsplinePlanSummary summary = planner.Plan(start, goal, {}, field, &trajectory);
+      if (!summary.status.ok()) ++*beyond;
+      const double rest_m = (goal.p_W - (start.p_W + 0.5 * speed * start.v_W)).norm();
+      const double ideal_s = speed + (rest_m >= 1.0 ? rest_m + 1.0 : 2.0 * std::sqrt(rest_m));
+      if (trajectory.duration_s() > 2.0 * ideal_s) ++*stretched;
+    }
+  };
+  int beyond = 0, stretched = 0;
+  count(0.5, &beyond, &stretched);
+  EXPECT_LE(beyond, 30);  // 3 %.
+  EXPECT_EQ(stretched, 0);
+  int beyond_once = 0, stretched_once = 0;
+  count(0.0, &beyond_once, &stretched_once);
+  EXPECT_GT(beyond_once, 2 * beyond);
+  EXPECT_GT(stretched_once, 0);
+}
+
 TEST(BsplinePlannerTest, InitialControlPointsLieOnTheGuide) {
   WallScene scene;
   BsplinePlanner planner(TestOptions());
@@ -297,6 +380,9 @@ TEST(BsplinePlannerTest, RejectsInvalidOptionsAndInput) {
       BsplinePlanner(options).Plan(scene.start, scene.goal, scene.guide, scene.field, &trajectory);
   EXPECT_EQ(summary.status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(summary.status.message().find("safety_distance_m"), std::string::npos);
+  options = BsplinePlannerOptions();
+  options.retry_spacing_factor = 1.0;
+  EXPECT_NE(options.Validate().message().find("retry_spacing_factor"), std::string::npos);
   KinematicState bad = scene.start;
   bad.v_W.x() = std::numeric_limits<double>::quiet_NaN();
   summary =
