@@ -448,8 +448,7 @@ BsplinePlanSummary BsplinePlanner::Plan(const KinematicState& start, const Kinem
     }
   }
   summary = PlanAt(start, goal, guide_W, field, options_.control_point_spacing_m, trajectory);
-  if (options_.retry_spacing_factor > 0.0 && !summary.status.ok() && summary.collision_free &&
-      summary.status.code() == StatusCode::kInfeasible && summary.limits_exceeded) {
+  if (options_.retry_spacing_factor > 0.0 && summary.limits_exceeded) {
     // The time scaling did not bring the spline within the limits: plan once more with more,
     // shorter spans. Kept when it is within the limits, or when it is at least shorter.
     UniformBSpline retry;

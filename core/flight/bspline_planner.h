@@ -92,7 +92,8 @@ struct BsplinePlanSummary {
   /// Sampled maxima after the reparametrization.
   double max_speed_mps = 0.0;
   double max_accel_mps2 = 0.0;
-  /// The time reparametrization left the spline beyond the limits (status kInfeasible).
+  /// The spline is clear of obstacles, but the time reparametrization left it beyond the limits
+  /// (status kInfeasible).
   bool limits_exceeded = false;
   /// The first spline was beyond the limits and Plan() planned again at
   /// retry_spacing_factor times the spacing (the summary is of the result kept).

@@ -279,7 +279,7 @@ TEST(BsplinePlannerTest, PlansAgainWithShorterSpansWhenTheTimeScalingFails) {
 // Moving starts drawn at random in free space: speed 0-1 m/s in any direction, acceleration up
 // to 0.5 m/s^2 in any direction, a goal 0.3-3.3 m away in any direction. Counted: plans left
 // beyond the limits, and plans longer than twice the time to stop and then fly the rest at the
-// limits. On GCC 12, 2,000 such starts gave 130 and 10 without the retry, 28 and 0 with it
+// limits. On GCC 12 these 1,000 starts give 71 and 4 without the retry, 13 and 0 with it
 // (docs/flight-control.md, "Planning again with shorter spans").
 TEST(BsplinePlannerTest, FewMovingStartsEndBeyondTheLimitsOrStretched) {
   AnalyticField field;
