@@ -43,6 +43,8 @@ struct FlyArgs {
   bool quiet = false;
   bool no_return = false;
   bool people_trails = false;
+  // Solvers stop at their iteration limits, not their wall-clock caps (lockstep SITL tests).
+  bool deterministic = false;
   // A real vehicle (issue 14).
   std::string connect;
   std::string sensors;
@@ -124,6 +126,12 @@ int Fly(const FlyArgs& args) {
     mavlink_address = ParseLinkUrl(args.connect, "--connect");
     sensors_address = ParseLinkUrl(
         args.sensors.empty() ? DefaultSensorsUrl(mavlink_address) : args.sensors, "--sensors");
+    if (args.deterministic && mavlink_address.kind == LinkAddress::Kind::kSerial) {
+      throw InputError("",
+                       "--deterministic lifts the solvers' wall-clock caps, which a real "
+                       "vehicle needs; it is for lockstep SITL over UDP (vantage sim --sitl), "
+                       "not for a serial link");
+    }
     if (sensors_address.kind != LinkAddress::Kind::kUdpIn) {
       throw InputError("",
                        "--sensors must be udpin://[HOST]:PORT (vantage-fly listens for the "
@@ -146,8 +154,9 @@ int Fly(const FlyArgs& args) {
   if (args.no_return) flown.return_to_start = false;
   MissionExecutorOptions options;
   // Simulated time: the result must not depend on CPU speed. On a real vehicle the solvers'
-  // wall-clock caps apply.
-  options.deterministic = args.dry_run;
+  // wall-clock caps apply; --deterministic lifts them for a lockstep SITL pair, whose clock
+  // waits for the setpoint, so that its flight repeats whatever the load.
+  options.deterministic = args.dry_run || args.deterministic;
   options.give_way.trails = args.people_trails;
   const Status valid = options.Validate();
   if (!valid.ok()) throw InputError("", "executor options: " + valid.message());
@@ -204,7 +213,13 @@ int Fly(const FlyArgs& args) {
       tlog = std::make_unique<TlogWriter>(&tlog_stream);
     }
     sensors = std::make_unique<SensorChannelSource>(OpenLink(sensors_address, "--sensors"));
-    const MavlinkVehicleOptions mavlink_options;
+    MavlinkVehicleOptions mavlink_options;
+    if (args.deterministic) {
+      // Lockstep SITL: the clock starts at the simulator's first stamp, and a tick that
+      // computes long (the solvers have no caps now) does not hand the clock to the wall.
+      mavlink_options.clock_starts_at_first_stamp = true;
+      mavlink_options.clock_fallback_s = 10.0;
+    }
     const Status valid_link = mavlink_options.Validate();
     if (!valid_link.ok()) throw InputError("", valid_link.message());
     mavlink =
@@ -247,6 +262,20 @@ int Fly(const FlyArgs& args) {
       return mavlink->WaitForTick(t);
     };
     Status link_status;
+    if (args.deterministic) {
+      // The ticks are paced by the wall clock until the first stamp, and then start again
+      // from 0 on the autopilot's clock, whenever vantage-fly came up.
+      while (link_status.ok() && !mavlink->HasClock() && t < args.prearm_timeout_s &&
+             !InterruptRequested()) {
+        ++tick;
+        t = tick * period;
+        link_status = mavlink->WaitForTick(t);
+      }
+      if (mavlink->HasClock()) {
+        tick = 0;
+        t = 0.0;
+      }
+    }
     while (link_status.ok() && t < args.prearm_timeout_s && !InterruptRequested() &&
            !(mavlink->HasState() && mavlink->LidarArriving(1.0) &&
              mavlink->offboard_state() == OffboardState::kStreaming)) {
@@ -440,6 +469,10 @@ int main(int argc, char** argv) {
   app.add_flag("--people-trails", args.people_trails,
                "Keep hover spots and refuges off the recent trails of people about (opt-in; "
                "docs/flight-control.md, \"Trails\")");
+  app.add_flag("--deterministic", args.deterministic,
+               "Let the solvers run to their iteration limits instead of their wall-clock caps, "
+               "so that a lockstep SITL flight (vantage sim --sitl) repeats exactly whatever "
+               "the CPU load; for tests, never on a vehicle (implied by --dry-run)");
   app.add_flag("--quiet", args.quiet, "Print nothing but errors");
   app.set_version_flag("--version", std::string("vantage-fly ") + VANTAGE_VERSION);
   try {

@@ -185,7 +185,8 @@ double MavlinkVehicle::WallS() const { return clock_->NowS() - t0_s_; }
 
 double MavlinkVehicle::NowS() const {
   const double wall = WallS();
-  if (!options_.clock_from_autopilot || mapped_s_ < 0.0) return wall;
+  if (!options_.clock_from_autopilot) return wall;
+  if (mapped_s_ < 0.0) return options_.clock_starts_at_first_stamp ? 0.0 : wall;
   return mapped_s_ + std::max(0.0, wall - wall_at_stamp_s_ - options_.clock_fallback_s);
 }
 
@@ -194,7 +195,11 @@ void MavlinkVehicle::OnStamp(double stamp_s) {
   const double now = NowS();
   // The first stamp, a stamp behind the clock (after a wall-clock fallback, or an autopilot
   // reboot) re-anchors the mapping at the clock's present value: it never goes backwards.
+  // With clock_starts_at_first_stamp the clock read 0 until now, so the first stamp is 0.
   if (mapped_s_ < 0.0 || stamp_s + stamp_offset_s_ < now) stamp_offset_s_ = now - stamp_s;
+  if (mapped_s_ < 0.0 && options_.clock_starts_at_first_stamp) {
+    impl_->heartbeat_sent_s = -1e9;  // Was on the wall clock: the next tick sends one.
+  }
   mapped_s_ = stamp_s + stamp_offset_s_;
   wall_at_stamp_s_ = WallS();
 }
@@ -497,7 +502,11 @@ Status MavlinkVehicle::WaitForTick(double t_s) {
     }
   }
   const double now = NowS();
-  if (now - impl_->heartbeat_sent_s >= options_.heartbeat_period_s) {
+  // Before the first stamp a clock that starts there stands at 0: the heartbeat, which lets
+  // the autopilot find us, keeps to the wall clock until then.
+  const bool clock_waits = options_.clock_starts_at_first_stamp && !HasClock();
+  const double heartbeat_now = clock_waits ? WallS() : now;
+  if (heartbeat_now - impl_->heartbeat_sent_s >= options_.heartbeat_period_s) {
     mav::Heartbeat hb;
     hb.type = mav::kMavTypeOnboardController;
     hb.autopilot = mav::kMavAutopilotInvalid;
@@ -505,7 +514,7 @@ Status MavlinkVehicle::WaitForTick(double t_s) {
     SendFrame(mav::EncodeMessage(hb, impl_->sequence++, static_cast<uint8_t>(options_.system_id),
                                  static_cast<uint8_t>(options_.component_id)));
     ++counters_.heartbeats_sent;
-    impl_->heartbeat_sent_s = now;
+    impl_->heartbeat_sent_s = heartbeat_now;
   }
   Advance(now);
   if (impl_->autopilot_heard_s >= 0.0 &&

@@ -84,6 +84,11 @@ struct MavlinkVehicleOptions {
   bool clock_from_autopilot = true;
   /// Seconds of wall time without a stamp before the clock falls back to the wall clock.
   double clock_fallback_s = 1.0;
+  /// With clock_from_autopilot: the loop clock reads 0 until the first stamp arrives, and
+  /// that stamp is its 0. The flight's times then do not depend on how long vantage-fly
+  /// waited for the autopilot, so that a lockstep SITL flight repeats exactly
+  /// (vantage-fly --deterministic). The caller restarts its ticks at HasClock(). Default false.
+  bool clock_starts_at_first_stamp = false;
   /// OK, or which field is out of range.
   Status Validate() const;
 };
@@ -130,6 +135,8 @@ class MavlinkVehicle : public VehicleInterface {
   bool engaged() const { return offboard_ == OffboardState::kEngaged; }
   /// The latest estimate, even when old (for the pre-arm checks).
   bool HasState() const { return have_state_; }
+  /// Whether a stamp from the autopilot arrived (the loop clock follows the stamps).
+  bool HasClock() const { return mapped_s_ >= 0.0; }
   /// Whether a LiDAR scan arrived in the last `within_s` seconds.
   bool LidarArriving(double within_s) const;
   /// Why the adapter stopped (empty while fine).

@@ -319,6 +319,38 @@ TEST(MavlinkVehicleTest, TakesItsClockFromALockstepAutopilot) {
   EXPECT_LE(rig.px4.heartbeats_from_companion, 12);
 }
 
+// vantage-fly --deterministic: the loop clock stands at 0 until the autopilot's first stamp,
+// which is its 0, so that how long the companion waited for the autopilot does not show in the
+// flight's times; the heartbeat keeps to the wall clock meanwhile, so the autopilot finds it.
+TEST(MavlinkVehicleTest, StartsItsClockAtTheFirstStampWhenAsked) {
+  std::vector<double> engaged_at_s;
+  std::vector<double> model_time_s;
+  for (const double silent_s : {1.3, 2.7}) {
+    MavlinkVehicleOptions options;
+    options.clock_starts_at_first_stamp = true;
+    Rig rig(options);
+    rig.px4.send_heartbeat = false;  // Not up yet.
+    rig.px4.send_state = false;
+    while (rig.t < silent_s) rig.Tick();
+    EXPECT_FALSE(rig.vehicle->HasClock());
+    EXPECT_EQ(rig.vehicle->NowS(), 0.0);
+    EXPECT_GE(rig.px4.heartbeats_from_companion, silent_s > 2.0 ? 3 : 2);  // 1 Hz on the wall.
+    rig.px4.send_heartbeat = true;
+    rig.px4.send_state = true;
+    rig.px4.lockstep = true;  // Up, as vantage sim --sitl: its time starts at 0.
+    for (int i = 0; i < 10 && !rig.vehicle->HasClock(); ++i) rig.Tick();
+    ASSERT_TRUE(rig.vehicle->HasClock());
+    EXPECT_EQ(rig.vehicle->NowS(), 0.0);
+    rig.t = 0.0;  // As vantage-fly does: the ticks start again on the autopilot's clock.
+    ASSERT_TRUE(rig.Engage().ok()) << rig.vehicle->failure();
+    engaged_at_s.push_back(rig.vehicle->NowS());
+    model_time_s.push_back(rig.px4.sim_time_s);
+  }
+  EXPECT_EQ(engaged_at_s[0], engaged_at_s[1]);
+  EXPECT_EQ(model_time_s[0], model_time_s[1]);
+  EXPECT_GT(engaged_at_s[0], 1.0);  // Streamed stream_before_offboard_s first.
+}
+
 TEST(MavlinkVehicleTest, FallsBackToTheWallClockWhenStampsStop) {
   Rig rig;
   ASSERT_TRUE(rig.Engage().ok());

@@ -264,5 +264,14 @@ TEST_F(FlyMavlinkTest, NeedsAVehicle) {
   EXPECT_NE(bad.output.find("unknown scheme"), std::string::npos) << bad.output;
 }
 
+// --deterministic lifts the solvers' wall-clock caps: for a lockstep SITL pair, never for a
+// vehicle on a serial link. The refusal comes before the port is opened.
+TEST_F(FlyMavlinkTest, RefusesDeterministicSolversOnASerialLink) {
+  const system_test::RunResult r = system_test::RunBinary(
+      kFly, mission_file_ + " --connect serial:///dev/ttyVantageNone:921600 --deterministic");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not for a serial link"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace vantage

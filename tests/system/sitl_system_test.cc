@@ -2,6 +2,13 @@
 // bundled sample with people over loopback UDP in lockstep, and the flight must complete with
 // zero collisions and coverage within 2 points of the in-process simulation of the same
 // scenario and seed. docs/onboard.md.
+//
+// vantage-fly runs with --deterministic, as the in-process simulation does: with the solvers'
+// wall-clock caps the pair's flight depends on the CPU load, so that a test run beside other
+// tests is not the flight the test was written against (one CI run under ctest -j2 touched a
+// person at t = 892 s, -0.002 m, where runs alone did not). With the caps lifted the lockstep
+// flight repeats whatever the load; what the caps do to safety under load is measured in
+// docs/onboard.md, "Repeatable SITL flights".
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -74,7 +81,7 @@ TEST_P(SitlSystemTest, ThePairFliesTheMissionAsTheInProcessSimulationDoes) {
   ::usleep(300 * 1000);  // vantage-fly may start first too; this only saves it a retry.
   const pid_t fly =
       Start(kFly + " " + mission + " --connect udp://127.0.0.1:" + std::to_string(port) +
-                " --quiet --log " + (dir / "fly.jsonl").string() + " --tlog " +
+                " --deterministic --quiet --log " + (dir / "fly.jsonl").string() + " --tlog " +
                 (dir / "fly.tlog").string(),
             dir / "fly.txt");
   const int fly_exit = Wait(fly);
