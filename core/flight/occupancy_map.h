@@ -136,6 +136,10 @@ struct ScanInsertSummary {
   int shadow_voxels = 0;        ///< Shadow voxels (see shadow_depth_m), after this scan.
 };
 
+namespace occupancy_internal {
+class ScanInsertion;  // OccupancyMap::InsertScan's steps.
+}  // namespace occupancy_internal
+
 /// The onboard occupancy map: an OctoMap occupancy octree seeded with the reference map and
 /// updated from LiDAR scans, with an incremental Euclidean distance field (dynamicEDT3D) for
 /// the trajectory optimizers.
@@ -232,6 +236,7 @@ class OccupancyMap final : public DistanceField {
 
  private:
   struct Impl;
+  friend class occupancy_internal::ScanInsertion;
   OccupancyMap(const OccupancyMapOptions& options, std::unique_ptr<Impl> impl);
   static Status Finish(const OccupancyMapOptions& options, std::unique_ptr<Impl> impl,
                        std::unique_ptr<OccupancyMap>* map);

@@ -5,6 +5,8 @@
 find_package(PNG REQUIRED)
 add_library(vantage_render STATIC
   render.cc
+  render_png.cc
+  render_svg.cc
 )
 target_link_libraries(vantage_render
   PUBLIC vantage_sim vantage_common
