@@ -31,6 +31,7 @@ class ScanInsertion {
         origin_key_(origin_key),
         origin_inside_(im->VolumeIndex(origin_key) >= 0),
         map_outside_(options.map_outside_volume),
+        occupied_log_odds_(im->tree->getOccupancyThresLog()),
         summary_(*summary) {}
 
   // Grown boxes of the dynamic obstacles: returns inside them are not burned in.
@@ -80,6 +81,7 @@ class ScanInsertion {
   // cleared inside are the same with the option or without).
   const bool origin_inside_;
   const bool map_outside_;
+  const float occupied_log_odds_;  // A voxel above this log-odds is occupied.
   ScanInsertSummary& summary_;
 
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes_;
@@ -313,11 +315,10 @@ void ScanInsertion::WalkRays() {
 
 // Updates a voxel inside the volume and reports a flip of its thresholded state.
 void ScanInsertion::UpdateInside(int64_t i, const octomap::OcTreeKey& key, bool hit) {
-  const float occupied_log_odds = tree_.getOccupancyThresLog();
-  const bool was = im_.log_odds[i] > occupied_log_odds;
+  const bool was = im_.log_odds[i] > occupied_log_odds_;
   const bool had_shadow = im_.ClearShadow(i);
   im_.log_odds[i] = tree_.updateNode(key, hit, false)->getLogOdds();
-  const bool now = im_.log_odds[i] > occupied_log_odds;
+  const bool now = im_.log_odds[i] > occupied_log_odds_;
   if (was != now) {
     ++summary_.state_changes;
     im_.OnStateChange(key, i, now);
@@ -376,12 +377,11 @@ void ScanInsertion::CastShadows() {
   // and stopping at a reference or observed voxel or the volume's edge. Sampled at a quarter
   // voxel along the ray (corner-grazing voxels may be missed; shadows are a bound on what the
   // flight stack assumes, not a surface).
-  const float occupied_log_odds = tree_.getOccupancyThresLog();
   const double shadow_step_m = 0.25 * im_.resolution;
   const int shadow_samples = static_cast<int>(options_.shadow_depth_m / shadow_step_m);
   octomap::OcTreeKey shadow_key;
   for (const ShadowRay& ray : shadow_rays_) {
-    if (!(im_.log_odds[ray.hit_index] > occupied_log_odds)) continue;
+    if (!(im_.log_odds[ray.hit_index] > occupied_log_odds_)) continue;
     const Eigen::Vector3d dir = (ray.p_W - origin_W_).normalized();
     if (!dir.allFinite()) continue;
     int64_t last = ray.hit_index;
@@ -393,8 +393,8 @@ void ScanInsertion::CastShadows() {
       if (i == last) continue;
       last = i;
       if (im_.log_odds[i] != 0.0f) {
-        if (im_.log_odds[i] > occupied_log_odds) continue;  // Still inside the new obstacle.
-        break;                                              // Observed free (or unsure).
+        if (im_.log_odds[i] > occupied_log_odds_) continue;  // Still inside the new obstacle.
+        break;                                               // Observed free (or unsure).
       }
       if ((im_.flags[i] & OccupancyMap::Impl::kShadow) != 0) continue;
       im_.flags[i] |= OccupancyMap::Impl::kShadow;

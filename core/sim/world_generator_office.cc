@@ -440,18 +440,14 @@ bool DrawOffice(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       }
       r.center_W = r.center_W.unaryExpr([](double v) { return Draw::Mm(v); });
       r.half_m = r.half_m.unaryExpr([](double v) { return Draw::Mm(v); });
-      if (!BoxFits(r, *d, o)) continue;
-      d->boxes.push_back(BoxOf(r, height));
-      box_kinds.push_back(what);
-      placed = true;
+      placed = AddBox(r, height, what, o, d, &box_kinds);
     }
     if (!placed) {
       d->failure = "no place found for box " + std::to_string(n + 1);
       return false;
     }
   }
-  for (size_t i = 0; i < box_kinds.size(); ++i)
-    d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
+  ParamBoxKinds(box_kinds, d);
 
   // People.
   const int person_count = o.people ? *o.people : draw.Int(0, 10);

@@ -180,18 +180,15 @@ bool DrawTunnel(Draw& draw, const WorldGeneratorOptions& o, Draft* d) {
       r.half_m = Eigen::Vector2d(Draw::Mm(0.5 * along), Draw::Mm(0.5 * depth));
       r.yaw_rad = std::atan2(at.t.y(), at.t.x()) + (by_wall ? 0.0 : draw.Real(-0.3, 0.3));
       r.yaw_rad = std::round(r.yaw_rad * 1e4) / 1e4;
-      if (!BoxFits(r, *d, o)) continue;
-      d->boxes.push_back(BoxOf(r, height));
-      box_kinds.push_back(by_wall ? "by the tunnel wall" : "standing in the tunnel");
-      placed = true;
+      placed = AddBox(r, height, by_wall ? "by the tunnel wall" : "standing in the tunnel", o, d,
+                      &box_kinds);
     }
     if (!placed) {
       d->failure = "no place found for box " + std::to_string(n + 1);
       return false;
     }
   }
-  for (size_t i = 0; i < box_kinds.size(); ++i)
-    d->Param("box_" + std::to_string(i + 1), box_kinds[i]);
+  ParamBoxKinds(box_kinds, d);
 
   const int person_count = o.people ? *o.people : draw.Int(0, 10);
   const double lane = hw - 0.5;  // largest lateral offset of a walking person

@@ -564,6 +564,20 @@ inline std::string DescribePerson(const std::string& behaviour, const MovingBox&
          " waypoints" + (m.loop ? ", loop" : "") +
          (dwell > 0.0 ? ", stands up to " + Fmt(dwell, 1) + " s" : "");
 }
+// Puts the box `r` (`height_m` high) in the draft if it fits, and its kind in `kinds` (written
+// as the world's parameters by ParamBoxKinds once every box is placed).
+inline bool AddBox(const Rect& r, double height_m, const std::string& what,
+                   const WorldGeneratorOptions& o, Draft* d, std::vector<std::string>* kinds) {
+  if (!BoxFits(r, *d, o)) return false;
+  d->boxes.push_back(BoxOf(r, height_m));
+  kinds->push_back(what);
+  return true;
+}
+
+inline void ParamBoxKinds(const std::vector<std::string>& kinds, Draft* d) {
+  for (size_t i = 0; i < kinds.size(); ++i) d->Param("box_" + std::to_string(i + 1), kinds[i]);
+}
+
 // Puts person n (0-based) of the draft on the floor points `wps`, standing `dwell` seconds at
 // each (none at all when every dwell is 0), if the walk fits the draft; `what` describes the
 // behaviour in the world's parameters. Returns whether the person was placed.
