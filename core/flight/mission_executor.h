@@ -305,6 +305,33 @@ class MissionExecutor {
   };
 
   void SetPhase(double t_s, ExecutorPhase phase);
+  // The parts of a tick (Step), in the order Step calls them.
+  // The state estimate: whether this tick's is usable; a jump of it brakes and re-plans
+  // (mission_executor_sensors.cc).
+  bool IntakeState(double t_s, const ExecutorInputs& inputs);
+  // The first usable tick starts the flight (home, take-off); false, with the setpoint to
+  // send in `hold`, while the executor cannot start.
+  bool Start(double t_s, bool state_ok, const VehicleState* in, FlightSetpoint* hold);
+  // State dropouts, clearance and path length (mission_executor_sensors.cc).
+  void AccountState(double t_s, bool state_ok, const VehicleState& state);
+  // The people's tracks into the track memory (mission_executor_sensors.cc).
+  void IntakeTracks(double t_s, const ExecutorInputs& inputs, const VehicleState& state);
+  // The LiDAR scan into the map, unless it is refused; LiDAR dropouts
+  // (mission_executor_sensors.cc).
+  void IntakeScan(double t_s, const ExecutorInputs& inputs);
+  // Scan-to-map consistency: false when the scan is refused as taken from a wrong pose
+  // (options_.scan_consistency_ratio).
+  bool ScanMatchesMap(double t_s, const PointCloudInput& cloud,
+                      const std::vector<DynamicObstacleTrack>& scan_tracks);
+  // No progress for options_.watchdog_s lands the vehicle.
+  void CheckWatchdog(double t_s, const VehicleState& state);
+  // The give-way check at its rate, in the phases that give way
+  // (mission_executor_give_way.cc).
+  void GiveWayTick(double t_s, const VehicleState& state);
+  // Blocked goal, leg time-out and replan trigger, at the check rate, in the moving phases.
+  void PeriodicChecks(double t_s, const VehicleState& state);
+  // The state machine's progress: goal reached, yaw aligned, capture complete.
+  void AdvancePhase(double t_s, const VehicleState& state);
   // After the capture at a blocked viewpoint: turns to one more view when the view-angle
   // planner finds one that adds enough (Alg. 2); at most once per viewpoint. False when the
   // capture is complete.

@@ -23,6 +23,7 @@ namespace vantage {
 using executor_internal::Fmt;
 using executor_internal::kGiveWayReleaseRetryS;
 using executor_internal::kHomeWaitFactor;
+using executor_internal::NextTick;
 using executor_internal::NowMs;
 
 std::vector<DynamicObstacleTrack> MissionExecutor::TracksAt(double t_s) const {
@@ -307,6 +308,27 @@ void MissionExecutor::CheckGiveWay(double t_s, const VehicleState& state,
                                 "%.1f s here)",
                                 refuge.time_to_contact_s, refuge.start_time_to_contact_s)
                           : std::string()));
+}
+
+void MissionExecutor::GiveWayTick(double t_s, const VehicleState& state) {
+  // Giving way to people, in every phase but take-off and landing.
+  const bool give_way_phase =
+      phase_ == ExecutorPhase::kTransit || phase_ == ExecutorPhase::kReturnHome ||
+      phase_ == ExecutorPhase::kAlignYaw || phase_ == ExecutorPhase::kCapture;
+  if (!give_way_phase) {
+    giving_way_ = false;
+  } else if (options_.give_way.enabled && t_s >= next_give_way_s_) {
+    next_give_way_s_ = NextTick(next_give_way_s_, t_s, 1.0 / options_.check_rate_hz);
+    // One prediction of the remembered people for both the give-way check and the
+    // passive-safety measure (CheckGiveWay does not change the memory).
+    const std::vector<DynamicObstacleTrack> tracks = tracks_.At(t_s, map_.get(), true);
+    CheckGiveWay(t_s, state, tracks);
+    if (BrakingRestViolation(options_.give_way, state.p_W, state.v_W,
+                             mission_.limits.max_accel_mps2, tracks) >= 0) {
+      ++summary_.passive_safety_violations;
+      summary_.passive_safety_violation_s += 1.0 / options_.check_rate_hz;
+    }
+  }
 }
 
 }  // namespace vantage

@@ -184,7 +184,7 @@ struct MpcSummary {
   bool collision_free = false;
 };
 
-struct MpcLinearPart;  // Defined in mpc_controller.cc.
+struct MpcLinearPart;  // Defined in core/flight/internal/mpc_problem.h.
 
 /// Receding-horizon tracking controller. Call Solve() once per control period (typically
 /// 10-20 Hz) and Sample() at the setpoint rate (50-100 Hz). Not thread-safe.

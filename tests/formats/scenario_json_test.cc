@@ -24,7 +24,7 @@ std::string Valid(const std::string& extra = "") {
          extra + "}";
 }
 
-const std::string kFile = std::string(VANTAGE_SOURCE_DIR) + "/tests/sim/scenario.json";
+const std::string kFile = std::string(VANTAGE_SOURCE_DIR) + "/tests/formats/scenario.json";
 
 std::string ErrorOf(const std::string& text, const ScenarioCheckOptions& o = {}) {
   try {
