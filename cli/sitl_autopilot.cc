@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -67,6 +68,9 @@ struct SitlAutopilot::Impl {
   uint32_t tracks_sequence = 0;
   SensorChannelOptions channel;
   double wall_start_s = 0.0;
+  // vantage-fly's status lines (STATUSTEXT): the viewpoints' outcomes, the latest per id.
+  mav::StatusTextAssembler status_texts;
+  std::map<int, ViewpointRecord> outcomes;
 };
 
 SitlAutopilot::SitlAutopilot(const SitlOptions& options)
@@ -81,6 +85,12 @@ SitlAutopilot::SitlAutopilot(const SitlOptions& options)
 }
 
 SitlAutopilot::~SitlAutopilot() = default;
+
+std::vector<ViewpointRecord> SitlAutopilot::viewpoint_outcomes() const {
+  std::vector<ViewpointRecord> out;
+  for (const auto& [id, record] : impl_->outcomes) out.push_back(record);
+  return out;
+}
 
 int SitlAutopilot::sensor_port() const { return DefaultSensorChannelPort(options_.port); }
 
@@ -194,6 +204,13 @@ Status SitlAutopilot::Exchange(double t_s, const ExecutorInputs& inputs, FlightS
       m.setpoint = *sp;
       m.have_setpoint = true;
       ++m.setpoints_received;
+    } else if (const auto text = mav::DecodeAs<mav::StatusText>(frame)) {
+      std::string line;
+      uint8_t severity = 0;
+      ViewpointRecord record;
+      if (m.status_texts.Add(*text, &line, &severity) && ParseViewpointStatusLine(line, &record)) {
+        m.outcomes[record.id.value()] = record;
+      }
     } else if (const auto cmd = mav::DecodeAs<mav::CommandLong>(frame)) {
       switch (cmd->command) {
         case mav::kMavCmdDoSetMode: {

@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -46,6 +47,9 @@ class SitlAutopilot : public ExternalFlightStack {
   Status Exchange(double t_s, const ExecutorInputs& inputs, FlightSetpoint* setpoint) override;
   bool done() const override { return done_; }
   bool mission_completed() const override { return landed_; }
+  /// The viewpoints' outcomes vantage-fly reported in its status lines (STATUSTEXT,
+  /// ViewpointStatusLine), the latest per viewpoint, by id.
+  std::vector<ViewpointRecord> viewpoint_outcomes() const override;
   /// What happened, for the terminal ("vantage-fly landed after its mission", ...).
   const std::string& ending() const { return ending_; }
   int port() const { return options_.port; }

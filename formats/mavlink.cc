@@ -20,6 +20,7 @@ constexpr MessageInfo kMessages[] = {
     {SetPositionTargetLocalNed::kId, 143, 53, 53, "SET_POSITION_TARGET_LOCAL_NED"},
     {PositionTargetLocalNed::kId, 140, 51, 51, "POSITION_TARGET_LOCAL_NED"},
     {Odometry::kId, 91, 230, 233, "ODOMETRY"},
+    {StatusText::kId, 83, 51, 54, "STATUSTEXT"},
 };
 
 // Little-endian field writer over a full-length payload.
@@ -360,6 +361,85 @@ void DecodePayload(const std::vector<uint8_t>& payload, Odometry* m) {
   m->reset_counter = r.Get<uint8_t>();
   m->estimator_type = r.Get<uint8_t>();
   m->quality = r.Get<int8_t>();
+}
+
+std::vector<uint8_t> EncodePayload(const StatusText& m) {
+  Writer w(FullLength(StatusText::kId));
+  w.Put(m.severity);
+  w.PutArray(m.text);
+  w.Put(m.id);
+  w.Put(m.chunk_seq);
+  return w.Take();
+}
+
+void DecodePayload(const std::vector<uint8_t>& payload, StatusText* m) {
+  Reader r(payload, FullLength(StatusText::kId));
+  m->severity = r.Get<uint8_t>();
+  r.GetArray(&m->text);
+  m->id = r.Get<uint16_t>();
+  m->chunk_seq = r.Get<uint8_t>();
+}
+
+std::vector<StatusText> StatusTextChunks(uint8_t severity, const std::string& text, uint16_t id) {
+  const std::string line = text.substr(0, std::min(text.size(), kMaxStatusTextBytes));
+  constexpr size_t kChunk = std::tuple_size_v<decltype(StatusText::text)>;
+  std::vector<StatusText> out;
+  if (line.size() <= kChunk || id == 0) {
+    StatusText m;
+    m.severity = severity;
+    std::copy_n(line.begin(), std::min(line.size(), kChunk), m.text.begin());
+    out.push_back(m);
+    return out;
+  }
+  // Chunks of 50 bytes; the last one shorter, so null-terminated (zero-filled), or empty.
+  for (size_t begin = 0; begin <= line.size(); begin += kChunk) {
+    StatusText m;
+    m.severity = severity;
+    m.id = id;
+    m.chunk_seq = static_cast<uint8_t>(out.size());
+    const size_t n = std::min(kChunk, line.size() - begin);
+    std::copy_n(line.begin() + static_cast<std::ptrdiff_t>(begin), n, m.text.begin());
+    out.push_back(m);
+  }
+  return out;
+}
+
+bool StatusTextAssembler::Add(const StatusText& message, std::string* text, uint8_t* severity) {
+  const auto end = std::find(message.text.begin(), message.text.end(), '\0');
+  const std::string part(message.text.begin(), end);
+  const bool last = end != message.text.end();
+  if (message.id == 0) {
+    if (pending_) ++dropped_;
+    pending_ = false;
+    *text = part;
+    *severity = message.severity;
+    return true;
+  }
+  if (!pending_ || message.id != id_ || message.chunk_seq != next_chunk_) {
+    if (pending_) ++dropped_;
+    pending_ = false;
+    if (message.chunk_seq != 0) {
+      ++dropped_;  // A text whose first chunks were lost.
+      return false;
+    }
+    pending_ = true;
+    id_ = message.id;
+    next_chunk_ = 0;
+    severity_ = message.severity;
+    text_.clear();
+  }
+  text_ += part;
+  ++next_chunk_;
+  if (text_.size() > kMaxStatusTextBytes) {
+    pending_ = false;
+    ++dropped_;
+    return false;
+  }
+  if (!last) return false;
+  pending_ = false;
+  *text = text_;
+  *severity = severity_;
+  return true;
 }
 
 }  // namespace vantage::mavlink

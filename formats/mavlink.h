@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace vantage::mavlink {
@@ -180,6 +181,17 @@ struct Odometry {
   int8_t quality = 0;
 };
 
+/// STATUSTEXT (253), with its extension fields: a line for the operator's ground station.
+/// A text longer than one message is sent as chunks that share a non-zero `id`
+/// (StatusTextChunks) and is put together again by StatusTextAssembler.
+struct StatusText {
+  static constexpr uint32_t kId = 253;
+  uint8_t severity = 6;         ///< MAV_SEVERITY (kMavSeverity*).
+  std::array<char, 50> text{};  ///< Not null-terminated when all 50 bytes are used.
+  uint16_t id = 0;              ///< 0: the whole text is in this message.
+  uint8_t chunk_seq = 0;        ///< The chunk's index within `id`, from 0.
+};
+
 // Full-length payloads (EncodeFrame trims them).
 std::vector<uint8_t> EncodePayload(const Heartbeat& m);
 std::vector<uint8_t> EncodePayload(const LocalPositionNed& m);
@@ -188,6 +200,7 @@ std::vector<uint8_t> EncodePayload(const CommandAck& m);
 std::vector<uint8_t> EncodePayload(const SetPositionTargetLocalNed& m);
 std::vector<uint8_t> EncodePayload(const PositionTargetLocalNed& m);
 std::vector<uint8_t> EncodePayload(const Odometry& m);
+std::vector<uint8_t> EncodePayload(const StatusText& m);
 
 // Decoders of a (possibly trimmed or longer) payload: zero-extended, extra bytes ignored.
 void DecodePayload(const std::vector<uint8_t>& payload, Heartbeat* m);
@@ -197,6 +210,34 @@ void DecodePayload(const std::vector<uint8_t>& payload, CommandAck* m);
 void DecodePayload(const std::vector<uint8_t>& payload, SetPositionTargetLocalNed* m);
 void DecodePayload(const std::vector<uint8_t>& payload, PositionTargetLocalNed* m);
 void DecodePayload(const std::vector<uint8_t>& payload, Odometry* m);
+void DecodePayload(const std::vector<uint8_t>& payload, StatusText* m);
+
+/// The STATUSTEXT messages that carry `text` (at most kMaxStatusTextBytes; longer is cut): one
+/// with id 0 when it fits in 50 bytes, else chunks of 50 bytes sharing `id` (which must not
+/// be 0), the last one null-terminated (an empty last chunk when the text fills the others).
+constexpr size_t kMaxStatusTextBytes = 250;
+std::vector<StatusText> StatusTextChunks(uint8_t severity, const std::string& text, uint16_t id);
+
+/// Puts chunked STATUSTEXTs together again (MAVLink's rules: a null byte ends the text; id 0
+/// is a whole text). Chunks may come interleaved with other messages but not with another
+/// text's chunks; a text whose chunks are lost is dropped when the next text begins, or when
+/// it would exceed kMaxStatusTextBytes.
+class StatusTextAssembler {
+ public:
+  /// Takes one message; true when it completed a text, which is then in `text` and
+  /// `severity`.
+  bool Add(const StatusText& message, std::string* text, uint8_t* severity);
+  /// Texts dropped incomplete so far.
+  int dropped() const { return dropped_; }
+
+ private:
+  bool pending_ = false;
+  uint16_t id_ = 0;
+  uint8_t next_chunk_ = 0;
+  uint8_t severity_ = 0;
+  std::string text_;
+  int dropped_ = 0;
+};
 
 /// A whole frame carrying `message`.
 template <class Message>
@@ -215,6 +256,9 @@ std::optional<Message> DecodeAs(const Frame& frame) {
 }
 
 // ---- Constants from common.xml, minimal.xml and PX4 that vantage-fly uses. ----
+constexpr uint8_t kMavSeverityWarning = 4;
+constexpr uint8_t kMavSeverityNotice = 5;
+constexpr uint8_t kMavSeverityInfo = 6;
 constexpr uint8_t kMavTypeOnboardController = 18;
 constexpr uint8_t kMavTypeGcs = 6;
 constexpr uint8_t kMavAutopilotInvalid = 8;

@@ -13,6 +13,7 @@ vantage_library(vantage_runtime_link)
 add_library(vantage_runtime_mavlink STATIC
   mavlink_vehicle.cc
   sensor_channel_source.cc
+  status_reporter.cc
 )
 target_link_libraries(vantage_runtime_mavlink PUBLIC vantage_flight vantage_common
   vantage_runtime_link PRIVATE vantage_formats_mavlink vantage_formats_sensor_channel)

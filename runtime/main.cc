@@ -30,6 +30,7 @@
 #include "runtime/link.h"
 #include "runtime/mavlink_vehicle.h"
 #include "runtime/sensor_channel_source.h"
+#include "runtime/status_reporter.h"
 
 namespace vantage {
 namespace {
@@ -330,6 +331,14 @@ int Fly(const FlyArgs& args) {
     }
   }
   const double flight_start = t;
+  // The viewpoints' outcomes, as they become known, for the ground station.
+  std::unique_ptr<StatusReporter> status;
+  if (mavlink) {
+    status =
+        std::make_unique<StatusReporter>([&mavlink](uint8_t severity, const std::string& line) {
+          mavlink->QueueStatusText(severity, line);
+        });
+  }
   int reported = 0;
   ExecutorPhase last_phase = ExecutorPhase::kIdle;
   Status link;
@@ -349,6 +358,7 @@ int Fly(const FlyArgs& args) {
     DynamicObstacleInput obstacles;
     if (vehicle->PollObstacles(&obstacles)) inputs.obstacles = &obstacles;
     vehicle->SendSetpoint(executor.Step(t, inputs));
+    if (status) status->Update(executor.viewpoint_records());
     if (!args.quiet) {
       const int index = executor.current_viewpoint_index();
       if (index != reported && index <= total) {
@@ -370,6 +380,9 @@ int Fly(const FlyArgs& args) {
   if (!engage_failure.empty()) {
     // Handed back above; fall through to keep the logs.
   } else if (mavlink) {
+    status->Update(executor.viewpoint_records());
+    status->Finish(executor.Summary(), executor.done());
+    mavlink->FlushStatusTexts();
     if (interrupted) {
       const Status handed = mavlink->HandBack(2.0);
       std::fprintf(stderr, "vantage-fly: interrupted (signal %d) at t = %.1f s: %s\n",

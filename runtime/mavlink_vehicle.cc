@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -108,6 +109,12 @@ Status MavlinkVehicleOptions::Validate() const {
   if (!(clock_fallback_s >= 0.1 && clock_fallback_s <= 10.0)) {
     return bad("clock_fallback_s", "in [0.1, 10]");
   }
+  if (!(status_text_period_s >= 0.0 && status_text_period_s <= 10.0)) {
+    return bad("status_text_period_s", "in [0, 10]");
+  }
+  if (status_text_queue < 1 || status_text_queue > 100000) {
+    return bad("status_text_queue", "in 1..100000");
+  }
   return Status::Ok();
 }
 
@@ -164,6 +171,10 @@ struct MavlinkVehicle::Impl {
   double yaw_enu_rad = 0.0;
   double last_commanded_yaw_enu_rad = 0.0;
   bool have_odometry = false;
+  // STATUSTEXT messages waiting to go out, the last one's send time, the last chunk id.
+  std::deque<mav::StatusText> status_texts;
+  double status_text_sent_s = -1e9;
+  uint16_t status_text_id = 0;
 };
 
 MavlinkVehicle::MavlinkVehicle(const MavlinkVehicleOptions& options, std::unique_ptr<ByteLink> link,
@@ -393,6 +404,41 @@ void MavlinkVehicle::SendSetpoint(const FlightSetpoint& setpoint) {
     impl_->streaming_since_s = now;
   }
   impl_->last_setpoint_s = now;
+  // One waiting status line after the setpoint, when its turn has come.
+  if (!impl_->status_texts.empty() &&
+      now - impl_->status_text_sent_s >= options_.status_text_period_s - 1e-9) {
+    SendFrame(mav::EncodeMessage(impl_->status_texts.front(), impl_->sequence++,
+                                 static_cast<uint8_t>(options_.system_id),
+                                 static_cast<uint8_t>(options_.component_id)));
+    impl_->status_texts.pop_front();
+    impl_->status_text_sent_s = now;
+    ++counters_.status_texts_sent;
+  }
+}
+
+void MavlinkVehicle::FlushStatusTexts() {
+  if (impl_->target_system == 0) return;  // No autopilot heard: nobody to tell.
+  while (!impl_->status_texts.empty()) {
+    SendFrame(mav::EncodeMessage(impl_->status_texts.front(), impl_->sequence++,
+                                 static_cast<uint8_t>(options_.system_id),
+                                 static_cast<uint8_t>(options_.component_id)));
+    impl_->status_texts.pop_front();
+    ++counters_.status_texts_sent;
+  }
+  impl_->status_text_sent_s = NowS();
+}
+
+void MavlinkVehicle::QueueStatusText(uint8_t severity, const std::string& text) {
+  // Ids 1..65535 in turn for chunked lines (0 means a line in one message).
+  impl_->status_text_id = static_cast<uint16_t>(impl_->status_text_id % 65535 + 1);
+  const std::vector<mav::StatusText> chunks =
+      mav::StatusTextChunks(severity, text, impl_->status_text_id);
+  if (impl_->status_texts.size() + chunks.size() >
+      static_cast<size_t>(options_.status_text_queue)) {
+    ++counters_.status_texts_dropped;
+    return;
+  }
+  impl_->status_texts.insert(impl_->status_texts.end(), chunks.begin(), chunks.end());
 }
 
 void MavlinkVehicle::Fail(OffboardState state, const std::string& why) {

@@ -89,6 +89,12 @@ struct MavlinkVehicleOptions {
   /// waited for the autopilot, so that a lockstep SITL flight repeats exactly
   /// (vantage-fly --deterministic). The caller restarts its ticks at HasClock(). Default false.
   bool clock_starts_at_first_stamp = false;
+  /// Status lines for the ground station (QueueStatusText): at most one STATUSTEXT message
+  /// every status_text_period_s seconds, sent after a tick's setpoint, so that a burst of
+  /// events does not crowd the setpoint stream; at most status_text_queue messages wait,
+  /// newer ones are dropped (and counted). Defaults 0.1 s (10 Hz) and 256.
+  double status_text_period_s = 0.1;
+  int status_text_queue = 256;
   /// OK, or which field is out of range.
   Status Validate() const;
 };
@@ -148,6 +154,15 @@ class MavlinkVehicle : public VehicleInterface {
   void CommandLand();
   /// Seconds on the loop clock since construction.
   double NowS() const;
+  /// Queues a line for the operator's ground station (MAVLink STATUSTEXT, chunked when longer
+  /// than 50 bytes, cut at 250). MAV_SEVERITY `severity` (4 warning, 5 notice, 6 info). Sent
+  /// with the setpoints (see status_text_period_s), from this system and component; the
+  /// autopilot forwards them to the ground station. Nothing is sent before the autopilot is
+  /// heard.
+  void QueueStatusText(uint8_t severity, const std::string& text);
+  /// Sends every waiting status line now (at the end of a flight, before landing or handing
+  /// back, when no more setpoints carry them).
+  void FlushStatusTexts();
   /// Starts the hand-shake once the pre-arm checks passed: after streaming for
   /// stream_before_offboard_s, OFFBOARD is requested, then arming.
   void BeginEngage() { engage_requested_ = true; }
@@ -160,6 +175,8 @@ class MavlinkVehicle : public VehicleInterface {
     int64_t setpoints_sent = 0;
     int64_t commands_sent = 0;
     int64_t nan_setpoints_refused = 0;
+    int64_t status_texts_sent = 0;     ///< STATUSTEXT messages (chunks count one each).
+    int64_t status_texts_dropped = 0;  ///< Not queued: the queue was full.
   };
   const Counters& counters() const { return counters_; }
   /// Wall time from the datagram that completed a scan to the first setpoint sent after the

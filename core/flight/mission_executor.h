@@ -167,6 +167,15 @@ struct ViewpointRecord {
   std::string reason;
 };
 
+/// The status line that tells the operator a viewpoint's outcome, as vantage-fly sends it to
+/// the ground station (MAVLink STATUSTEXT) and `vantage sim --sitl` reads it back into its
+/// report: "vantage: viewpoint <id> <outcome>[: <reason>]", e.g. "vantage: viewpoint 12
+/// skipped: leg timed out". "" for a pending record.
+std::string ViewpointStatusLine(const ViewpointRecord& record);
+/// Reads such a line into the record's id, outcome and reason (not the pose, which the line
+/// does not carry). False, and `record` unchanged, for any other line.
+bool ParseViewpointStatusLine(const std::string& line, ViewpointRecord* record);
+
 /// Percentiles of wall-time measurements, milliseconds (informational, not deterministic).
 struct TimingStats {
   int count = 0;
@@ -278,6 +287,9 @@ class MissionExecutor {
   /// Index into mission.viewpoints of the current goal (== count when past the last).
   int current_viewpoint_index() const { return viewpoint_index_; }
 
+  /// The viewpoints' outcomes so far, in flight order (Summary().viewpoints, without the
+  /// copy).
+  const std::vector<ViewpointRecord>& viewpoint_records() const { return summary_.viewpoints; }
   /// Summary of the run so far, with timing percentiles.
   MissionExecutorSummary Summary() const;
   /// Writes the "summary" record to the log (deterministic fields) and a "timing_summary".

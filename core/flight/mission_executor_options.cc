@@ -56,6 +56,55 @@ const char* ViewpointOutcomeName(ViewpointOutcome outcome) {
   return "unknown";
 }
 
+namespace {
+constexpr char kViewpointLinePrefix[] = "vantage: viewpoint ";
+}  // namespace
+
+std::string ViewpointStatusLine(const ViewpointRecord& record) {
+  if (record.outcome == ViewpointOutcome::kPending) return "";
+  std::string line = kViewpointLinePrefix + std::to_string(record.id.value()) + " " +
+                     ViewpointOutcomeName(record.outcome);
+  if (!record.reason.empty()) line += ": " + record.reason;
+  return line;
+}
+
+bool ParseViewpointStatusLine(const std::string& line, ViewpointRecord* record) {
+  const std::string prefix = kViewpointLinePrefix;
+  if (line.compare(0, prefix.size(), prefix) != 0) return false;
+  size_t at = prefix.size();
+  size_t digits = 0;
+  int64_t id = 0;
+  while (at < line.size() && line[at] >= '0' && line[at] <= '9' && digits < 9) {
+    id = 10 * id + (line[at] - '0');
+    ++at;
+    ++digits;
+  }
+  if (digits == 0 || at >= line.size() || line[at] != ' ') return false;
+  ++at;
+  const size_t colon = line.find(':', at);
+  const std::string word =
+      line.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
+  ViewpointOutcome outcome = ViewpointOutcome::kPending;
+  bool known = false;
+  for (ViewpointOutcome o : {ViewpointOutcome::kVisited, ViewpointOutcome::kAdapted,
+                             ViewpointOutcome::kRelocated, ViewpointOutcome::kSkipped}) {
+    if (word == ViewpointOutcomeName(o)) {
+      outcome = o;
+      known = true;
+    }
+  }
+  if (!known) return false;
+  std::string reason;
+  if (colon != std::string::npos) {
+    if (colon + 1 >= line.size() || line[colon + 1] != ' ') return false;
+    reason = line.substr(colon + 2);
+  }
+  record->id = ViewpointId(static_cast<int>(id));
+  record->outcome = outcome;
+  record->reason = reason;
+  return true;
+}
+
 Status MissionExecutorOptions::Validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <utility>
 
@@ -465,9 +466,51 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
   summary.sim_time_s = t_s;
   MissionExecutor& executor = *executor_ptr;
   if (options.external != nullptr) {
-    // The executor ran elsewhere: its summary (viewpoint outcomes) is in that side's log.
+    // The executor ran elsewhere: its log has its summary. The viewpoints' outcomes are what
+    // it reported on the way (its status lines), put in flight order by the local executor,
+    // which was built to check the mission and never stepped.
     summary.mission_done = options.external->mission_completed();
     if (summary.mission_done) ++summary.missions_done;
+    summary.executor.viewpoints = executor.viewpoint_records();
+    summary.executor.viewpoints_total = static_cast<int>(summary.executor.viewpoints.size());
+    std::map<int, ViewpointRecord> outcomes;
+    for (const ViewpointRecord& r : options.external->viewpoint_outcomes()) {
+      outcomes[r.id.value()] = r;
+    }
+    for (ViewpointRecord& r : summary.executor.viewpoints) {
+      const auto it = outcomes.find(r.id.value());
+      if (it == outcomes.end()) continue;
+      r.outcome = it->second.outcome;
+      r.reason = it->second.reason;
+      MissionExecutorSummary& e = summary.executor;
+      switch (r.outcome) {
+        case ViewpointOutcome::kAdapted:
+          ++e.viewpoints_adapted;
+          ++e.viewpoints_visited;
+          break;
+        case ViewpointOutcome::kRelocated:
+          ++e.viewpoints_relocated;
+          ++e.viewpoints_visited;
+          break;
+        case ViewpointOutcome::kVisited:
+          ++e.viewpoints_visited;
+          break;
+        case ViewpointOutcome::kSkipped:
+          ++e.viewpoints_skipped;
+          break;
+        case ViewpointOutcome::kPending:
+          break;
+      }
+      // As the executor counts them: found blocked by an obstacle, whatever happened next (a
+      // visit's reason is the blocking; a skip's starts with "blocked", but "blocked by
+      // people" is giving way, not an obstacle).
+      const bool captured = r.outcome != ViewpointOutcome::kSkipped;
+      const bool skipped_blocked =
+          StartsWith(r.reason, "blocked") && !StartsWith(r.reason, "blocked by people");
+      if ((captured && !r.reason.empty()) || (!captured && skipped_blocked)) {
+        ++e.viewpoints_blocked;
+      }
+    }
   } else {
     summary.mission_done = executor.done();
     if (executor.done()) ++summary.missions_done;

@@ -35,6 +35,9 @@ class ExternalFlightStack {
   virtual bool done() const = 0;
   /// It ended by landing after its mission (not by giving up or a time limit).
   virtual bool mission_completed() const = 0;
+  /// The viewpoints' outcomes as the other side reported them (id, outcome, reason; no pose),
+  /// in any order; the report is built from them. Empty when it reports none.
+  virtual std::vector<ViewpointRecord> viewpoint_outcomes() const { return {}; }
 };
 
 /// Settings of the closed-loop simulation (docs/simulator.md).

@@ -202,6 +202,38 @@ TEST(MissionExecutorTest, InvalidOptionsAndMissionAreReportedAndStepHovers) {
   EXPECT_EQ(sp.a_W.norm(), 0.0);
 }
 
+TEST(ViewpointStatusLineTest, WritesAndReadsBackEachOutcome) {
+  ViewpointRecord skipped;
+  skipped.id = ViewpointId(12);
+  skipped.outcome = ViewpointOutcome::kSkipped;
+  skipped.reason = "no plan after 3 attempts: static planner: infeasible";
+  EXPECT_EQ(ViewpointStatusLine(skipped),
+            "vantage: viewpoint 12 skipped: no plan after 3 attempts: static planner: infeasible");
+  ViewpointRecord back;
+  ASSERT_TRUE(ParseViewpointStatusLine(ViewpointStatusLine(skipped), &back));
+  EXPECT_EQ(back.id, skipped.id);
+  EXPECT_EQ(back.outcome, ViewpointOutcome::kSkipped);
+  EXPECT_EQ(back.reason, skipped.reason);  // Colons inside the reason survive.
+  for (ViewpointOutcome o :
+       {ViewpointOutcome::kVisited, ViewpointOutcome::kAdapted, ViewpointOutcome::kRelocated}) {
+    ViewpointRecord r;
+    r.id = ViewpointId(0);
+    r.outcome = o;
+    ASSERT_TRUE(ParseViewpointStatusLine(ViewpointStatusLine(r), &back));
+    EXPECT_EQ(back.outcome, o);
+    EXPECT_EQ(back.reason, "");
+  }
+  ViewpointRecord pending;
+  EXPECT_EQ(ViewpointStatusLine(pending), "");
+  back.id = ViewpointId(99);
+  for (const char* other : {"", "vantage: mission done: 3/4 viewpoints visited, 1 skipped",
+                            "vantage: viewpoint x visited", "vantage: viewpoint 3 flown",
+                            "vantage: viewpoint 3 skipped:reason", "PX4: armed"}) {
+    EXPECT_FALSE(ParseViewpointStatusLine(other, &back)) << other;
+  }
+  EXPECT_EQ(back.id, ViewpointId(99));  // Unchanged.
+}
+
 }  // namespace
 }  // namespace executor_test
 }  // namespace vantage

@@ -349,6 +349,85 @@ TEST(MavlinkRoundTripTest, EveryMessageSurvivesEncodeAndParse) {
   EXPECT_EQ(o->quality, -1);
 }
 
+TEST(MavlinkStatusTextTest, SurvivesEncodeAndParseWithItsExtensions) {
+  StatusText m;
+  m.severity = kMavSeverityWarning;
+  const std::string text = "vantage: viewpoint 12 skipped: leg timed out";
+  std::copy(text.begin(), text.end(), m.text.begin());
+  m.id = 513;
+  m.chunk_seq = 2;
+  const std::vector<Frame> frames = ParseAll(EncodeMessage(m, 7, 1, 191));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_TRUE(frames[0].verified);
+  EXPECT_EQ(frames[0].payload.size(), 54u);  // chunk_seq, the last extension, is non-zero.
+  const auto got = DecodeAs<StatusText>(frames[0]);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->severity, kMavSeverityWarning);
+  EXPECT_EQ(got->text, m.text);
+  EXPECT_EQ(got->id, 513);
+  EXPECT_EQ(got->chunk_seq, 2);
+}
+
+// Puts chunks together; returns every completed text.
+std::vector<std::string> Assemble(const std::vector<StatusText>& messages,
+                                  StatusTextAssembler* assembler) {
+  std::vector<std::string> texts;
+  for (const StatusText& m : messages) {
+    std::string text;
+    uint8_t severity = 0;
+    if (assembler->Add(m, &text, &severity)) texts.push_back(text);
+  }
+  return texts;
+}
+
+TEST(MavlinkStatusTextTest, ChunksLongTextsAndPutsThemTogetherAgain) {
+  const std::string short_text = "vantage: viewpoint 3 visited";
+  const std::vector<StatusText> one = StatusTextChunks(kMavSeverityInfo, short_text, 9);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].id, 0);  // Fits: no chunking.
+  std::string long_text;
+  for (int i = 0; i < 12; ++i) long_text += "0123456789";  // 120 bytes: 50 + 50 + 20.
+  const std::vector<StatusText> three = StatusTextChunks(kMavSeverityWarning, long_text, 9);
+  ASSERT_EQ(three.size(), 3u);
+  for (size_t i = 0; i < three.size(); ++i) {
+    EXPECT_EQ(three[i].id, 9);
+    EXPECT_EQ(three[i].chunk_seq, i);
+    EXPECT_EQ(three[i].severity, kMavSeverityWarning);
+  }
+  // Exactly two chunks' worth: an empty third chunk says where it ends.
+  const std::vector<StatusText> exact =
+      StatusTextChunks(kMavSeverityInfo, long_text.substr(0, 100), 4);
+  ASSERT_EQ(exact.size(), 3u);
+  EXPECT_EQ(exact[2].text[0], '\0');
+  // Longer than kMaxStatusTextBytes: cut there.
+  const std::vector<StatusText> cut =
+      StatusTextChunks(kMavSeverityInfo, long_text + long_text + long_text, 5);
+  StatusTextAssembler assembler;
+  EXPECT_EQ(
+      Assemble(cut, &assembler),
+      std::vector<std::string>{(long_text + long_text + long_text).substr(0, kMaxStatusTextBytes)});
+  EXPECT_EQ(Assemble(one, &assembler), std::vector<std::string>{short_text});
+  EXPECT_EQ(Assemble(three, &assembler), std::vector<std::string>{long_text});
+  EXPECT_EQ(Assemble(exact, &assembler), std::vector<std::string>{long_text.substr(0, 100)});
+  EXPECT_EQ(assembler.dropped(), 0);
+}
+
+TEST(MavlinkStatusTextTest, DropsATextWhoseChunksWereLost) {
+  std::string long_text;
+  for (int i = 0; i < 12; ++i) long_text += "abcdefghij";
+  std::vector<StatusText> first = StatusTextChunks(kMavSeverityInfo, long_text, 1);
+  const std::vector<StatusText> second = StatusTextChunks(kMavSeverityInfo, long_text, 2);
+  StatusTextAssembler assembler;
+  // The middle chunk of the first text is lost, then the second text comes whole.
+  first.erase(first.begin() + 1);
+  std::vector<StatusText> stream = first;
+  stream.insert(stream.end(), second.begin(), second.end());
+  EXPECT_EQ(Assemble(stream, &assembler), std::vector<std::string>{long_text});
+  EXPECT_EQ(assembler.dropped(), 2);  // The first text, and its orphaned last chunk.
+  // A text whose first chunk is lost is dropped too.
+  EXPECT_TRUE(Assemble({second.begin() + 1, second.end()}, &assembler).empty());
+}
+
 TEST(MavlinkPx4ModeTest, ReadsMainAndSubModeFromCustomMode) {
   const uint32_t offboard = static_cast<uint32_t>(kPx4MainModeOffboard) << 16;
   EXPECT_EQ(Px4MainMode(offboard), kPx4MainModeOffboard);

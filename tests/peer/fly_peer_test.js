@@ -192,6 +192,7 @@ class Px4 {
     this.heartbeats = [];        // { t, sysid, compid, type, autopilot }
     this.setpoints = [];         // { t, data, sysid, compid }
     this.commands = [];          // { t, command, params, targetSystem, targetComponent, result }
+    this.statusTexts = [];       // { t, severity, text, id, chunkSeq }: STATUSTEXT as decoded
     this.otherMessages = {};     // msgid -> count
     this.crcErrors = [];
     this.notV2 = 0;
@@ -275,6 +276,10 @@ class Px4 {
         break;
       case common.CommandLong.MSG_ID:
         this.onCommand(t, m);
+        break;
+      case common.StatusText.MSG_ID:
+        this.statusTexts.push({ t, severity: m.severity, text: String(m.text).replace(/\0+$/, ''),
+                                id: m.id, chunkSeq: m.chunkSeq });
         break;
       default:
         this.otherMessages[clazz.MSG_NAME] = (this.otherMessages[clazz.MSG_NAME] || 0) + 1;
@@ -599,6 +604,21 @@ async function flightCase(startEnu) {
   check(px4.wrongSource === 0, `${where}: ${px4.wrongSource} frames were not from 1/191`);
   check(Object.keys(px4.otherMessages).length === 0,
         `${where}: unexpected messages ${JSON.stringify(px4.otherMessages)}`);
+
+  // Its status line for the ground station, as node-mavlink decodes it: the flight stopped at
+  // the time limit before any viewpoint was reached. The line is longer than one STATUSTEXT's
+  // 50 bytes, so it comes in chunks that share a non-zero id, numbered from 0, the last one
+  // shorter than 50 bytes.
+  const lines = px4.statusTexts.map((x) => `${x.severity} ${x.id}/${x.chunkSeq} ${x.text}`);
+  const chunks = px4.statusTexts;
+  const inOrder = chunks.length >= 2 && chunks.every((x, i) => x.id === chunks[0].id &&
+                                                          x.chunkSeq === i && x.severity === 4) &&
+                  chunks[0].id !== 0 && chunks.slice(0, -1).every((x) => x.text.length === 50) &&
+                  chunks[chunks.length - 1].text.length < 50;
+  const joined = chunks.map((x) => x.text).join('');
+  check(inOrder && /^vantage: stopped: 0\/\d+ viewpoints visited, 0 skipped$/.test(joined),
+        `${where}: expected the STATUSTEXT chunks of "vantage: stopped: 0/N viewpoints visited, ` +
+        `0 skipped" (severity 4), got ${JSON.stringify(lines)}`);
 
   // The commands: SET_MESSAGE_INTERVAL(ODOMETRY), DO_SET_MODE OFFBOARD after >= 1 s of setpoints,
   // ARM, and DO_SET_MODE Position at the time limit. Retries (a temporarily rejected command sent

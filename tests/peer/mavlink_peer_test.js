@@ -121,6 +121,11 @@ const ORACLE = [
               rollspeed: 0, pitchspeed: 0, yawspeed: 0, pose_covariance: sparsePose,
               velocity_covariance: unknownVelocity, frame_id: 20, child_frame_id: 12,
               reset_counter: 0, estimator_type: 0, quality: 0 } },
+  { name: 'STATUSTEXT', seq: 40, sysid: 1, compid: 191, len: 40,
+    fields: { severity: 6, text: 'vantage: viewpoint 12 relocated: 0.42 m', id: 0, chunk_seq: 0 } },
+  { name: 'STATUSTEXT', seq: 41, sysid: 1, compid: 191, len: 54,
+    fields: { severity: 4, text: 'nt 7 skipped: no plan after 3 attempts: static pla', id: 513,
+              chunk_seq: 2 } },
   // A vehicle at its origin at boot: every byte zero. node-mavlink trims it to LEN 0, where the
   // reference C library keeps one byte (mavlink.md: "keeping at least 1"); a receiver must
   // accept both.
@@ -145,6 +150,7 @@ function toNumber(value) {
 
 // Whether `actual` equals `expected` for a field of node-mavlink type `type`.
 function same(type, actual, expected) {
+  if (type === 'char[]') return actual === expected;  // A string: up to the first null byte.
   if (type.endsWith('[]')) {
     const itemType = type.slice(0, -2);
     return Array.isArray(actual) && actual.length === expected.length &&

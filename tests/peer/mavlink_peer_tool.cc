@@ -39,6 +39,7 @@
 //     Exit status: 0 when every line decoded whole, 1 when a line printed an error, 2 on bad
 //     input (odd or non-hex digits) or usage.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -210,6 +211,20 @@ std::vector<NamedFrame> Frames() {
   no_velocity.frame_id = 20;
   no_velocity.child_frame_id = 12;
   frames.push_back(Make(no_velocity, 129, 1, kMavCompIdAutopilot));
+
+  StatusText relocated;  // 14: a line in one message.
+  relocated.severity = kMavSeverityInfo;
+  const std::string relocated_text = "vantage: viewpoint 12 relocated: 0.42 m";
+  std::copy(relocated_text.begin(), relocated_text.end(), relocated.text.begin());
+  frames.push_back(Make(relocated, 40, 1, kMavCompIdOnboardComputer));
+
+  // 15: the third chunk of a long line, all 50 bytes used (not null-terminated).
+  const std::vector<StatusText> chunks = StatusTextChunks(
+      kMavSeverityWarning,
+      "vantage: viewpoint 7 skipped: no plan after 3 attempts: static planner: infeasible; "
+      "vantage: viewpoint 7 skipped: no plan after 3 attempts: static planner: infeasible",
+      513);
+  frames.push_back(Make(chunks.at(2), 41, 1, kMavCompIdOnboardComputer));
 
   return frames;
 }
@@ -389,6 +404,16 @@ JsonObject Fields(const Odometry& m) {
   return o;
 }
 
+JsonObject Fields(const StatusText& m) {
+  JsonObject o;
+  const auto end = std::find(m.text.begin(), m.text.end(), '\0');
+  o.Int("severity", m.severity)
+      .String("text", std::string(m.text.begin(), end))
+      .Int("id", m.id)
+      .Int("chunk_seq", m.chunk_seq);
+  return o;
+}
+
 template <class Message>
 bool TryFields(const Frame& frame, std::string* json) {
   const std::optional<Message> message = DecodeAs<Message>(frame);
@@ -403,7 +428,8 @@ std::string FieldsJson(const Frame& frame) {
   if (TryFields<Heartbeat>(frame, &json) || TryFields<LocalPositionNed>(frame, &json) ||
       TryFields<CommandLong>(frame, &json) || TryFields<CommandAck>(frame, &json) ||
       TryFields<SetPositionTargetLocalNed>(frame, &json) ||
-      TryFields<PositionTargetLocalNed>(frame, &json) || TryFields<Odometry>(frame, &json)) {
+      TryFields<PositionTargetLocalNed>(frame, &json) || TryFields<Odometry>(frame, &json) ||
+      TryFields<StatusText>(frame, &json)) {
     return json;
   }
   return "";

@@ -1,8 +1,9 @@
 # The onboard runtime's adapters (docs/onboard.md): links, and the MAVLink PX4 offboard adapter
 # against a model of PX4's offboard behaviour (fake_px4.h) over an in-memory link and a manual
-# clock, so the handshake and the failsafes run in simulated time.
+# clock, so the handshake and the failsafes run in simulated time; the status lines for the
+# ground station.
 vantage_test(runtime_mavlink_test
-  SOURCES link_test.cc mavlink_vehicle_test.cc
+  SOURCES link_test.cc mavlink_vehicle_test.cc status_reporter_test.cc
   LIBS vantage_runtime_mavlink vantage_formats_mavlink)
 
 # vantage-fly itself: a tiny mission flown end to end with --dry-run, and what it refuses; and

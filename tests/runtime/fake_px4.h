@@ -95,6 +95,11 @@ class FakePx4 {
   double offboard_request_s = -1.0;
   mavlink::SetPositionTargetLocalNed last_setpoint;
   bool odometry_requested = false;
+  /// The companion's status lines (STATUSTEXT, chunks put together), with the model's time
+  /// each was completed at.
+  std::vector<std::string> status_lines;
+  std::vector<double> status_line_s;
+  int status_messages = 0;  ///< STATUSTEXT messages (chunks count one each).
 
   /// A pilot flips the mode switch.
   void SwitchTo(uint8_t mode) { main_mode = mode; }
@@ -189,6 +194,14 @@ class FakePx4 {
           last_setpoint_s_ = now_s;
           last_setpoint = *sp;
           ++setpoints;
+        } else if (const auto text = mavlink::DecodeAs<mavlink::StatusText>(frame)) {
+          ++status_messages;
+          std::string line;
+          uint8_t severity = 0;
+          if (status_assembler_.Add(*text, &line, &severity)) {
+            status_lines.push_back(line);
+            status_line_s.push_back(now_s);
+          }
         } else if (const auto hb = mavlink::DecodeAs<mavlink::Heartbeat>(frame)) {
           if (hb->type == mavlink::kMavTypeOnboardController) ++heartbeats_from_companion;
         } else if (const auto cmd = mavlink::DecodeAs<mavlink::CommandLong>(frame)) {
@@ -248,6 +261,7 @@ class FakePx4 {
   }
 
   std::unique_ptr<ByteLink> link_;
+  mavlink::StatusTextAssembler status_assembler_;
   mavlink::FrameParser parser_;
   uint8_t seq_ = 0;
   double last_s_ = -1.0;

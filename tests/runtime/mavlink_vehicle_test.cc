@@ -379,5 +379,43 @@ TEST(MavlinkVehicleTest, WritesEveryFrameToTheTlog) {
   }
 }
 
+TEST(MavlinkVehicleTest, SendsStatusLinesWithTheSetpointsAtMostTenAHertz) {
+  Rig rig;
+  ASSERT_TRUE(rig.Engage().ok());
+  std::string long_line = "vantage: viewpoint 7 skipped: ";
+  while (long_line.size() < 120) long_line += "no plan after 3 attempts; ";
+  rig.vehicle->QueueStatusText(mavlink::kMavSeverityInfo, "vantage: viewpoint 3 visited");
+  rig.vehicle->QueueStatusText(mavlink::kMavSeverityWarning, long_line);  // Three chunks.
+  rig.vehicle->QueueStatusText(mavlink::kMavSeverityInfo, "vantage: viewpoint 8 adapted");
+  const double start = rig.t;
+  while (rig.t < start + 1.0) ASSERT_TRUE(rig.Tick().ok());
+  ASSERT_EQ(rig.px4.status_lines.size(), 3u);
+  EXPECT_EQ(rig.px4.status_lines[0], "vantage: viewpoint 3 visited");
+  EXPECT_EQ(rig.px4.status_lines[1], long_line.substr(0, 250));
+  EXPECT_EQ(rig.px4.status_lines[2], "vantage: viewpoint 8 adapted");
+  EXPECT_EQ(rig.px4.status_messages, 5);
+  // One message per 0.1 s: the fifth went out 0.4 s after the first.
+  EXPECT_NEAR(rig.px4.status_line_s[2] - rig.px4.status_line_s[0], 0.4, 0.03);
+  EXPECT_EQ(rig.vehicle->counters().status_texts_sent, 5);
+  // The setpoints kept their 50 Hz all the while.
+  EXPECT_GE(rig.vehicle->counters().setpoints_sent, 50);
+}
+
+TEST(MavlinkVehicleTest, FlushesStatusLinesAndDropsThoseBeyondTheQueue) {
+  MavlinkVehicleOptions options;
+  options.status_text_queue = 2;
+  Rig rig(options);
+  ASSERT_TRUE(rig.Engage().ok());
+  for (int i = 0; i < 4; ++i) {
+    rig.vehicle->QueueStatusText(mavlink::kMavSeverityInfo,
+                                 "vantage: viewpoint " + std::to_string(i) + " visited");
+  }
+  EXPECT_EQ(rig.vehicle->counters().status_texts_dropped, 2);
+  rig.vehicle->FlushStatusTexts();  // At the end of a flight: no setpoint needed.
+  rig.px4.Step(rig.clock.now_s);
+  ASSERT_EQ(rig.px4.status_lines.size(), 2u);
+  EXPECT_EQ(rig.px4.status_lines[1], "vantage: viewpoint 1 visited");
+}
+
 }  // namespace
 }  // namespace vantage

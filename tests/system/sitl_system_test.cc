@@ -108,7 +108,19 @@ TEST_P(SitlSystemTest, ThePairFliesTheMissionAsTheInProcessSimulationDoes) {
     EXPECT_TRUE(fs::exists(dir / "sitl" / file)) << file;
   }
   // vantage-fly's own logs: the viewpoint outcomes, and every frame.
-  EXPECT_NE(ReadText(dir / "fly.jsonl").find("\"type\":\"summary\""), std::string::npos);
+  const std::string fly_log = ReadText(dir / "fly.jsonl");
+  const size_t at = fly_log.find("{\"type\":\"summary\"");
+  ASSERT_NE(at, std::string::npos);
+  const nlohmann::json fly_summary =
+      nlohmann::json::parse(fly_log.substr(at, fly_log.find('\n', at) - at));
+  // The report's viewpoint outcomes are the ones vantage-fly told the simulator in its status
+  // lines (STATUSTEXT): the same counts as its own summary, each skip with its reason.
+  EXPECT_EQ(b["viewpoints_visited"].get<int>(), fly_summary["visited"].get<int>());
+  EXPECT_EQ(b["viewpoints_skipped"].get<int>(), fly_summary["skipped"].get<int>());
+  EXPECT_EQ(b["skipped"].size(), fly_summary["skipped"].get<size_t>());
+  for (const nlohmann::json& skip : b["skipped"]) {
+    EXPECT_FALSE(skip["reason"].get<std::string>().empty()) << skip.dump();
+  }
   EXPECT_GT(fs::file_size(dir / "fly.tlog"), 100000u);
   fs::remove_all(dir);
 }
