@@ -151,16 +151,18 @@ done
   echo "cells marked *missing* were not run (out of time) or failed. Machine: $(nproc) cores,"
   echo "$(uname -m), shared with other builds, so the real-time factors are load-dependent."
   [ -n "${BUILD_NOTE:-}" ] && echo "$BUILD_NOTE"
-  echo "Which builds made the cells, and the cells re-run after later fixes: docs/simulator.md,"
-  echo "section \"Experiments\"."
+  echo "Which builds made the cells, and the cells re-run after later fixes: \"How the grid got"
+  echo "here\" below."
   echo
   echo "| scenario | setting | variant | seed | coverage | collisions | min clearance [m] | flight time [s] | path [m] | mean abs dyaw [rad] | visited | blocked | skipped | excluded samples | z-buffer coverage | give ways | real-time factor |"
   echo "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for r in "${rows[@]}"; do echo "$r"; done
-  # The Monte-Carlo section (scripts/montecarlo.py table --section) of the old file is kept.
-  if [ -f "$results" ] && grep -q '^<!-- montecarlo:begin' "$results"; then
+  # Everything of the old file after the generated table is kept: the sections written by
+  # hand (each from its first "## " heading on) and the Monte-Carlo section
+  # (scripts/montecarlo.py table --section).
+  if [ -f "$results" ] && grep -q '^## \|^<!-- montecarlo:begin' "$results"; then
     echo
-    sed -n '/^<!-- montecarlo:begin/,/^<!-- montecarlo:end -->/p' "$results"
+    awk 'found || /^## / || /^<!-- montecarlo:begin/ { found = 1; print }' "$results"
   fi
 } > "$results.tmp"
 mv "$results.tmp" "$results"
