@@ -18,7 +18,7 @@ set_tests_properties(mavlink_peer_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 12
 add_dependencies(vantage_unit_tests mavlink_peer_tool)
 
 # The independent peer of vantage-fly itself (issue 14): tests/peer/fly_peer_test.js plays PX4
-# with node-mavlink alone, and the LiDAR on the sensor channel with a sender written from
+# with node-mavlink alone (the autopilot model in px4_model.js), and the LiDAR on the sensor channel with a sender written from
 # docs/onboard.md, for `vantage-fly --connect` over loopback UDP: one flight to the time limit
 # and one refusal without LiDAR (the script says what is checked). Skips like mavlink_peer_test.
 add_test(NAME fly_peer_test
