@@ -213,8 +213,9 @@ void DecodePayload(const std::vector<uint8_t>& payload, Odometry* m);
 void DecodePayload(const std::vector<uint8_t>& payload, StatusText* m);
 
 /// The STATUSTEXT messages that carry `text` (at most kMaxStatusTextBytes; longer is cut): one
-/// with id 0 when it fits in 50 bytes, else chunks of 50 bytes sharing `id` (which must not
-/// be 0), the last one null-terminated (an empty last chunk when the text fills the others).
+/// with id 0 when it fits in 50 bytes, else chunks of 50 bytes sharing `id`, the last one
+/// null-terminated (an empty last chunk when the text fills the others). With `id` 0 a longer
+/// text is cut to the one message's 50 bytes.
 constexpr size_t kMaxStatusTextBytes = 250;
 std::vector<StatusText> StatusTextChunks(uint8_t severity, const std::string& text, uint16_t id);
 

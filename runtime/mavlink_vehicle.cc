@@ -407,24 +407,22 @@ void MavlinkVehicle::SendSetpoint(const FlightSetpoint& setpoint) {
   // One waiting status line after the setpoint, when its turn has come.
   if (!impl_->status_texts.empty() &&
       now - impl_->status_text_sent_s >= options_.status_text_period_s - 1e-9) {
-    SendFrame(mav::EncodeMessage(impl_->status_texts.front(), impl_->sequence++,
-                                 static_cast<uint8_t>(options_.system_id),
-                                 static_cast<uint8_t>(options_.component_id)));
-    impl_->status_texts.pop_front();
+    SendNextStatusText();
     impl_->status_text_sent_s = now;
-    ++counters_.status_texts_sent;
   }
+}
+
+void MavlinkVehicle::SendNextStatusText() {
+  SendFrame(mav::EncodeMessage(impl_->status_texts.front(), impl_->sequence++,
+                               static_cast<uint8_t>(options_.system_id),
+                               static_cast<uint8_t>(options_.component_id)));
+  impl_->status_texts.pop_front();
+  ++counters_.status_texts_sent;
 }
 
 void MavlinkVehicle::FlushStatusTexts() {
   if (impl_->target_system == 0) return;  // No autopilot heard: nobody to tell.
-  while (!impl_->status_texts.empty()) {
-    SendFrame(mav::EncodeMessage(impl_->status_texts.front(), impl_->sequence++,
-                                 static_cast<uint8_t>(options_.system_id),
-                                 static_cast<uint8_t>(options_.component_id)));
-    impl_->status_texts.pop_front();
-    ++counters_.status_texts_sent;
-  }
+  while (!impl_->status_texts.empty()) SendNextStatusText();
   impl_->status_text_sent_s = NowS();
 }
 

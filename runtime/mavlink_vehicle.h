@@ -188,6 +188,8 @@ class MavlinkVehicle : public VehicleInterface {
   void Receive();
   void SendCommand(uint16_t command, float param1, float param2);
   void SendFrame(const std::vector<uint8_t>& frame);
+  // Sends the first waiting status-text message (there must be one).
+  void SendNextStatusText();
   void Advance(double now_s);
   void Fail(OffboardState state, const std::string& why);
 
