@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <utility>
 
 #include "core/common/angles.h"
+#include "core/common/enum_names.h"
 #include "core/common/percentiles.h"
 #include "core/geometry/camera_view.h"
 
@@ -58,6 +60,10 @@ const char* ViewpointOutcomeName(ViewpointOutcome outcome) {
 
 namespace {
 constexpr char kViewpointLinePrefix[] = "vantage: viewpoint ";
+// The outcomes a status line can carry (a pending record has none).
+constexpr ViewpointOutcome kReportedOutcomes[] = {
+    ViewpointOutcome::kVisited, ViewpointOutcome::kAdapted, ViewpointOutcome::kRelocated,
+    ViewpointOutcome::kSkipped};
 }  // namespace
 
 std::string ViewpointStatusLine(const ViewpointRecord& record) {
@@ -69,37 +75,27 @@ std::string ViewpointStatusLine(const ViewpointRecord& record) {
 }
 
 bool ParseViewpointStatusLine(const std::string& line, ViewpointRecord* record) {
+  // "<prefix><id> <outcome>[: <reason>]"
   const std::string prefix = kViewpointLinePrefix;
   if (line.compare(0, prefix.size(), prefix) != 0) return false;
-  size_t at = prefix.size();
-  size_t digits = 0;
-  int64_t id = 0;
-  while (at < line.size() && line[at] >= '0' && line[at] <= '9' && digits < 9) {
-    id = 10 * id + (line[at] - '0');
-    ++at;
-    ++digits;
-  }
-  if (digits == 0 || at >= line.size() || line[at] != ' ') return false;
-  ++at;
-  const size_t colon = line.find(':', at);
-  const std::string word =
-      line.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
+  const char* const end = line.data() + line.size();
+  int id = 0;
+  const auto [after_id, error] = std::from_chars(line.data() + prefix.size(), end, id);
+  if (error != std::errc() || id < 0 || after_id == end || *after_id != ' ') return false;
+  const size_t word_at = static_cast<size_t>(after_id - line.data()) + 1;
+  const size_t colon = line.find(':', word_at);
   ViewpointOutcome outcome = ViewpointOutcome::kPending;
-  bool known = false;
-  for (ViewpointOutcome o : {ViewpointOutcome::kVisited, ViewpointOutcome::kAdapted,
-                             ViewpointOutcome::kRelocated, ViewpointOutcome::kSkipped}) {
-    if (word == ViewpointOutcomeName(o)) {
-      outcome = o;
-      known = true;
-    }
+  if (!ParseByName(
+          line.substr(word_at, colon == std::string::npos ? std::string::npos : colon - word_at),
+          kReportedOutcomes, ViewpointOutcomeName, &outcome)) {
+    return false;
   }
-  if (!known) return false;
   std::string reason;
   if (colon != std::string::npos) {
-    if (colon + 1 >= line.size() || line[colon + 1] != ' ') return false;
+    if (line.compare(colon, 2, ": ") != 0) return false;
     reason = line.substr(colon + 2);
   }
-  record->id = ViewpointId(static_cast<int>(id));
+  record->id = ViewpointId(id);
   record->outcome = outcome;
   record->reason = reason;
   return true;

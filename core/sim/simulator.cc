@@ -472,7 +472,6 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
     summary.mission_done = options.external->mission_completed();
     if (summary.mission_done) ++summary.missions_done;
     summary.executor.viewpoints = executor.viewpoint_records();
-    summary.executor.viewpoints_total = static_cast<int>(summary.executor.viewpoints.size());
     std::map<int, ViewpointRecord> outcomes;
     for (const ViewpointRecord& r : options.external->viewpoint_outcomes()) {
       outcomes[r.id.value()] = r;
@@ -482,33 +481,14 @@ SimulationSummary RunSimulation(const World& world, const Mission& mission,
       if (it == outcomes.end()) continue;
       r.outcome = it->second.outcome;
       r.reason = it->second.reason;
-      MissionExecutorSummary& e = summary.executor;
-      switch (r.outcome) {
-        case ViewpointOutcome::kAdapted:
-          ++e.viewpoints_adapted;
-          ++e.viewpoints_visited;
-          break;
-        case ViewpointOutcome::kRelocated:
-          ++e.viewpoints_relocated;
-          ++e.viewpoints_visited;
-          break;
-        case ViewpointOutcome::kVisited:
-          ++e.viewpoints_visited;
-          break;
-        case ViewpointOutcome::kSkipped:
-          ++e.viewpoints_skipped;
-          break;
-        case ViewpointOutcome::kPending:
-          break;
-      }
       // As the executor counts them: found blocked by an obstacle, whatever happened next (a
       // visit's reason is the blocking; a skip's starts with "blocked", but "blocked by
-      // people" is giving way, not an obstacle).
+      // people" is giving way, not an obstacle). The other counts come from the records below.
       const bool captured = r.outcome != ViewpointOutcome::kSkipped;
       const bool skipped_blocked =
           StartsWith(r.reason, "blocked") && !StartsWith(r.reason, "blocked by people");
       if ((captured && !r.reason.empty()) || (!captured && skipped_blocked)) {
-        ++e.viewpoints_blocked;
+        ++summary.executor.viewpoints_blocked;
       }
     }
   } else {

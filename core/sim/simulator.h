@@ -106,7 +106,9 @@ struct SimulationSummary {
   int track_messages = 0;
   /// Tracks perceived in total (also counted with dynamic_avoidance off).
   int64_t tracks_perceived = 0;
-  /// The executor's own summary at the end (of the last repeat).
+  /// The executor's own summary at the end (of the last repeat). With an external flight
+  /// stack only `viewpoints` (the outcomes it reported) and `viewpoints_blocked` (derived from
+  /// them) are filled; its own summary is in its log.
   MissionExecutorSummary executor;
   /// Repeats whose executor reached its Done phase, of SimulatorOptions::repeat.
   int missions_done = 0;
