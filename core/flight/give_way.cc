@@ -8,6 +8,8 @@
 #include <deque>
 #include <limits>
 
+#include "core/geometry/grid_search.h"
+
 namespace vantage {
 namespace {
 
@@ -317,17 +319,9 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool ev
   const int64_t cells = static_cast<int64_t>(side) * side;
   std::vector<int64_t> parent(cells, -2);  // -2 unvisited, -1 the start.
   std::vector<double> cost(cells, std::numeric_limits<double>::infinity());
-  // Dijkstra over the 8-connected grid (few cells: a plain sorted frontier is enough).
-  using Entry = std::pair<double, int64_t>;
-  std::vector<Entry> open;
-  auto push = [&](double c, int64_t idx) {
-    open.push_back({c, idx});
-    std::push_heap(open.begin(), open.end(), std::greater<Entry>());
-  };
   const int64_t start_idx = index_of(0, 0);
   cost[start_idx] = 0.0;
   parent[start_idx] = -1;
-  push(0.0, start_idx);
   std::vector<uint8_t> state(cells, 0);  // Static test: 0 unknown, 1 free, 2 not.
   int64_t found = -1;
   // Evasion: the best cell by time to contact net of the time to get there.
@@ -335,44 +329,50 @@ RefugeSearch SearchRefuge(const GiveWayOptions& options, double sweep_s, bool ev
   int64_t best_evade = -1;
   double best_evade_score = start_ttc + options.evade_gain_s;
   double best_evade_ttc = 0.0;
-  while (!open.empty()) {
-    std::pop_heap(open.begin(), open.end(), std::greater<Entry>());
-    const auto [c, idx] = open.back();
-    open.pop_back();
-    if (c > cost[idx] + 1e-12) continue;
-    ++result.cells_searched;
-    const int ix = static_cast<int>(idx % side) - half;
-    const int iy = static_cast<int>(idx / side) - half;
-    if (idx != start_idx && is_refuge(point_of(ix, iy))) {
-      found = idx;
-      break;
-    }
-    if (evade && idx != start_idx) {
-      const double ttc = time_to_contact(point_of(ix, iy));
-      const double score = ttc - c / speed;
-      if (score > best_evade_score + 1e-9) {
-        best_evade_score = score;
-        best_evade = idx;
-        best_evade_ttc = ttc;
-      }
-    }
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (dx == 0 && dy == 0) continue;
-        const int nx = ix + dx;
-        const int ny = iy + dy;
-        if (std::abs(nx) > half || std::abs(ny) > half) continue;
-        const int64_t nidx = index_of(nx, ny);
-        const double nc = c + r * std::sqrt(static_cast<double>(dx * dx + dy * dy));
-        if (nc > options.search_radius_m || nc + 1e-12 >= cost[nidx]) continue;
-        if (state[nidx] == 0) state[nidx] = static_free(point_of(nx, ny)) ? 1 : 2;
-        if (state[nidx] != 1 || !clear_of_people(point_of(nx, ny), nc)) continue;
-        cost[nidx] = nc;
-        parent[nidx] = idx;
-        push(nc, nidx);
-      }
-    }
-  }
+  // Dijkstra over the 8-connected grid.
+  BestFirstSearch(
+      start_idx, 0.0,
+      [&](double c, int64_t idx) {
+        if (c > cost[idx] + 1e-12) return SearchStep::kSkip;
+        ++result.cells_searched;
+        const int ix = static_cast<int>(idx % side) - half;
+        const int iy = static_cast<int>(idx / side) - half;
+        if (idx != start_idx && is_refuge(point_of(ix, iy))) {
+          found = idx;
+          return SearchStep::kStop;
+        }
+        if (evade && idx != start_idx) {
+          const double ttc = time_to_contact(point_of(ix, iy));
+          const double score = ttc - c / speed;
+          if (score > best_evade_score + 1e-9) {
+            best_evade_score = score;
+            best_evade = idx;
+            best_evade_ttc = ttc;
+          }
+        }
+        return SearchStep::kExpand;
+      },
+      [&](int64_t idx, const auto& push) {
+        const double c = cost[idx];
+        const int ix = static_cast<int>(idx % side) - half;
+        const int iy = static_cast<int>(idx / side) - half;
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (dx == 0 && dy == 0) continue;
+            const int nx = ix + dx;
+            const int ny = iy + dy;
+            if (std::abs(nx) > half || std::abs(ny) > half) continue;
+            const int64_t nidx = index_of(nx, ny);
+            const double nc = c + r * std::sqrt(static_cast<double>(dx * dx + dy * dy));
+            if (nc > options.search_radius_m || nc + 1e-12 >= cost[nidx]) continue;
+            if (state[nidx] == 0) state[nidx] = static_free(point_of(nx, ny)) ? 1 : 2;
+            if (state[nidx] != 1 || !clear_of_people(point_of(nx, ny), nc)) continue;
+            cost[nidx] = nc;
+            parent[nidx] = idx;
+            push(nc, nidx);
+          }
+        }
+      });
   result.start_time_to_contact_s = start_ttc;
   if (found < 0 && best_evade >= 0) {
     found = best_evade;

@@ -10,13 +10,13 @@
 #include <functional>
 #include <limits>
 #include <map>
-#include <queue>
 #include <utility>
 
 #include "core/common/angles.h"
 #include "core/common/percentiles.h"
 #include "core/flight/internal/executor_parts.h"
 #include "core/geometry/camera_view.h"
+#include "core/geometry/grid_search.h"
 
 namespace vantage {
 
@@ -64,53 +64,57 @@ bool MissionExecutor::FindGuide(const Eigen::Vector3d& from_W, const Eigen::Vect
       }
       return free_state[idx] == 1;
     };
-    using Entry = std::pair<double, int64_t>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+    auto cell_at = [&](int64_t idx) {
+      return Eigen::Vector3i(static_cast<int>(idx % dims.x()),
+                             static_cast<int>((idx / dims.x()) % dims.y()),
+                             static_cast<int>(idx / (static_cast<int64_t>(dims.x()) * dims.y())));
+    };
     const int64_t start_idx = index_of(start);
     const int64_t goal_idx = index_of(goal);
     g[start_idx] = 0.0;
-    open.push({(center_of(start) - goal_center).norm(), start_idx});
     int expansions = 0;
     bool found = false;
-    while (!open.empty() && expansions < options_.astar_max_expansions) {
-      const auto [f, idx] = open.top();
-      open.pop();
-      const Eigen::Vector3i c(static_cast<int>(idx % dims.x()),
-                              static_cast<int>((idx / dims.x()) % dims.y()),
-                              static_cast<int>(idx / (static_cast<int64_t>(dims.x()) * dims.y())));
-      const double gc = g[idx];
-      if (f > gc + (center_of(c) - goal_center).norm() + 1e-6) continue;  // Stale entry.
-      if (idx == goal_idx) {
-        found = true;
-        break;
-      }
-      ++expansions;
-      for (int dz = -1; dz <= 1; ++dz) {
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            if (dx == 0 && dy == 0 && dz == 0) continue;
-            const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
-            if ((n.array() < 0).any() || (n.array() >= dims.array()).any()) continue;
-            const int64_t nidx = index_of(n);
-            if (nidx != goal_idx && !is_free(n, nidx)) continue;
-            const double step = r * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
-            const double ng = gc + step;
-            if (ng + 1e-9 < g[nidx]) {
-              g[nidx] = ng;
-              parent[nidx] = idx;
-              open.push({ng + (center_of(n) - goal_center).norm(), nidx});
+    BestFirstSearch(
+        start_idx, (center_of(start) - goal_center).norm(),
+        [&](double f, int64_t idx) {
+          if (expansions >= options_.astar_max_expansions) return SearchStep::kStop;
+          const double gc = g[idx];
+          if (f > gc + (center_of(cell_at(idx)) - goal_center).norm() + 1e-6) {
+            return SearchStep::kSkip;  // Stale entry.
+          }
+          if (idx == goal_idx) {
+            found = true;
+            return SearchStep::kStop;
+          }
+          ++expansions;
+          return SearchStep::kExpand;
+        },
+        [&](int64_t idx, const auto& push) {
+          const Eigen::Vector3i c = cell_at(idx);
+          const double gc = g[idx];
+          for (int dz = -1; dz <= 1; ++dz) {
+            for (int dy = -1; dy <= 1; ++dy) {
+              for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0 && dz == 0) continue;
+                const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+                if ((n.array() < 0).any() || (n.array() >= dims.array()).any()) continue;
+                const int64_t nidx = index_of(n);
+                if (nidx != goal_idx && !is_free(n, nidx)) continue;
+                const double step = r * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+                const double ng = gc + step;
+                if (ng + 1e-9 < g[nidx]) {
+                  g[nidx] = ng;
+                  parent[nidx] = idx;
+                  push(ng + (center_of(n) - goal_center).norm(), nidx);
+                }
+              }
             }
           }
-        }
-      }
-    }
+        });
     if (!found) continue;
     std::vector<Eigen::Vector3d> cells_path;
     for (int64_t idx = goal_idx; idx >= 0; idx = parent[idx]) {
-      const Eigen::Vector3i c(static_cast<int>(idx % dims.x()),
-                              static_cast<int>((idx / dims.x()) % dims.y()),
-                              static_cast<int>(idx / (static_cast<int64_t>(dims.x()) * dims.y())));
-      cells_path.push_back(center_of(c));
+      cells_path.push_back(center_of(cell_at(idx)));
       if (idx == start_idx) break;
     }
     std::reverse(cells_path.begin(), cells_path.end());

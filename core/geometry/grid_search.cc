@@ -4,7 +4,6 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <queue>
 
 namespace vantage {
 namespace {
@@ -28,9 +27,6 @@ const std::vector<Move>& Moves() {
   }();
   return moves;
 }
-
-using QueueItem = std::pair<double, int64_t>;  // (priority, linear index); ties by index
-using MinQueue = std::priority_queue<QueueItem, std::vector<QueueItem>, std::greater<QueueItem>>;
 
 }  // namespace
 
@@ -107,34 +103,36 @@ std::vector<Eigen::Vector3i> FlightGraph::ShortestPath(const Eigen::Vector3i& fr
   auto heuristic = [&](int64_t li) {
     return (lattice_.Unlinear(li).cast<double>() - goal_c).norm();
   };
-  MinQueue open;
   scratch.g[static_cast<size_t>(start)] = 0.0f;
   scratch.parent[static_cast<size_t>(start)] = -1;
   scratch.stamp[static_cast<size_t>(start)] = stamp;
-  open.push({heuristic(start), start});
   const auto& moves = Moves();
   bool reached = false;
-  while (!open.empty()) {
-    const auto [f, cur] = open.top();
-    open.pop();
-    if (cur == goal) {
-      reached = true;
-      break;
-    }
-    const double g = scratch.g[static_cast<size_t>(cur)];
-    if (f - heuristic(cur) > g + 1e-4) continue;  // stale entry
-    for (size_t k = 0; k < moves.size(); ++k) {
-      const int64_t li = cur + neighbour_offsets_[k];
-      const size_t ui = static_cast<size_t>(li);
-      if (!flyable_[ui]) continue;
-      const float ng = static_cast<float>(g + moves[k].length);
-      if (scratch.stamp[ui] == stamp && scratch.g[ui] <= ng) continue;
-      scratch.stamp[ui] = stamp;
-      scratch.g[ui] = ng;
-      scratch.parent[ui] = cur;
-      open.push({ng + heuristic(li), li});
-    }
-  }
+  BestFirstSearch(
+      start, heuristic(start),
+      [&](double f, int64_t cur) {
+        if (cur == goal) {
+          reached = true;
+          return SearchStep::kStop;
+        }
+        const double g = scratch.g[static_cast<size_t>(cur)];
+        return f - heuristic(cur) > g + 1e-4 ? SearchStep::kSkip  // stale entry
+                                             : SearchStep::kExpand;
+      },
+      [&](int64_t cur, const auto& push) {
+        const double g = scratch.g[static_cast<size_t>(cur)];
+        for (size_t k = 0; k < moves.size(); ++k) {
+          const int64_t li = cur + neighbour_offsets_[k];
+          const size_t ui = static_cast<size_t>(li);
+          if (!flyable_[ui]) continue;
+          const float ng = static_cast<float>(g + moves[k].length);
+          if (scratch.stamp[ui] == stamp && scratch.g[ui] <= ng) continue;
+          scratch.stamp[ui] = stamp;
+          scratch.g[ui] = ng;
+          scratch.parent[ui] = cur;
+          push(ng + heuristic(li), li);
+        }
+      });
   if (!reached) return {};
   std::vector<Eigen::Vector3i> path;
   for (int64_t cur = goal; cur != -1; cur = scratch.parent[static_cast<size_t>(cur)])
@@ -212,33 +210,35 @@ std::vector<std::pair<int32_t, double>> FlightGraph::NearestTargets(const Eigen:
   const uint32_t stamp = scratch->current;
   const double res = lattice_.resolution_m();
   const double max_cells = max_length_m / res;
-  MinQueue open;
   const int64_t s = lattice_.Linear(source);
   scratch->dist[static_cast<size_t>(s)] = 0.0f;
   scratch->stamp[static_cast<size_t>(s)] = stamp;
-  open.push({0.0, s});
-  while (!open.empty()) {
-    const auto [d, cur] = open.top();
-    open.pop();
-    const size_t ci = static_cast<size_t>(cur);
-    // Exact test: `d` is the float that was pushed, so only stale entries are larger.
-    if (d > double(scratch->dist[ci])) continue;
-    if (d > max_cells) break;
-    for (int32_t t = targets.first[ci]; t >= 0; t = targets.next[t]) {
-      found.emplace_back(t, d * res);
-      if (static_cast<int>(found.size()) >= k) return found;
-    }
-    const auto& moves = Moves();
-    for (size_t m = 0; m < moves.size(); ++m) {
-      const size_t li = static_cast<size_t>(cur + neighbour_offsets_[m]);
-      if (!flyable_[li]) continue;
-      const float nd = static_cast<float>(d + moves[m].length);
-      if (scratch->stamp[li] == stamp && scratch->dist[li] <= nd) continue;
-      scratch->stamp[li] = stamp;
-      scratch->dist[li] = nd;
-      open.push({nd, static_cast<int64_t>(li)});
-    }
-  }
+  const auto& moves = Moves();
+  BestFirstSearch(
+      s, 0.0,
+      [&](double d, int64_t cur) {
+        const size_t ci = static_cast<size_t>(cur);
+        // Exact test: `d` is the float that was pushed, so only stale entries are larger.
+        if (d > double(scratch->dist[ci])) return SearchStep::kSkip;
+        if (d > max_cells) return SearchStep::kStop;
+        for (int32_t t = targets.first[ci]; t >= 0; t = targets.next[t]) {
+          found.emplace_back(t, d * res);
+          if (static_cast<int>(found.size()) >= k) return SearchStep::kStop;
+        }
+        return SearchStep::kExpand;
+      },
+      [&](int64_t cur, const auto& push) {
+        const double d = double(scratch->dist[static_cast<size_t>(cur)]);
+        for (size_t m = 0; m < moves.size(); ++m) {
+          const size_t li = static_cast<size_t>(cur + neighbour_offsets_[m]);
+          if (!flyable_[li]) continue;
+          const float nd = static_cast<float>(d + moves[m].length);
+          if (scratch->stamp[li] == stamp && scratch->dist[li] <= nd) continue;
+          scratch->stamp[li] = stamp;
+          scratch->dist[li] = nd;
+          push(nd, static_cast<int64_t>(li));
+        }
+      });
   return found;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -10,6 +12,40 @@
 #include "core/geometry/voxel_grid.h"
 
 namespace vantage {
+
+/// What a best-first search does with an entry it has popped (BestFirstSearch).
+enum class SearchStep {
+  kSkip,    ///< A stale entry (the node was reached more cheaply since): pop the next one.
+  kExpand,  ///< Hand the node to `expand` to push its neighbours.
+  kStop,    ///< End the search (the goal is reached, or a budget is spent).
+};
+
+/// The project's one best-first grid search: Dijkstra, or A* with the heuristic in the
+/// priority. A min-heap of (priority, node) entries, the lower node first on equal priorities;
+/// `visit(priority, node)` says what to do with each entry popped, and `expand(node, push)`
+/// pushes the node's neighbours through `push(priority, node)`. The costs, the parents, the
+/// admission predicate and the stale-entry tolerance stay with the caller: the flight graph's
+/// searches (below), the executor's guide search and the refuge search keep their own
+/// arithmetic and share the frontier and its order. The frontier is a binary heap, the same as
+/// std::priority_queue with std::greater, so that entries pop in the same order as there.
+template <typename Visit, typename Expand>
+void BestFirstSearch(int64_t start, double start_priority, Visit&& visit, Expand&& expand) {
+  using Entry = std::pair<double, int64_t>;
+  std::vector<Entry> open;
+  const auto push = [&open](double priority, int64_t node) {
+    open.emplace_back(priority, node);
+    std::push_heap(open.begin(), open.end(), std::greater<Entry>());
+  };
+  push(start_priority, start);
+  while (!open.empty()) {
+    std::pop_heap(open.begin(), open.end(), std::greater<Entry>());
+    const Entry top = open.back();
+    open.pop_back();
+    const SearchStep step = visit(top.first, top.second);
+    if (step == SearchStep::kStop) return;
+    if (step == SearchStep::kExpand) expand(top.second, push);
+  }
+}
 
 /// The cells a vehicle centre may occupy (clear of obstacles by the required clearance and
 /// inside the altitude band and geofence), with searches over them. 26-connected; a move

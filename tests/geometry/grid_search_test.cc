@@ -73,5 +73,45 @@ TEST(FlightGraphTest, NearestTargetsInPathOrder) {
   EXPECT_EQ(near[0].first, 2);
 }
 
+// The one search engine: entries pop lowest priority first, the lower node first on a tie,
+// stale entries are skipped without expansion and kStop ends the search at once.
+TEST(BestFirstSearchTest, PopsByPriorityThenNodeSkipsAndStops) {
+  // A line of nodes 0..5 from node 2: each node pushes its neighbours at its own priority +
+  // the step, so 1 and 3 tie (popped 1 first), and node 4 is pushed twice (the second entry,
+  // from 3 via a shortcut, is cheaper; the first one becomes stale).
+  std::vector<double> best(6, 1e9);
+  best[2] = 0.0;
+  std::vector<int64_t> order;
+  int expanded = 0;
+  BestFirstSearch(
+      2, 0.0,
+      [&](double priority, int64_t node) {
+        if (priority > best[static_cast<size_t>(node)]) return SearchStep::kSkip;
+        order.push_back(node);
+        if (node == 5) return SearchStep::kStop;
+        return SearchStep::kExpand;
+      },
+      [&](int64_t node, const auto& push) {
+        ++expanded;
+        auto relax = [&](int64_t to, double step) {
+          if (to < 0 || to > 5) return;
+          const double c = best[static_cast<size_t>(node)] + step;
+          if (c < best[static_cast<size_t>(to)]) {
+            best[static_cast<size_t>(to)] = c;
+            push(c, to);
+          }
+        };
+        relax(node - 1, 1.0);
+        relax(node + 1, 1.0);
+        if (node == 2) relax(4, 3.0);  // A dear way to 4, beaten by 2 -> 3 -> 4 (cost 2).
+      });
+  EXPECT_EQ(order, (std::vector<int64_t>{2, 1, 3, 0, 4, 5}));
+  // The stale entry for 4 (cost 3) ties with 5 and pops first, and is skipped; node 5 stops
+  // the search before it is expanded.
+  EXPECT_EQ(expanded, 5);
+  EXPECT_DOUBLE_EQ(best[4], 2.0);
+  EXPECT_DOUBLE_EQ(best[5], 3.0);
+}
+
 }  // namespace
 }  // namespace vantage
