@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <utility>
 
@@ -84,6 +85,8 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
   if (std::isfinite(world.vehicle_start_z)) vehicle.state.p_W.z() = world.vehicle_start_z;
   vehicle.state.yaw_rad = mission.start_yaw_rad;
   RunResult result;
+  std::mt19937 noise_rng(world.track_noise_seed);
+  std::normal_distribution<double> unit_normal(0.0, 1.0);
   const double dt = 0.02;  // 50 Hz setpoints.
   int tick = 0;
   for (double t = 0.0; t <= max_time_s && !executor.done(); t = (++tick) * dt) {
@@ -121,6 +124,12 @@ RunResult Fly(const World& world, const Mission& mission, MissionExecutorOptions
         track.center_W = q.start_W + q.velocity_W * (t - q.t_begin_s);
         track.velocity_W = q.velocity_W;
         track.half_size_m = q.half_size_m;
+        if (world.track_position_noise_m > 0.0 || world.track_velocity_noise_mps > 0.0) {
+          for (int a = 0; a < 2; ++a) {
+            track.center_W[a] += world.track_position_noise_m * unit_normal(noise_rng);
+            track.velocity_W[a] += world.track_velocity_noise_mps * unit_normal(noise_rng);
+          }
+        }
         obstacles.tracks.push_back(track);
       }
       inputs.obstacles = &obstacles;

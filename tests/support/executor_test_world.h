@@ -9,6 +9,7 @@
 // for inspection.
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -96,6 +97,12 @@ struct World {
   double min_elevation_deg = -35.0;
   // The onboard map's shadow depth (OccupancyMapOptions::shadow_depth_m).
   double shadow_depth_m = OccupancyMapOptions().shadow_depth_m;
+  // Noise of the reported tracks: white, Gaussian, per horizontal axis and per report, on the
+  // centre [m] and on the velocity [m/s] (the simulator's perception uses 0.11 m and
+  // 0.23 m/s); drawn from `track_noise_seed`. 0 reports the ground truth.
+  double track_position_noise_m = 0.0;
+  double track_velocity_noise_mps = 0.0;
+  uint32_t track_noise_seed = 1;
 
   double TrueDistance(const Eigen::Vector3d& p, double t) const {
     double d = std::numeric_limits<double>::infinity();
