@@ -2,7 +2,8 @@
 # Builds the unit tests in the instrumented build (build-fuzz/: clang-14, ASan and UBSan, the
 # build scripts/fuzz.sh also uses) and runs them with CTest: `ctest -L unit` less the tests
 # left out below. A sanitizer report stops the test that made it, which then fails.
-# docs/reliability.md ("Unit tests under ASan and UBSan") has the costs behind the choice.
+# docs/reliability.md ("Unit tests under ASan and UBSan") says what is left out and why;
+# docs/benchmarks.md ("Reliability runs: fuzzing, sanitizers, soak and fault grid") has the costs.
 # Usage: scripts/sanitize.sh [extra ctest args...]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
