@@ -7,11 +7,12 @@
 // draw depends only on the encounter's number, so two variants fly the same encounters and
 // compare in pairs.
 //
-//   people_encounter_bench [--encounters N] [--first K] [--no-noise] [--list]
+//   people_encounter_bench [--encounters N] [--first K] [--no-noise] [--list] [--logs DIR]
 //
 // prints the contacts (vehicle centre nearer than its radius to a person's box), the closest
 // approach and the viewpoints captured, per kind of encounter, by the room there is to let the
-// walkers by, and in all.
+// walkers by, and in all. --list prints one line per encounter (with each walker's start and
+// velocity); --logs writes each encounter's flight log to DIR/encounter-N.jsonl.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -101,6 +102,7 @@ int Main(int argc, char** argv) {
   int first = 0;
   bool noise = true;
   bool list = false;
+  std::string logs;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
@@ -118,10 +120,12 @@ int Main(int argc, char** argv) {
       noise = false;
     } else if (a == "--list") {
       list = true;
+    } else if (a == "--logs") {
+      logs = value();
     } else {
       std::fprintf(stderr,
                    "usage: people_encounter_bench [--encounters N] [--first K] [--no-noise] "
-                   "[--list]\n");
+                   "[--list] [--logs DIR]\n");
       return 2;
     }
   }
@@ -138,6 +142,16 @@ int Main(int argc, char** argv) {
   for (int n = first; n < first + encounters; ++n) {
     const Encounter e = Draw(n, noise);
     const RunResult r = Fly(e.world, e.mission, options, 60.0);
+    if (!logs.empty()) {
+      const std::string path = logs + "/encounter-" + std::to_string(n) + ".jsonl";
+      std::FILE* f = std::fopen(path.c_str(), "w");
+      if (f == nullptr) {
+        std::fprintf(stderr, "people_encounter_bench: cannot write %s\n", path.c_str());
+        return 2;
+      }
+      std::fputs(r.log.c_str(), f);
+      std::fclose(f);
+    }
     const double radius = e.mission.limits.drone_radius_m;
     const double clearance = r.min_person_distance_m - radius;
     const bool contact = clearance < 0.0;
@@ -156,6 +170,10 @@ int Main(int argc, char** argv) {
       std::printf("%5d %-11s width %.2f m %-10s clearance %+.3f m  captured %d%s\n", n,
                   kKindNames[e.kind], 2.0 * e.half_width_m, kRoomNames[room], clearance,
                   r.summary.viewpoints_visited, contact ? "  CONTACT" : "");
+      for (const Person& p : e.world.people) {
+        std::printf("      walker from (%.2f, %.2f) at %+.2f m/s from t = %.1f s\n", p.start_W.x(),
+                    p.start_W.y(), p.velocity_W.x(), p.t_begin_s);
+      }
     }
   }
   int all_contacts = 0;
