@@ -65,9 +65,7 @@ Encounter Draw(int number, bool noise) {
   e.kind = static_cast<Kind>(number % kKinds);
   e.half_width_m = uniform(0.8, 1.5);
   const double h = e.half_width_m;
-  e.world.reference = {{{-1.0, h, -0.1}, {14.0, h + 0.1, 3.0}},
-                       {{-1.0, -h - 0.1, -0.1}, {14.0, -h, 3.0}},
-                       {{-1.0, -h - 0.1, -0.1}, {14.0, h + 0.1, 0.0}}};
+  e.world.reference = CorridorWalls(h, 14.0);
   // People keep 0.3 m from the walls with their 0.5 m footprint.
   const double lane = std::max(0.0, h - 0.55);
   auto walker = [&](bool east) {

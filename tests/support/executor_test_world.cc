@@ -15,10 +15,11 @@
 namespace vantage {
 namespace executor_test {
 
-std::vector<Box> CorridorWalls() {
-  return {{{-1.0, 1.5, -0.1}, {12.0, 1.6, 3.0}},
-          {{-1.0, -1.6, -0.1}, {12.0, -1.5, 3.0}},
-          {{-1.0, -1.6, -0.1}, {12.0, 1.6, 0.0}}};
+std::vector<Box> CorridorWalls(double half_width_m, double end_x_m) {
+  const double h = half_width_m;
+  return {{{-1.0, h, -0.1}, {end_x_m, h + 0.1, 3.0}},
+          {{-1.0, -h - 0.1, -0.1}, {end_x_m, -h, 3.0}},
+          {{-1.0, -h - 0.1, -0.1}, {end_x_m, h + 0.1, 0.0}}};
 }
 
 std::vector<Eigen::Vector3d> VoxelPoints(const std::vector<Box>& boxes) {

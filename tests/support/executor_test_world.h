@@ -48,7 +48,8 @@ struct Box {
 };
 
 // A corridor along x, walls at |y| = 1.5 .. 1.6, floor at z = 0 .. -0.1, x in [-1, 12].
-std::vector<Box> CorridorWalls();
+// With half_width_m and end_x_m: walls 0.1 m thick at |y| = half_width_m, x in [-1, end_x_m].
+std::vector<Box> CorridorWalls(double half_width_m = 1.5, double end_x_m = 12.0);
 
 // Occupied points on the boxes' voxels (0.1 m map): voxel centres inside each box.
 std::vector<Eigen::Vector3d> VoxelPoints(const std::vector<Box>& boxes);
