@@ -56,6 +56,7 @@ struct SimArgs {
   std::optional<uint64_t> seed;
   bool no_view_adapt = false;
   bool people_trails = false;
+  bool let_walkers_pass = false;
   std::string mpc_solver;
   bool no_dynamic_avoidance = false;
   double max_time_s = 0.0;
@@ -190,6 +191,7 @@ int RunSim(const SimArgs& args) {
   options.vehicle = scenario.vehicle;
   options.view_angle_adaptation = !args.no_view_adapt;
   options.executor.give_way.trails = args.people_trails;
+  options.executor.give_way.guard_let_pass = args.let_walkers_pass;
   if (!args.mpc_solver.empty() && !ParseMpcSolver(args.mpc_solver, &options.executor.mpc.solver)) {
     throw InputError("", "--mpc-solver must be ceres | structured");
   }
@@ -415,6 +417,10 @@ CommandRunner AddSimCommand(CLI::App& app) {
   cmd->add_flag("--people-trails", args->people_trails,
                 "Keep hover spots and refuges off the recent trails of people about (opt-in; "
                 "docs/flight-control.md, \"Trails\")");
+  cmd->add_flag("--let-walkers-pass", args->let_walkers_pass,
+                "Pressed against a wall beside a walker's path, let them by at "
+                "give_way.guard_pass_clearance_m instead of backing away ahead of them (opt-in; "
+                "docs/flight-control.md, \"Letting a walker by\")");
   cmd->add_option("--mpc-solver", args->mpc_solver,
                   "ceres | structured (the MPC's own Levenberg-Marquardt solver, faster, "
                   "opt-in; docs/flight-control.md); default " +

@@ -44,6 +44,7 @@ struct FlyArgs {
   bool quiet = false;
   bool no_return = false;
   bool people_trails = false;
+  bool let_walkers_pass = false;
   // Solvers stop at their iteration limits, not their wall-clock caps (lockstep SITL tests).
   bool deterministic = false;
   // A real vehicle (issue 14).
@@ -159,6 +160,7 @@ int Fly(const FlyArgs& args) {
   // waits for the setpoint, so that its flight repeats whatever the load.
   options.deterministic = args.dry_run || args.deterministic;
   options.give_way.trails = args.people_trails;
+  options.give_way.guard_let_pass = args.let_walkers_pass;
   const Status valid = options.Validate();
   if (!valid.ok()) throw InputError("", "executor options: " + valid.message());
 
@@ -482,6 +484,10 @@ int main(int argc, char** argv) {
   app.add_flag("--people-trails", args.people_trails,
                "Keep hover spots and refuges off the recent trails of people about (opt-in; "
                "docs/flight-control.md, \"Trails\")");
+  app.add_flag("--let-walkers-pass", args.let_walkers_pass,
+               "Pressed against a wall beside a walker's path, let them by at "
+               "give_way.guard_pass_clearance_m instead of backing away ahead of them (opt-in; "
+               "docs/flight-control.md, \"Letting a walker by\")");
   app.add_flag("--deterministic", args.deterministic,
                "Let the solvers run to their iteration limits instead of their wall-clock caps, "
                "so that a lockstep SITL flight (vantage sim --sitl) repeats exactly whatever "

@@ -70,6 +70,10 @@ Status GiveWayOptions::Validate() const {
   }
   if (!positive(guard_restore_gain_hz)) return bad("guard_restore_gain_hz", "must be > 0");
   if (!positive(guard_aside_gain_hz)) return bad("guard_aside_gain_hz", "must be > 0");
+  if (!(std::isfinite(guard_pass_clearance_m) && guard_pass_clearance_m >= 0.0 &&
+        guard_pass_clearance_m <= guard_clearance_m)) {
+    return bad("guard_pass_clearance_m", "must be >= 0 and at most guard_clearance_m");
+  }
   if (!(std::isfinite(trail_distance_m) && trail_distance_m >= 0.0)) {
     return bad("trail_distance_m", "must be >= 0");
   }

@@ -137,6 +137,20 @@ struct GiveWayOptions {
   /// distance field shows room there. Backing away alone loses to a person faster than the
   /// drone, and to a wall behind it. Default 2 Hz.
   double guard_aside_gain_hz = 2.0;
+  /// Letting a walker by: where the drone is already out of a walking person's swept band
+  /// (their footprint across their heading plus its radius plus 0.05 m) and a wall stops it
+  /// from going further out (no room 0.3 m that way), the barrier keeps only
+  /// `guard_pass_clearance_m` from that person instead of guard_clearance_m and its margin.
+  /// Without it, a drone pressed against the wall of a tight corridor is pushed back by the
+  /// barrier as the walker comes abeam, out of the place where they would pass it, and backs
+  /// away ahead of them toward the corridor's end. Opt-in (`guard_let_pass`, default false);
+  /// 0.1 m (docs/flight-control.md, "Letting a walker by").
+  bool guard_let_pass = false;
+  /// Nearly head-on, the side with more room is measured from the walker's line abeam the
+  /// drone instead of from the drone (whose own sideways motion changes what it measures).
+  /// Opt-in (default false; docs/results.md, "Stepping aside: changes tried and not kept").
+  bool guard_side_from_line = false;
+  double guard_pass_clearance_m = 0.1;
   /// People's trails (TrackMemoryOptions::trail_s), opt-in (`trails`, default false;
   /// `vantage sim --people-trails`): a person still within `trail_range_m` of a place may come
   /// back along the way they walked. A viewpoint whose hover spot is nearer than

@@ -58,6 +58,9 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
   constexpr double kHeadOnM = 0.25;
   constexpr double kSideLookM = 0.8;
   constexpr double kSideRoomTieM = 0.1;
+  // Letting a walker by: the drone is out of their band when it is this much clear of their
+  // footprint's sweep [m].
+  constexpr double kPassSlackM = 0.05;
   // Room to evade into: the field reads at least wall_clearance_m there, or, where the drone
   // is already nearer a wall than that (a doorway, a narrow corridor), no less than here
   // minus kWallGiveM, and never less than the drone's radius plus kWallFloorM. Trapped
@@ -134,8 +137,10 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
             // track's position noise the side the drone is on flips from one tick to the
             // next). On a tie it is still the drone's side, which can flip: the known fault
             // of docs/flight-control.md, "Stepping aside".
-            const double room_left = field->Distance(p_W + kSideLookM * side, nullptr);
-            const double room_right = field->Distance(p_W - kSideLookM * side, nullptr);
+            const Eigen::Vector3d from_W =
+                options.guard_side_from_line ? Eigen::Vector3d(p_W - offset * side) : p_W;
+            const double room_left = field->Distance(from_W + kSideLookM * side, nullptr);
+            const double room_right = field->Distance(from_W - kSideLookM * side, nullptr);
             if (room_right > room_left + kSideRoomTieM ||
                 (std::abs(room_right - room_left) <= kSideRoomTieM && offset < 0.0)) {
               side = -side;
@@ -168,7 +173,21 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
       const double walking_away = std::max(0.0, track.velocity_W.dot(n));
       const double margin_m =
           options.guard_margin_m * std::max(0.0, 1.0 - walking_away / kAwayNoMarginMps);
-      const double keep_m = options.guard_clearance_m + (any_aside ? 0.0 : margin_m);
+      double keep_m = options.guard_clearance_m + (any_aside ? 0.0 : margin_m);
+      if (options.guard_let_pass && person_speed >= options.min_track_speed_mps) {
+        // Out of a walker's band with a wall beside: let them by (guard_let_pass).
+        const Eigen::Vector2d heading = u / person_speed;
+        const Eigen::Vector2d across(-heading.y(), heading.x());
+        const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
+        const double body_m = std::abs(half.x() * across.x()) + std::abs(half.y() * across.y()) +
+                              drone_radius_m + kPassSlackM;
+        const double offset = rel.dot(across);
+        const Eigen::Vector3d out =
+            std::copysign(1.0, offset) * Eigen::Vector3d(across.x(), across.y(), 0.0);
+        if (std::abs(offset) >= body_m && !room_at(p_W + kBackOffCheckM * out)) {
+          keep_m = std::min(keep_m, options.guard_pass_clearance_m);
+        }
+      }
       const double slack = clearance - keep_m;
       const double cap =
           slack >= 0.0 ? std::sqrt(2.0 * decel * slack) : options.guard_restore_gain_hz * slack;

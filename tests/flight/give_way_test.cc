@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -359,6 +360,58 @@ TEST(GiveWayTest, AStandingPersonBesideTheWayDoesNotHoldTheDroneInAWalkersPath) 
   Eigen::Vector3d pp = p, vv = Eigen::Vector3d::Zero(), aa = Eigen::Vector3d::Zero();
   GuardSetpointFromPeople(o, p, {standing}, nullptr, 0.3, 0.5, 1.0, 1.0, &pp, &vv, &aa);
   EXPECT_LT(vv.y(), 0.0);
+}
+
+// Letting a walker by (guard_let_pass): pressed against the north wall of a 1.9 m corridor,
+// out of the band of a person walking west along its south half, the drone is let stay where
+// the person will pass it, at guard_pass_clearance_m. The plain barrier (guard_clearance_m
+// plus the margin) backs it away along the wall, ahead of the person, toward the corridor's
+// end.
+TEST(GiveWayTest, LettingAWalkerByKeepsTheDroneBesideTheirPathInsteadOfAheadOfThem) {
+  BoxField corridor(true);
+  corridor.Add({-5.1, -1.05, 0.0}, {12.1, -0.95, 3.0});
+  corridor.Add({-5.1, 0.95, 0.0}, {12.1, 1.05, 3.0});
+  // The person's footprint spans y = -0.5 .. 0 and x = 1.25 .. 1.75; the drone at y = 0.62 is
+  // 0.87 m off their line (the band: their half-width 0.25 + radius 0.3 + 0.05 = 0.6), 0.33 m
+  // from the wall, with 1.1 m of clearance beyond its radius.
+  const std::vector<DynamicObstacleTrack> people = {Person(1.5, -0.25, -1.0, 0.0)};
+  const Eigen::Vector3d p(0.0, 0.62, 1.0);
+  GiveWayOptions plain;
+  GiveWayOptions let_pass;
+  let_pass.guard_let_pass = true;
+  auto guard = [&](const GiveWayOptions& o, const Eigen::Vector3d& q, const DistanceField* field,
+                   const Eigen::Vector3d& v, Eigen::Vector3d* sp_v) {
+    Eigen::Vector3d sp_p = q, sp_a = Eigen::Vector3d::Zero();
+    *sp_v = v;
+    return GuardSetpointFromPeople(o, q, people, field, 0.3, 0.3, 1.0, 1.0, &sp_p, sp_v, &sp_a);
+  };
+  Eigen::Vector3d v;
+  PeopleGuardResult g = guard(plain, p, &corridor, Eigen::Vector3d::Zero(), &v);
+  ASSERT_TRUE(g.active);
+  EXPECT_TRUE(g.evading);
+  EXPECT_LT(v.x(), -0.3);  // Backs away west, along the wall.
+  g = guard(let_pass, p, &corridor, Eigen::Vector3d::Zero(), &v);
+  EXPECT_FALSE(g.evading);
+  EXPECT_NEAR(v.norm(), 0.0, 1e-12);  // Stays beside the person's path.
+  // It still may not close on them faster than it could stop short of guard_pass_clearance_m.
+  g = guard(let_pass, p, &corridor, Eigen::Vector3d(1.5, -0.7, 0.0), &v);
+  EXPECT_TRUE(g.active);
+  EXPECT_LT(v.norm(), 1.0);
+  // Where there is room to go further out (no wall: it steps aside, north), or inside the band,
+  // it is the plain guard's answer.
+  for (const auto& [q, field] : std::vector<std::pair<Eigen::Vector3d, const DistanceField*>>{
+           {p, nullptr}, {Eigen::Vector3d(0.0, 0.3, 1.0), &corridor}}) {
+    Eigen::Vector3d a_v, b_v;
+    guard(plain, q, field, Eigen::Vector3d::Zero(), &a_v);
+    guard(let_pass, q, field, Eigen::Vector3d::Zero(), &b_v);
+    EXPECT_EQ(a_v, b_v) << q.transpose();
+    if (field == nullptr) {
+      EXPECT_GT(a_v.y(), 0.1);
+    }
+  }
+  GiveWayOptions bad;
+  bad.guard_pass_clearance_m = 0.5;  // More than guard_clearance_m.
+  EXPECT_NE(bad.Validate().message().find("guard_pass_clearance_m"), std::string::npos);
 }
 
 // With a wall right behind it, the drone backs away along the wall: the part of "straight
