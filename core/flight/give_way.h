@@ -146,10 +146,6 @@ struct GiveWayOptions {
   /// away ahead of them toward the corridor's end. Opt-in (`guard_let_pass`, default false);
   /// 0.1 m (docs/flight-control.md, "Letting a walker by").
   bool guard_let_pass = false;
-  /// Nearly head-on, the side with more room is measured from the walker's line abeam the
-  /// drone instead of from the drone (whose own sideways motion changes what it measures).
-  /// Opt-in (default false; docs/results.md, "Stepping aside: changes tried and not kept").
-  bool guard_side_from_line = false;
   double guard_pass_clearance_m = 0.1;
   /// People's trails (TrackMemoryOptions::trail_s), opt-in (`trails`, default false;
   /// `vantage sim --people-trails`): a person still within `trail_range_m` of a place may come
@@ -208,7 +204,8 @@ struct PeopleGuardResult {
 /// The people guard (GiveWayOptions::guard_*), a braking-distance barrier per person. With n
 /// the horizontal unit vector from the drone at p_W toward the nearest point of a person's
 /// column, c its clearance beyond `drone_radius_m` and c* = guard_clearance_m +
-/// guard_margin_m (the margin faded or dropped as guard_margin_m says), the setpoint's own
+/// guard_margin_m (the margin faded or dropped as guard_margin_m says; guard_pass_clearance_m
+/// for a walker let by, see guard_let_pass), the setpoint's own
 /// closing speed v_sp . n is capped at
 /// sqrt(2 guard_decel_mps2 (c - c*)) for c >= c*, else at guard_restore_gain_hz (c - c*)
 /// (below zero: back away), minus the speed at which the person closes in (v_person . -n,

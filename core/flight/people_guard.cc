@@ -137,10 +137,8 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
             // track's position noise the side the drone is on flips from one tick to the
             // next). On a tie it is still the drone's side, which can flip: the known fault
             // of docs/flight-control.md, "Stepping aside".
-            const Eigen::Vector3d from_W =
-                options.guard_side_from_line ? Eigen::Vector3d(p_W - offset * side) : p_W;
-            const double room_left = field->Distance(from_W + kSideLookM * side, nullptr);
-            const double room_right = field->Distance(from_W - kSideLookM * side, nullptr);
+            const double room_left = field->Distance(p_W + kSideLookM * side, nullptr);
+            const double room_right = field->Distance(p_W - kSideLookM * side, nullptr);
             if (room_right > room_left + kSideRoomTieM ||
                 (std::abs(room_right - room_left) <= kSideRoomTieM && offset < 0.0)) {
               side = -side;

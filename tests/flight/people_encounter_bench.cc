@@ -8,7 +8,7 @@
 // compare in pairs.
 //
 //   people_encounter_bench [--encounters N] [--first K] [--no-noise] [--list] [--logs DIR]
-//                          [--let-pass] [--side-from-line]
+//                          [--let-pass]
 //
 // prints the contacts (vehicle centre nearer than its radius to a person's box), the closest
 // approach and the viewpoints captured, per kind of encounter, by the room there is to let the
@@ -103,7 +103,6 @@ int Main(int argc, char** argv) {
   bool list = false;
   std::string logs;
   bool let_pass = false;
-  bool side_from_line = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
@@ -125,18 +124,16 @@ int Main(int argc, char** argv) {
       logs = value();
     } else if (a == "--let-pass") {
       let_pass = true;
-    } else if (a == "--side-from-line") {
-      side_from_line = true;
+
     } else {
       std::fprintf(stderr,
                    "usage: people_encounter_bench [--encounters N] [--first K] [--no-noise] "
-                   "[--list] [--logs DIR] [--let-pass] [--side-from-line]\n");
+                   "[--list] [--logs DIR] [--let-pass]\n");
       return 2;
     }
   }
   MissionExecutorOptions options = TestOptions();
   options.give_way.guard_let_pass = let_pass;
-  options.give_way.guard_side_from_line = side_from_line;
   int contacts[kKinds] = {0, 0, 0};
   int flown[kKinds] = {0, 0, 0};
   // By room: 0 no room (below the diameter), 1 tight (below the diameter plus the guard's
