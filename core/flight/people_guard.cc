@@ -24,6 +24,26 @@ Eigen::Vector2d FromFootprint(const DynamicObstacleTrack& track, const Eigen::Ve
   return rel - nearest;
 }
 
+// A walker's frame: the horizontal unit vector across their heading (to its left), the
+// half-width of their footprint across it, and p_W's offset from their line along it.
+struct WalkerFrame {
+  Eigen::Vector2d across;
+  double half_width_m;
+  double offset_m;
+};
+
+// For a track moving at `speed_mps` > 0; `rel` is p_W - center_W, horizontal.
+WalkerFrame FrameOfWalker(const DynamicObstacleTrack& track, double speed_mps,
+                          const Eigen::Vector2d& rel) {
+  const Eigen::Vector2d heading = track.velocity_W.head<2>() / speed_mps;
+  WalkerFrame f;
+  f.across = Eigen::Vector2d(-heading.y(), heading.x());
+  const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
+  f.half_width_m = std::abs(half.x() * f.across.x()) + std::abs(half.y() * f.across.y());
+  f.offset_m = rel.dot(f.across);
+  return f;
+}
+
 }  // namespace
 
 double DistanceToTrackColumn(const DynamicObstacleTrack& track, const Eigen::Vector3d& center_W,
@@ -123,12 +143,10 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
       const Eigen::Vector2d rel = (p_W - track.center_W).head<2>();
       if (pass == 0 && person_speed >= options.min_track_speed_mps && person_closing > 0.0 &&
           rel.dot(u) > 0.0) {
-        const Eigen::Vector2d heading = u / person_speed;
-        const Eigen::Vector2d across(-heading.y(), heading.x());
-        const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
-        const double band_m = std::abs(half.x() * across.x()) + std::abs(half.y() * across.y()) +
-                              drone_radius_m + target_m;
-        const double offset = rel.dot(across);
+        const WalkerFrame walker = FrameOfWalker(track, person_speed, rel);
+        const Eigen::Vector2d& across = walker.across;
+        const double band_m = walker.half_width_m + drone_radius_m + target_m;
+        const double offset = walker.offset_m;
         const double to_go = band_m - std::abs(offset);
         if (to_go > 0.0) {
           side = Eigen::Vector3d(across.x(), across.y(), 0.0);
@@ -174,15 +192,11 @@ PeopleGuardResult GuardSetpointFromPeople(const GiveWayOptions& options, const E
       double keep_m = options.guard_clearance_m + (any_aside ? 0.0 : margin_m);
       if (options.guard_let_pass && person_speed >= options.min_track_speed_mps) {
         // Out of a walker's band with a wall beside: let them by (guard_let_pass).
-        const Eigen::Vector2d heading = u / person_speed;
-        const Eigen::Vector2d across(-heading.y(), heading.x());
-        const Eigen::Vector3d half = track.half_size_m.cwiseAbs();
-        const double body_m = std::abs(half.x() * across.x()) + std::abs(half.y() * across.y()) +
-                              drone_radius_m + kPassSlackM;
-        const double offset = rel.dot(across);
-        const Eigen::Vector3d out =
-            std::copysign(1.0, offset) * Eigen::Vector3d(across.x(), across.y(), 0.0);
-        if (std::abs(offset) >= body_m && !room_at(p_W + kBackOffCheckM * out)) {
+        const WalkerFrame walker = FrameOfWalker(track, person_speed, rel);
+        const double body_m = walker.half_width_m + drone_radius_m + kPassSlackM;
+        const Eigen::Vector3d out = std::copysign(1.0, walker.offset_m) *
+                                    Eigen::Vector3d(walker.across.x(), walker.across.y(), 0.0);
+        if (std::abs(walker.offset_m) >= body_m && !room_at(p_W + kBackOffCheckM * out)) {
           keep_m = std::min(keep_m, options.guard_pass_clearance_m);
         }
       }

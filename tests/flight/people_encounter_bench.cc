@@ -124,7 +124,6 @@ int Main(int argc, char** argv) {
       logs = value();
     } else if (a == "--let-pass") {
       let_pass = true;
-
     } else {
       std::fprintf(stderr,
                    "usage: people_encounter_bench [--encounters N] [--first K] [--no-noise] "
